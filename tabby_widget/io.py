@@ -1,0 +1,298 @@
+"""Reading, repairing and writing meshes.
+
+``read_mesh`` turns a file into one trimesh (scenes are flattened with their transforms),
+``prepare`` makes it a closed, consistently wound volume or explains why it cannot, and
+``write_solid`` writes STL / 3MF / OBJ atomically and reads the file back to check it is
+still watertight before reporting success.
+"""
+
+from __future__ import annotations
+
+import io as _io
+import os
+import tempfile
+import zipfile
+from pathlib import Path
+
+import manifold3d as m3d
+import numpy as np
+import trimesh
+
+from .errors import ExportError, MeshError
+
+#: File types :func:`read_mesh` accepts, by suffix.
+MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf")
+#: File types :func:`write_solid` writes, by suffix.
+EXPORT_SUFFIXES = (".stl", ".3mf", ".obj")
+
+#: Bodies whose volume is below this fraction of the largest one are slivers to drop.
+SLIVER_FRACTION = 1e-4
+
+
+def read_mesh(path: str | os.PathLike[str]) -> tuple[trimesh.Trimesh, list[str]]:
+    """Read a mesh file into one triangle mesh.
+
+    Returns
+    -------
+    mesh : trimesh.Trimesh
+      Unprocessed (vertices not merged yet: :func:`prepare` does it).
+    report : list of str
+      What was noticed while reading.
+    """
+    p = Path(path)
+    name = p.name
+    suffix = p.suffix.lower()
+    if suffix not in MESH_SUFFIXES:
+        raise MeshError(
+            f"{name}: unknown mesh type {suffix or '(no suffix)'!r}; "
+            f"use one of {', '.join(MESH_SUFFIXES)}"
+        )
+    if not p.is_file():
+        raise MeshError(f"{name}: no such file ({p})")
+    if p.stat().st_size == 0:
+        raise MeshError(f"{name} is empty (0 bytes)")
+    try:
+        loaded = trimesh.load(p, file_type=suffix[1:], process=False, force="mesh")
+    except Exception as exc:  # trimesh raises many types for corrupt input
+        raise MeshError(f"{name} could not be read as {suffix[1:].upper()}: {exc}") from exc
+    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
+        raise MeshError(f"{name} holds no triangles")
+    return loaded, []
+
+
+def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh, list[str]]:
+    """Make a mesh a closed, outward-wound volume, or raise :class:`MeshError`.
+
+    Safe repairs, each reported: merge duplicate vertices, drop degenerate and duplicate
+    faces, fill small holes, fix winding and orientation, drop sliver bodies, and unite
+    overlapping bodies (manifold3d). Anything else (an open shell that cannot be closed,
+    non-manifold edges) is refused with a message naming the problem.
+
+    Returns
+    -------
+    mesh : trimesh.Trimesh
+      A new mesh; the input is not modified.
+    report : list of str
+    """
+    report: list[str] = []
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    f = np.asarray(mesh.faces, dtype=np.int64)
+    if len(f) == 0:
+        raise MeshError(f"{name} holds no triangles")
+    if not np.all(np.isfinite(v)):
+        bad = int((~np.isfinite(v).all(axis=1)).sum())
+        raise MeshError(f"{name} has {bad} vertices with NaN or infinite coordinates")
+    if f.min() < 0 or f.max() >= len(v):
+        raise MeshError(f"{name} has faces that refer to missing vertices")
+    m = trimesh.Trimesh(v, f, process=False)
+    n_before = len(m.vertices)
+    m.merge_vertices(merge_tex=True, merge_norm=True)
+    if len(m.vertices) < n_before:
+        report.append(f"merged {n_before - len(m.vertices)} duplicate vertices")
+    n_faces = len(m.faces)
+    m.update_faces(m.nondegenerate_faces(height=1e-12 * max(float(m.scale), 1e-300)))
+    m.update_faces(m.unique_faces())
+    m.remove_unreferenced_vertices()
+    if len(m.faces) < n_faces:
+        report.append(f"dropped {n_faces - len(m.faces)} degenerate or duplicate faces")
+    if len(m.faces) == 0:
+        raise MeshError(f"{name} has only degenerate (zero-area) triangles")
+
+    edges_sorted = np.sort(m.edges, axis=1)
+    _, edge_counts = np.unique(edges_sorted, axis=0, return_counts=True)
+    nonmanifold = int((edge_counts > 2).sum())
+    if not m.is_watertight and nonmanifold == 0:
+        open_edges = int((edge_counts == 1).sum())
+        trimesh.repair.fill_holes(m)
+        if m.is_watertight:
+            report.append(f"closed small holes ({open_edges} open edges)")
+        else:
+            left = int(
+                (np.unique(np.sort(m.edges, axis=1), axis=0, return_counts=True)[1] == 1).sum()
+            )
+            raise MeshError(
+                f"{name} is not closed: {left} edges border a hole that could not be filled "
+                f"safely. Close the mesh (make it a solid) in your modelling tool and load it again."
+            )
+
+    if nonmanifold:
+        raise MeshError(
+            f"{name} is not a manifold solid: {nonmanifold} edges are shared by more "
+            f"than two triangles. Fix or remesh it in your modelling tool."
+        )
+    bodies = m.split(only_watertight=False)
+    if len(bodies) == 1:
+        if not m.is_winding_consistent or m.volume < 0:
+            trimesh.repair.fix_normals(m, multibody=False)
+            report.append("fixed the triangle winding")
+        _check_manifold(m, name)
+        out = m
+    else:
+        out = _merge_bodies(bodies, name, report)
+    if not (out.is_watertight and out.is_winding_consistent and out.volume > 0):
+        raise MeshError(f"{name} could not be made a closed solid")
+    return out, report
+
+
+def _check_manifold(mesh: trimesh.Trimesh, name: str) -> m3d.Manifold:
+    man = to_manifold(mesh)
+    if man.status() != m3d.Error.NoError:
+        raise MeshError(f"{name} is not a closed manifold solid ({man.status().name})")
+    return man
+
+
+def _merge_bodies(bodies: list[trimesh.Trimesh], name: str, report: list[str]) -> trimesh.Trimesh:
+    """One solid from several closed shells: outer bodies united, enclosed shells as voids.
+
+    A shell's role comes from how deeply it is nested in the others (even depth: a body,
+    odd: a cavity); its winding is fixed to match, slivers are dropped, and manifold3d
+    unites overlapping bodies and subtracts the cavities.
+    """
+    vols = np.array([abs(b.volume) for b in bodies])
+    keep = vols >= SLIVER_FRACTION * vols.max()
+    if not keep.all():
+        report.append(f"dropped {int((~keep).sum())} sliver bodies (near-zero volume)")
+    bodies = [b for b, k in zip(bodies, keep, strict=True) if k]
+    for b in bodies:
+        trimesh.repair.fix_normals(b, multibody=False)
+    if len(bodies) == 1:
+        return bodies[0]
+    depth = np.zeros(len(bodies), dtype=int)
+    if len(bodies) <= 200:  # nesting test is quadratic; huge part counts are taken as bodies
+        probes = np.array([b.vertices[0] for b in bodies])
+        for j, other in enumerate(bodies):
+            inside = other.contains(probes)
+            inside[j] = False
+            depth += inside
+    solids = [_check_manifold(b, name) for b in bodies]
+    outer = [s for s, d in zip(solids, depth, strict=True) if d % 2 == 0]
+    voids = [s for s, d in zip(solids, depth, strict=True) if d % 2 == 1]
+    solid = m3d.Manifold.batch_boolean(outer, m3d.OpType.Add)
+    if voids:
+        solid = solid - m3d.Manifold.batch_boolean(voids, m3d.OpType.Add)
+        report.append(f"{len(voids)} enclosed shells kept as inner cavities")
+    if len(outer) > 1:
+        report.append(f"{len(outer)} bodies: united into one solid")
+    return from_manifold(solid)
+
+
+def to_manifold(mesh: trimesh.Trimesh) -> m3d.Manifold:
+    """A manifold3d solid from a trimesh (double precision)."""
+    return m3d.Manifold(
+        m3d.Mesh64(
+            vert_properties=np.ascontiguousarray(mesh.vertices, dtype=np.float64),
+            tri_verts=np.ascontiguousarray(mesh.faces, dtype=np.uint64),
+        )
+    )
+
+
+def from_manifold(solid: m3d.Manifold) -> trimesh.Trimesh:
+    """A trimesh from a manifold3d solid (positions only)."""
+    out = solid.to_mesh64()
+    v = np.array(out.vert_properties[:, :3], dtype=np.float64, order="C")
+    f = np.array(out.tri_verts, dtype=np.int64, order="C")
+    return trimesh.Trimesh(v, f, process=False)
+
+
+# ---------------------------------------------------------------------- writing
+def encode(mesh: trimesh.Trimesh, suffix: str) -> bytes:
+    """Deterministic file bytes of a mesh for ``suffix`` (.stl, .3mf, .obj)."""
+    suffix = suffix.lower()
+    if suffix == ".stl":
+        return trimesh.exchange.stl.export_stl(mesh)
+    if suffix == ".obj":
+        text = trimesh.exchange.obj.export_obj(
+            mesh, include_normals=False, include_texture=False, include_color=False, digits=9
+        )
+        return text.encode()
+    if suffix == ".3mf":
+        return _encode_3mf(mesh)
+    raise ExportError(f"cannot export {suffix!r}; use one of {', '.join(EXPORT_SUFFIXES)}")
+
+
+def _encode_3mf(mesh: trimesh.Trimesh) -> bytes:
+    """A minimal 3MF package with fixed timestamps, so equal meshes give equal bytes."""
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    f = np.asarray(mesh.faces, dtype=np.int64)
+    verts = "".join(f'<vertex x="{x:.9g}" y="{y:.9g}" z="{z:.9g}"/>' for x, y, z in v.tolist())
+    tris = "".join(f'<triangle v1="{a}" v2="{b}" v3="{c}"/>' for a, b, c in f.tolist())
+    model = (
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        '<model unit="millimeter" xml:lang="en-US" '
+        'xmlns="http://schemas.microsoft.com/3dmanufacturing/core/2015/02">'
+        '<metadata name="Application">tabby_widget</metadata>'
+        f'<resources><object id="1" type="model"><mesh><vertices>{verts}</vertices>'
+        f"<triangles>{tris}</triangles></mesh></object></resources>"
+        '<build><item objectid="1"/></build></model>'
+    )
+    content_types = (
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        '<Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types">'
+        '<Default Extension="rels" ContentType="application/vnd.openxmlformats-package.relationships+xml"/>'
+        '<Default Extension="model" ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/>'
+        "</Types>"
+    )
+    rels = (
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        '<Relationships xmlns="http://schemas.openxmlformats.org/package/2006/relationships">'
+        '<Relationship Target="/3D/3dmodel.model" Id="rel0" '
+        'Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/>'
+        "</Relationships>"
+    )
+    buf = _io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
+        for arcname, data in (
+            ("[Content_Types].xml", content_types),
+            ("_rels/.rels", rels),
+            ("3D/3dmodel.model", model),
+        ):
+            info = zipfile.ZipInfo(arcname, date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            z.writestr(info, data)
+    return buf.getvalue()
+
+
+def decode(data: bytes, suffix: str) -> trimesh.Trimesh:
+    """Read file bytes back into a mesh, merging vertices as a slicer would."""
+    loaded = trimesh.load(
+        _io.BytesIO(data), file_type=suffix.lower().lstrip("."), force="mesh", process=False
+    )
+    mesh = trimesh.Trimesh(loaded.vertices, loaded.faces, process=False)
+    mesh.merge_vertices()
+    return mesh
+
+
+def write_solid(mesh: trimesh.Trimesh, path: str | os.PathLike[str], *, check: bool = True) -> Path:
+    """Write a solid atomically, after checking its file reads back watertight.
+
+    The bytes are encoded in memory, decoded again and checked (watertight, consistent
+    winding, positive volume) before anything touches the disk; then they go to a
+    temporary file in the target folder that is renamed over ``path``. With
+    ``check=False`` (a deliberate choice by the caller) an unchecked file is written.
+    """
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix not in EXPORT_SUFFIXES:
+        raise ExportError(
+            f"cannot export {p.name}: unknown type {suffix or '(no suffix)'!r}; "
+            f"use one of {', '.join(EXPORT_SUFFIXES)}"
+        )
+    data = encode(mesh, suffix)
+    if check:
+        back = decode(data, suffix)
+        if not (back.is_watertight and back.is_winding_consistent and back.volume > 0):
+            raise ExportError(
+                f"{p.name} was not written: the {suffix[1:].upper()} file would not read back as "
+                f"a watertight solid (float32 rounding merged or split vertices)"
+            )
+    if not p.parent.is_dir():
+        raise ExportError(f"cannot write {p}: the folder {p.parent} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, p)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise ExportError(f"cannot write {p}: {exc.strerror}") from exc
+    return p

@@ -1,0 +1,424 @@
+"""The surface a texture is designed on: a closed triangle mesh plus cached operators.
+
+:class:`Surface` owns one watertight, winding-consistent mesh and lazily builds what the
+rest of the toolkit asks of it: feature-aware normals, closest-point queries (libigl
+AABB), raycasts (embree through trimesh), and a geodesic tracer (potpourri3d) used by the
+exponential map that bends an element onto the surface.
+
+Loading and repair live in :mod:`tabby_widget.io`; a Surface only accepts meshes that are
+already closed volumes, so everything downstream can rely on that.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import igl
+import numpy as np
+import potpourri3d as pp3d
+import trimesh
+
+from .errors import MeshError, PlacementError
+
+#: Faces whose normals differ by more than this many degrees meet at a sharp edge; normals
+#: are not averaged across it.
+FEATURE_ANGLE = 40.0
+
+
+@dataclass(frozen=True)
+class SurfacePoint:
+    """A point on a surface given intrinsically: a face and barycentric coordinates.
+
+    Attributes
+    ----------
+    face : int
+      Index of the triangle.
+    bary : (3,) tuple of float
+      Barycentric coordinates in that triangle, non-negative, summing to one.
+    """
+
+    face: int
+    bary: tuple[float, float, float]
+
+    def __post_init__(self) -> None:
+        try:
+            face = int(self.face)
+            bary = tuple(float(b) for b in self.bary)
+        except (TypeError, ValueError) as exc:
+            raise PlacementError(
+                f"a surface point needs an integer face and three barycentric numbers, "
+                f"got face={self.face!r}, bary={self.bary!r}"
+            ) from exc
+        if face != self.face or len(bary) != 3:
+            raise PlacementError(
+                f"a surface point needs an integer face and three barycentric numbers, "
+                f"got face={self.face!r}, bary={self.bary!r}"
+            )
+        if not all(np.isfinite(bary)):
+            raise PlacementError(f"barycentric coordinates must be finite, got {bary}")
+        if min(bary) < -1e-6 or abs(sum(bary) - 1.0) > 1e-6:
+            raise PlacementError(
+                f"barycentric coordinates must be non-negative and sum to 1, got {bary}"
+            )
+        object.__setattr__(self, "face", face)
+        object.__setattr__(self, "bary", bary)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"face": self.face, "bary": list(self.bary)}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> SurfacePoint:
+        return cls(d["face"], tuple(d["bary"]))  # type: ignore[arg-type]
+
+
+class Surface:
+    """A closed triangle mesh with the operators texture design needs.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+      The part. It is repaired where that is safe (see :func:`tabby_widget.io.prepare`);
+      a mesh that cannot be made a closed volume raises :class:`MeshError`.
+    source : dict, optional
+      Where the mesh came from (``{"sample": name, "params": {...}}`` or
+      ``{"path": str}``), recorded in saved designs.
+    """
+
+    def __init__(
+        self,
+        mesh: trimesh.Trimesh,
+        *,
+        source: dict[str, Any] | None = None,
+        name: str = "mesh",
+    ) -> None:
+        from .io import prepare
+
+        if not isinstance(mesh, trimesh.Trimesh):
+            raise MeshError(f"Surface needs a trimesh.Trimesh, got {type(mesh).__name__}")
+        prepared, report = prepare(mesh, name=name)
+        self.mesh: trimesh.Trimesh = prepared
+        #: What loading and repair did, in words (merged vertices, dropped slivers, ...).
+        self.report: tuple[str, ...] = tuple(report)
+        if source is None and isinstance(mesh.metadata.get("tabby_sample"), dict):
+            source = dict(mesh.metadata["tabby_sample"])  # set by tabby_widget.samples
+        self.source: dict[str, Any] = dict(source) if source else {"inline": True}
+        self.name = name
+
+    @classmethod
+    def load(cls, path: str | Path) -> Surface:
+        """Read a mesh file (STL, OBJ, PLY, OFF, GLB, 3MF) and repair it where safe."""
+        from .io import read_mesh
+
+        mesh, report = read_mesh(path)
+        surface = cls(mesh, source={"path": str(path)}, name=Path(path).name)
+        surface.report = tuple(report) + surface.report
+        return surface
+
+    def __repr__(self) -> str:
+        return (
+            f"<Surface {self.name!r}: {len(self.vertices)} vertices, {len(self.faces)} faces, "
+            f"{self.extent[0]:.1f} x {self.extent[1]:.1f} x {self.extent[2]:.1f}>"
+        )
+
+    # ------------------------------------------------------------------ arrays
+    @cached_property
+    def vertices(self) -> np.ndarray:
+        """(n, 3) float64, C-contiguous, read-only."""
+        v = np.ascontiguousarray(self.mesh.vertices, dtype=np.float64)
+        v.flags.writeable = False
+        return v
+
+    @cached_property
+    def faces(self) -> np.ndarray:
+        """(m, 3) int64, C-contiguous, read-only."""
+        f = np.ascontiguousarray(self.mesh.faces, dtype=np.int64)
+        f.flags.writeable = False
+        return f
+
+    @cached_property
+    def extent(self) -> np.ndarray:
+        """(3,) float: axis-aligned bounding box size."""
+        return np.ptp(self.vertices, axis=0)
+
+    @cached_property
+    def scale(self) -> float:
+        """Length of the bounding box diagonal."""
+        return float(np.linalg.norm(self.extent))
+
+    @cached_property
+    def face_normals(self) -> np.ndarray:
+        """(m, 3) float: unit outward face normals."""
+        return np.asarray(self.mesh.face_normals, dtype=np.float64)
+
+    @cached_property
+    def face_areas(self) -> np.ndarray:
+        """(m,) float."""
+        return np.asarray(self.mesh.area_faces, dtype=np.float64)
+
+    @cached_property
+    def corner_normals(self) -> np.ndarray:
+        """(m, 3, 3) float: a unit normal per face corner, smoothed only across soft edges.
+
+        Corner ``(f, i)`` averages (angle-weighted) the normals of the faces around vertex
+        ``faces[f, i]`` that are within :data:`FEATURE_ANGLE` of face ``f``, so offsets
+        along interpolated normals stay perpendicular to flat faces of CAD parts while
+        following curved ones smoothly.
+        """
+        faces, fn = self.faces, self.face_normals
+        angles = np.asarray(self.mesh.face_angles, dtype=np.float64)  # (m, 3)
+        m = len(faces)
+        # incidence list: (vertex, face, corner) sorted by vertex
+        vert = faces.ravel()
+        face = np.repeat(np.arange(m), 3)
+        corner = np.tile(np.arange(3), m)
+        order = np.argsort(vert, kind="stable")
+        vert, face, corner = vert[order], face[order], corner[order]
+        starts = np.flatnonzero(np.r_[True, vert[1:] != vert[:-1]])
+        counts = np.diff(np.r_[starts, len(vert)])
+        # all ordered pairs (a, b) of incidences sharing a vertex
+        group = np.repeat(np.arange(len(starts)), counts)
+        pair_count = counts[group]
+        a = np.repeat(np.arange(len(vert)), pair_count)
+        offs = np.arange(len(a)) - np.repeat(np.cumsum(pair_count) - pair_count, pair_count)
+        b = starts[group[a]] + offs
+        cos_limit = np.cos(np.radians(FEATURE_ANGLE))
+        keep = np.einsum("ij,ij->i", fn[face[a]], fn[face[b]]) >= cos_limit
+        a, b = a[keep], b[keep]
+        weights = angles[face[b], corner[b]][:, None] * fn[face[b]]
+        acc = np.zeros((len(vert), 3))
+        np.add.at(acc, a, weights)
+        acc /= np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
+        out = np.empty((m, 3, 3))
+        out[face, corner] = acc
+        return out
+
+    # ------------------------------------------------------------------ queries
+    @cached_property
+    def _aabb(self) -> igl.AABB:
+        tree = igl.AABB()
+        tree.init(self.vertices, self.faces)
+        return tree
+
+    @cached_property
+    def tracer(self) -> pp3d.GeodesicTracer:
+        """potpourri3d geodesic tracer over this mesh (built on first use)."""
+        return pp3d.GeodesicTracer(self.vertices, self.faces)
+
+    def closest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Closest surface points.
+
+        Parameters
+        ----------
+        points : (n, 3) float
+
+        Returns
+        -------
+        closest : (n, 3) float
+        faces : (n,) int
+        bary : (n, 3) float
+        """
+        p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
+        if len(p) == 0:
+            return np.zeros((0, 3)), np.zeros(0, dtype=np.int64), np.zeros((0, 3))
+        _, faces, closest = self._aabb.squared_distance(self.vertices, self.faces, p)
+        bary = self.barycentric(closest, faces)
+        return closest, faces, bary
+
+    def barycentric(self, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+        """(n, 3) barycentric coordinates of ``points (n, 3)`` in ``faces (n,)``, clamped."""
+        tri = self.vertices[self.faces[faces]]
+        bary = trimesh.triangles.points_to_barycentric(tri, points)
+        bary = np.clip(bary, 0.0, None)
+        return bary / bary.sum(axis=1, keepdims=True)
+
+    def snap(self, at: Any) -> SurfacePoint:
+        """A :class:`SurfacePoint` from a 3D point (closest point) or a SurfacePoint."""
+        if isinstance(at, SurfacePoint):
+            if not 0 <= at.face < len(self.faces):
+                raise PlacementError(
+                    f"face {at.face} is not on this surface (it has {len(self.faces)} faces)"
+                )
+            return at
+        try:
+            p = np.asarray(at, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise PlacementError(f"a point must be three numbers (x, y, z), got {at!r}") from exc
+        if p.shape != (3,):
+            raise PlacementError(f"a point must be three numbers (x, y, z), got {at!r}")
+        if not np.all(np.isfinite(p)):
+            raise PlacementError(f"the point {tuple(p.tolist())} is not finite")
+        _, faces, bary = self.closest(p[None])
+        return SurfacePoint(int(faces[0]), tuple(float(b) for b in bary[0]))  # type: ignore[arg-type]
+
+    def point(self, sp: SurfacePoint) -> np.ndarray:
+        """(3,) float: the position of a surface point."""
+        return np.asarray(sp.bary) @ self.vertices[self.faces[sp.face]]
+
+    def points(self, faces: np.ndarray, bary: np.ndarray) -> np.ndarray:
+        """(n, 3) positions of ``faces (n,)`` / ``bary (n, 3)``."""
+        return np.einsum("ij,ijk->ik", bary, self.vertices[self.faces[faces]])
+
+    def normals(self, faces: np.ndarray, bary: np.ndarray) -> np.ndarray:
+        """(n, 3) unit normals interpolated from :attr:`corner_normals`."""
+        n = np.einsum("ij,ijk->ik", bary, self.corner_normals[faces])
+        return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+
+    def normal(self, sp: SurfacePoint) -> np.ndarray:
+        """(3,) unit interpolated normal at a surface point."""
+        return self.normals(np.array([sp.face]), np.array([sp.bary]))[0]
+
+    def thickness(self, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """Wall thickness under surface points: distance along ``-normal`` to the next wall.
+
+        Parameters
+        ----------
+        points : (n, 3) float
+          Points on the surface.
+        normals : (n, 3) float
+          Outward unit normals there.
+
+        Returns
+        -------
+        (n,) float
+          ``inf`` where the inward ray leaves without hitting anything (cannot happen on
+          a closed surface unless the ray grazes an edge).
+        """
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        d = -np.asarray(normals, dtype=np.float64).reshape(-1, 3)
+        eps = 1e-5 * self.scale
+        origins = p + d * eps
+        index_ray, dist = self._ray_first(origins, d)
+        out = np.full(len(p), np.inf)
+        out[index_ray] = dist + eps
+        return out
+
+    def _ray_first(
+        self, origins: np.ndarray, directions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """First hits of rays: (indices of rays that hit, distances)."""
+        if len(origins) == 0:
+            return np.zeros(0, dtype=np.int64), np.zeros(0)
+        faces, dist, _ = self._aabb.intersect_ray_first(
+            self.vertices,
+            self.faces,
+            np.ascontiguousarray(origins),
+            np.ascontiguousarray(directions),
+        )
+        hit = (faces >= 0) & np.isfinite(dist)
+        idx = np.flatnonzero(hit)
+        dist_hit = dist[hit]
+        missed = np.flatnonzero(~hit)
+        if len(missed):
+            # libigl can miss rays passing exactly through an edge; embree does not
+            _, rays, locs = self.mesh.ray.intersects_id(
+                origins[missed], directions[missed], multiple_hits=False, return_locations=True
+            )
+            if len(rays):
+                extra = np.linalg.norm(locs - origins[missed][rays], axis=1)
+                idx = np.r_[idx, missed[rays]]
+                dist_hit = np.r_[dist_hit, extra]
+        return idx, dist_hit
+
+    def tangent_frame(
+        self, sp: SurfacePoint, rotation: float = 0.0
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """An element's axes at a surface point.
+
+        The element's "up" (+y) is world +Z projected into the tangent plane (world +Y where
+        the surface faces up or down), so elements stand upright on a vertical wall and
+        face +Y on a table-like top; ``rotation`` (degrees, counter-clockwise seen from
+        outside) turns it from there.
+
+        Returns
+        -------
+        x, y, n : (3,) float
+          Orthonormal, ``x × y = n``, ``n`` the face normal.
+        """
+        n = self.face_normals[sp.face]
+        ref = np.array([0.0, 0.0, 1.0])
+        if abs(n @ ref) > 0.99:
+            ref = np.array([0.0, 1.0, 0.0])
+        y = ref - (ref @ n) * n
+        y /= np.linalg.norm(y)
+        x = np.cross(y, n)
+        if rotation:
+            c, s = np.cos(np.radians(rotation)), np.sin(np.radians(rotation))
+            x, y = c * x + s * y, -s * x + c * y
+        return x, y, n
+
+    def exp_map(
+        self, origin: SurfacePoint, x_axis: np.ndarray, y_axis: np.ndarray, uv: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Map plane points onto the surface by tracing geodesics from ``origin``.
+
+        The plane point ``(u, v)`` goes to the end of the geodesic that leaves ``origin`` in
+        direction ``u * x_axis + v * y_axis`` and runs for length ``hypot(u, v)``.
+
+        Parameters
+        ----------
+        origin : SurfacePoint
+        x_axis, y_axis : (3,) float
+          Orthonormal tangent vectors at the origin.
+        uv : (n, 2) float
+
+        Returns
+        -------
+        points : (n, 3) float
+        faces : (n,) int
+        bary : (n, 3) float
+        """
+        uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
+        vec = uv[:, :1] * x_axis + uv[:, 1:] * y_axis
+        start = self.point(origin)
+        flat = self._flat_map(origin, start, vec)
+        if flat is not None:
+            return flat
+        bary0 = np.asarray(origin.bary)
+        trace = self.tracer.bound_tracer.trace_geodesic_from_face
+        big = 2**62
+        ends = np.empty((len(uv), 3))
+        for i, v in enumerate(vec):
+            if v @ v == 0.0:
+                ends[i] = start
+            else:
+                ends[i] = trace(origin.face, bary0, v, big)[-1]
+        points, faces, bary = self.closest(ends)
+        return points, faces, bary
+
+    def _flat_map(
+        self, origin: SurfacePoint, start: np.ndarray, vec: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The exact exp map when every target lies on the origin's own plane, else None.
+
+        On a flat patch geodesics are straight, so ``start + vec`` is the answer when
+        those points, and the ring of points around them, lie on faces coplanar with the
+        origin face. This is what makes plates and CAD faces cheap.
+        """
+        n = self.face_normals[origin.face]
+        norms = np.sqrt((vec * vec).sum(axis=1))
+        if norms.max(initial=0.0) == 0.0:
+            return None
+        # cheap rejection first: the farthest few targets must lie on the origin's plane
+        if self._on_plane(start + vec[np.argsort(norms)[-8:]], n) is None:
+            return None
+        # then the straight segments start -> targets, sampled at several fractions
+        fractions = (0.25, 0.5, 0.75, 1.0)
+        hit = self._on_plane(np.concatenate([start + f * vec for f in fractions]), n)
+        if hit is None:
+            return None
+        k = len(vec)
+        return hit[0][-k:], hit[1][-k:], hit[2][-k:]
+
+    def _on_plane(
+        self, probes: np.ndarray, n: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """``closest(probes)`` if every probe lies on a face with normal ``n``, else None."""
+        points, faces, bary = self.closest(probes)
+        if np.linalg.norm(points - probes, axis=1).max() > 1e-7 * self.scale:
+            return None
+        if (self.face_normals[faces] @ n).min() < 1.0 - 1e-9:
+            return None
+        return points, faces, bary
