@@ -1,0 +1,50 @@
+# tabby_widget: the two commands a user needs.
+#   make lab   set everything up, open JupyterLab on the quickstart notebook
+#   make test  set everything up, run lint, type checks and every test
+# Everything else here is what those two depend on.
+
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+BUNDLE := tabby_widget/static/widget.js
+JS_SRC := $(wildcard js/src/*.ts) js/package.json js/package-lock.json js/build.mjs
+
+.PHONY: lab test setup system lint check-js bench clean
+
+lab: setup
+	$(BIN)/jupyter lab notebooks/01_quickstart.ipynb
+
+test: setup lint check-js
+	$(BIN)/python -m pytest -ra
+
+setup: system $(STAMP) $(BUNDLE)
+
+system:
+	@bash scripts/setup-system.sh
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[dev]"
+	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
+	touch $@
+
+js/node_modules/.package-lock.json: js/package.json js/package-lock.json
+	cd js && npm ci --no-audit --no-fund
+
+$(BUNDLE): $(JS_SRC) js/node_modules/.package-lock.json
+	cd js && npm run build
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+check-js: js/node_modules/.package-lock.json
+	cd js && npm run check
+
+bench: setup
+	$(BIN)/python benchmarks/bench_build.py
+
+clean:
+	rm -rf $(VENV) js/node_modules tabby_widget/static

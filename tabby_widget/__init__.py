@@ -1,0 +1,65 @@
+"""tabby_widget: design 3D-printable surface textures by demonstration, in Jupyter.
+
+Headless API::
+
+    import tabby_widget as tw
+    design = tw.Design(tw.Surface(tw.samples.cylinder_grip()))
+    design.place(tw.Element.circle(radius=1.5), at=(15, 0, 0))
+    design.texture(kind="bump", height=0.6)
+    design.export("grip.3mf")
+
+The notebook view is :class:`TabbyWidget` (imported on first use).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from . import samples
+from .build import Texture
+from .design import Design, DesignState, Placement
+from .elements import Element
+from .errors import (
+    BuildError,
+    ElementError,
+    ExportError,
+    LogError,
+    MeshError,
+    PlacementError,
+    ProtocolError,
+    TabbyError,
+)
+from .surface import Surface, SurfacePoint
+
+if TYPE_CHECKING:
+    from .widget import TabbyWidget
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BuildError",
+    "Design",
+    "DesignState",
+    "Element",
+    "ElementError",
+    "ExportError",
+    "LogError",
+    "MeshError",
+    "Placement",
+    "PlacementError",
+    "ProtocolError",
+    "Surface",
+    "SurfacePoint",
+    "TabbyError",
+    "TabbyWidget",
+    "Texture",
+    "samples",
+]
+
+
+def __getattr__(name: str) -> Any:
+    if name == "TabbyWidget":
+        from .widget import TabbyWidget
+
+        return TabbyWidget
+    raise AttributeError(f"module 'tabby_widget' has no attribute {name!r}")

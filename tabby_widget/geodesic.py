@@ -1,0 +1,213 @@
+"""Element plane <-> surface: exponential-map patches and log coordinates.
+
+An element lives in its own plane with the placement point at the origin. A
+:class:`Patch` is that element triangulated in the plane and bent onto the surface by
+the exponential map at the placement point: every vertex ``(u, v)`` goes to the end of the
+geodesic leaving the point in direction ``u x + v y`` for length ``|(u, v)|``. This is
+exact on developable surfaces (plates, cylinders, cones) and curvature-limited elsewhere
+(DESIGN.md section 3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely import affinity
+
+from .errors import PlacementError
+from .surface import Surface, SurfacePoint
+from .triangulate import boundary_edges, triangulate
+
+
+@dataclass(frozen=True, eq=False)
+class Patch:
+    """An element footprint bent onto the surface.
+
+    Attributes
+    ----------
+    uv : (n, 2) float
+      Plane coordinates of the vertices.
+    triangles : (m, 3) int
+      Counter-clockwise in the plane, so outward on the surface.
+    points : (n, 3) float
+      Vertex positions on the surface.
+    normals : (n, 3) float
+      Outward unit surface normals at the vertices.
+    faces : (n,) int
+      Surface face of each vertex.
+    boundary : (k, 2) int
+      Outline edges, oriented with the patch on their left.
+    """
+
+    uv: np.ndarray
+    triangles: np.ndarray
+    points: np.ndarray
+    normals: np.ndarray
+    faces: np.ndarray
+    boundary: np.ndarray
+
+    @property
+    def area(self) -> float:
+        """Area of the bent patch."""
+        t = self.points[self.triangles]
+        return float(
+            0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1).sum()
+        )
+
+    @property
+    def plane_area(self) -> float:
+        """Area of the patch in its plane."""
+        t = self.uv[self.triangles]
+        a, b = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
+        return float(0.5 * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum())
+
+
+#: Smallest angle of patch triangles. Bending needs short edges, not fat triangles; 20
+#: degrees instead of Triangle's usual 30 saves a third of the vertices (and of the
+#: geodesics traced and of the triangles in the boolean) for round elements.
+PATCH_MIN_ANGLE = 20.0
+
+
+def default_max_edge(geom: shapely.Geometry) -> float:
+    """Interior edge length for bending: a quarter of the footprint's larger extent."""
+    x0, y0, x1, y1 = geom.bounds
+    return max(x1 - x0, y1 - y0) / 4.0
+
+
+_PLANE_MESHES: dict[tuple[bytes, float | None], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+
+def plane_mesh(
+    geom: shapely.Geometry, max_edge: float | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``uv (n, 2), triangles (m, 3), boundary (k, 2)`` of a footprint, memoised.
+
+    Patterns repeat one element many times; triangulating it once matters (2 ms each).
+    """
+    key = (shapely.to_wkb(geom), max_edge)
+    hit = _PLANE_MESHES.get(key)
+    if hit is None:
+        edge = max_edge if max_edge is not None else default_max_edge(geom)
+        uv, tri = triangulate(geom, edge, PATCH_MIN_ANGLE)
+        hit = (uv, tri, boundary_edges(tri))
+        for a in hit:
+            a.flags.writeable = False
+        if len(_PLANE_MESHES) > 256:
+            _PLANE_MESHES.clear()
+        _PLANE_MESHES[key] = hit
+    return hit
+
+
+def map_patch(
+    surface: Surface,
+    origin: SurfacePoint,
+    x_axis: np.ndarray,
+    y_axis: np.ndarray,
+    geom: shapely.Geometry,
+    max_edge: float | None = None,
+) -> Patch:
+    """Triangulate ``geom`` in the plane and bend it onto the surface at ``origin``.
+
+    Raises
+    ------
+    PlacementError
+      When the bent patch folds over itself or stretches badly: the element does not fit
+      on the surface there.
+    """
+    uv, tri, boundary = plane_mesh(geom, max_edge)
+    points, faces, bary = surface.exp_map(origin, x_axis, y_axis, uv)
+    normals = surface.normals(faces, bary)
+    patch = Patch(uv, tri, points, normals, faces, boundary)
+    _check_patch(surface, patch, geom)
+    return patch
+
+
+def _check_patch(surface: Surface, patch: Patch, geom: shapely.Geometry) -> None:
+    """Refuse patches that wrap over the surface or fold (the element is too big there)."""
+    x0, y0, x1, y1 = geom.bounds
+    size = max(x1 - x0, y1 - y0)
+    t = patch.points[patch.triangles]
+    tri_n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    n_mid = patch.normals[patch.triangles].sum(axis=1)
+    flipped = np.einsum("ij,ij->i", tri_n, n_mid) <= 0.0
+    ratio = patch.area / max(patch.plane_area, 1e-300)
+    across = float(np.sort(surface.extent)[-1])
+    if flipped.mean() > 0.02 or not 0.6 < ratio < 1.6 or size > across:
+        raise PlacementError(
+            f"the element ({size:.3g} mm across) does not fit on the surface here: bent onto "
+            f"it, it would fold or wrap over itself (the part is {across:.3g} mm across at "
+            f"most). Use a smaller element or scale."
+        )
+
+
+def log_coords(
+    surface: Surface,
+    origin: SurfacePoint,
+    x_axis: np.ndarray,
+    y_axis: np.ndarray,
+    target: np.ndarray,
+    tol: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Plane coordinates of a surface point in the chart at ``origin`` (inverse exp map).
+
+    Newton's method on the exponential map, started from the tangent-plane projection.
+
+    Parameters
+    ----------
+    target : (3,) float
+      A point on the surface.
+
+    Returns
+    -------
+    uv : (2,) float
+      ``exp_map(uv) == target`` to within ``tol``.
+    jacobian : (3, 2) float
+      d exp / d uv at ``uv``: the chart's axes at the target, for carrying directions.
+    """
+    target = np.asarray(target, dtype=np.float64)
+    start = surface.point(origin)
+    tol = 1e-9 * surface.scale if tol is None else tol
+    h = 1e-5 * surface.scale
+    d = target - start
+    uv = np.array([d @ x_axis, d @ y_axis])
+    jac = np.stack([x_axis, y_axis], axis=1)
+    for _ in range(12):
+        probe = np.stack([uv, uv + np.array([h, 0.0]), uv + np.array([0.0, h])])
+        q = surface.exp_map(origin, x_axis, y_axis, probe)[0]
+        jac = np.stack([(q[1] - q[0]) / h, (q[2] - q[0]) / h], axis=1)
+        r = target - q[0]
+        if np.linalg.norm(r) < tol:
+            break
+        step, *_ = np.linalg.lstsq(jac, r, rcond=None)
+        uv = uv + step
+    return uv, jac
+
+
+def in_chart(
+    geom: shapely.Geometry,
+    uv: np.ndarray,
+    jacobian: np.ndarray,
+    direction: np.ndarray,
+    scale: float,
+) -> shapely.Geometry:
+    """Place an element's plane geometry into another chart.
+
+    Parameters
+    ----------
+    geom : shapely geometry
+      The element in its own plane (unscaled).
+    uv : (2,) float
+      Its anchor in the chart.
+    jacobian : (3, 2) float
+      The chart's axes at the anchor (from :func:`log_coords`).
+    direction : (3,) float
+      The element's own x axis at its anchor.
+    scale : float
+    """
+    a, *_ = np.linalg.lstsq(jacobian, direction, rcond=None)
+    angle = float(np.degrees(np.arctan2(a[1], a[0])))
+    g = affinity.scale(geom, scale, scale, origin=(0.0, 0.0))
+    g = affinity.rotate(g, angle, origin=(0.0, 0.0))
+    return affinity.translate(g, float(uv[0]), float(uv[1]))
