@@ -23,7 +23,7 @@ import numpy as np
 import trimesh
 
 import tabby_widget as tw
-from tabby_widget.build import footprints, offsets, prism, surface_manifold
+from tabby_widget.build import footprints, solids, surface_manifold
 
 
 def fibonacci_points(n: int, radius: float) -> np.ndarray:
@@ -60,11 +60,10 @@ def run(surface: tw.Surface, n: int, naive_limit: int) -> dict[str, float]:
     # the same prisms, prebuilt, for the floor and the naive loop
     patches = [design.patch(p) for p in design.placements]
     prints = footprints(surface, design.placements, patches, design.texture_settings.min_gap)
-    parts = []
-    for fp in prints:
-        lo, hi = offsets(surface, design.texture_settings, fp.patch, "element")
-        v, f = prism(fp.patch, lo, hi)
-        parts.append(m3d.Manifold(m3d.Mesh64(vert_properties=v, tri_verts=f.astype(np.uint64))))
+    parts = [
+        m3d.Manifold(m3d.Mesh64(vert_properties=v, tri_verts=f.astype(np.uint64)))
+        for v, f in solids(surface, design.texture_settings, prints)
+    ]
     body = surface_manifold(surface)
     t0 = time.perf_counter()
     floor = m3d.Manifold.batch_boolean([body, *parts], m3d.OpType.Add)

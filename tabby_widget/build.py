@@ -181,7 +181,9 @@ def _geometry_in_chart(surface: Surface, anchor: Placement, other: Placement) ->
 
 
 # ---------------------------------------------------------------------- prisms
-def prism(patch: Patch, low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def prism(
+    patch: Patch, low: np.ndarray, high: np.ndarray, hidden: str | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """A closed solid between two offsets of a patch along its normals.
 
     Parameters
@@ -189,21 +191,26 @@ def prism(patch: Patch, low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, 
     patch : Patch
     low, high : (n,) float
       Signed offsets of the floor and the top per vertex (``low < high``).
+    hidden : {'floor', 'top', None}
+      A side that ends up inside the body (a bump's floor) or in the air (a deboss
+      cutter's top) is never seen, so it uses the patch's coarse cap: fewer triangles
+      for the boolean.
 
     Returns
     -------
     vertices : (2n, 3) float
       Floor vertices first, then top vertices.
-    faces : (2m + 2k, 3) int
+    faces : (f, 3) int
       Outward-wound triangles.
     """
     n = len(patch.points)
     floor = patch.points + low[:, None] * patch.normals
     top = patch.points + high[:, None] * patch.normals
-    tri = patch.triangles
+    floor_tri = patch.cap if hidden == "floor" else patch.triangles
+    top_tri = patch.cap if hidden == "top" else patch.triangles
     a, b = patch.boundary[:, 0], patch.boundary[:, 1]
     walls = np.concatenate([np.stack([a, b, b + n], 1), np.stack([a, b + n, a + n], 1)])
-    faces = np.concatenate([tri + n, tri[:, ::-1], walls])
+    faces = np.concatenate([top_tri + n, floor_tri[:, ::-1], walls])
     return np.concatenate([floor, top]), faces
 
 
@@ -263,6 +270,9 @@ def offsets(
     raise BuildError(f"unknown texture kind {kind!r}")  # pragma: no cover - validated earlier
 
 
+#: Which side of each kind's solid nobody sees (see :func:`prism`).
+HIDDEN_SIDE = {"bump": "floor", "deboss": "top"}
+
 #: A closed triangle mesh: vertices (n, 3) float, faces (m, 3) int.
 Prism = tuple[np.ndarray, np.ndarray]
 
@@ -273,7 +283,7 @@ def solids(surface: Surface, texture: Texture, prints: Sequence[Footprint]) -> l
     for fp in prints:
         label = "element #" + ", #".join(str(k + 1) for k in fp.members)
         low, high = offsets(surface, texture, fp.patch, label)
-        out.append(prism(fp.patch, low, high))
+        out.append(prism(fp.patch, low, high, HIDDEN_SIDE.get(texture.kind)))
     return out
 
 
@@ -293,7 +303,7 @@ def combine(surface: Surface, texture: Texture, parts: Sequence[Prism]) -> trime
         layers = [_pack_layer([parts[i] for i in layer]) for layer in _layers(parts)]
         op = m3d.OpType.Add if texture.kind == "bump" else m3d.OpType.Subtract
         solid = m3d.Manifold.batch_boolean([body, *layers], op)
-    if solid.status() != m3d.Error.NoError or solid.is_empty():
+    if solid.status() != m3d.Error.NoError or solid.is_empty() or solid.volume() <= 0:
         raise BuildError(f"the boolean failed ({solid.status().name})")
     return from_manifold(solid)
 
@@ -348,12 +358,14 @@ def build_solid(
     patches: Sequence[Patch],
     texture: Texture,
 ) -> trimesh.Trimesh:
-    """The textured solid: watertight and a volume, or :class:`BuildError`."""
+    """The textured solid: watertight and a volume, or :class:`BuildError`.
+
+    manifold3d guarantees a closed, consistently wound result when its status is clean,
+    so no second (and as slow as the boolean) check runs here; exports read their file
+    back and check it in full (:func:`tabby_widget.io.write_solid`).
+    """
     prints = footprints(surface, placements, patches, texture.min_gap)
-    mesh = combine(surface, texture, solids(surface, texture, prints))
-    if not (mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0):
-        raise BuildError("the textured solid is not watertight")  # manifold3d guarantees it
-    return mesh
+    return combine(surface, texture, solids(surface, texture, prints))
 
 
 def texture_summary(texture: Texture) -> str:

@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import shapely
 import trimesh
 
 from . import log as oplog
@@ -206,7 +207,9 @@ class Design:
         patch = self._patches.get(key)
         if patch is None:
             x, y, _ = self.surface.tangent_frame(placement.at, placement.rotation)
-            geom = placement.element.scaled(placement.scale).geometry
+            geom = placement.element.geometry
+            if placement.scale != 1.0:
+                geom = shapely.affinity.scale(geom, placement.scale, placement.scale, origin=(0, 0))
             patch = map_patch(self.surface, placement.at, x, y, geom)
             self._patches[key] = patch
         return patch

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
+import triangle as tr
 from shapely import affinity
 
 from .errors import PlacementError
@@ -39,6 +40,9 @@ class Patch:
       Surface face of each vertex.
     boundary : (k, 2) int
       Outline edges, oriented with the patch on their left.
+    cap : (c, 3) int
+      A coarse triangulation of the same outline using only boundary vertices, for
+      faces of a solid that end up hidden inside the body (a bump's floor).
     """
 
     uv: np.ndarray
@@ -47,6 +51,7 @@ class Patch:
     normals: np.ndarray
     faces: np.ndarray
     boundary: np.ndarray
+    cap: np.ndarray
 
     @property
     def area(self) -> float:
@@ -76,13 +81,12 @@ def default_max_edge(geom: shapely.Geometry) -> float:
     return max(x1 - x0, y1 - y0) / 4.0
 
 
-_PLANE_MESHES: dict[tuple[bytes, float | None], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+PlaneMesh = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+_PLANE_MESHES: dict[tuple[bytes, float | None], PlaneMesh] = {}
 
 
-def plane_mesh(
-    geom: shapely.Geometry, max_edge: float | None = None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``uv (n, 2), triangles (m, 3), boundary (k, 2)`` of a footprint, memoised.
+def plane_mesh(geom: shapely.Geometry, max_edge: float | None = None) -> PlaneMesh:
+    """``uv (n, 2), triangles (m, 3), boundary (k, 2), cap (c, 3)`` of a footprint, memoised.
 
     Patterns repeat one element many times; triangulating it once matters (2 ms each).
     """
@@ -91,13 +95,36 @@ def plane_mesh(
     if hit is None:
         edge = max_edge if max_edge is not None else default_max_edge(geom)
         uv, tri = triangulate(geom, edge, PATCH_MIN_ANGLE)
-        hit = (uv, tri, boundary_edges(tri))
+        boundary = boundary_edges(tri)
+        hit = (uv, tri, boundary, _cap(geom, uv, tri, boundary))
         for a in hit:
             a.flags.writeable = False
         if len(_PLANE_MESHES) > 256:
             _PLANE_MESHES.clear()
         _PLANE_MESHES[key] = hit
     return hit
+
+
+def _cap(
+    geom: shapely.Geometry, uv: np.ndarray, fine: np.ndarray, boundary: np.ndarray
+) -> np.ndarray:
+    """Constrained triangulation of the outline vertices alone (no interior points).
+
+    Falls back to the fine triangles ``fine`` if Triangle needs extra points.
+    """
+    verts = np.unique(boundary)
+    local = np.searchsorted(verts, boundary)
+    out = tr.triangulate({"vertices": uv[verts], "segments": local}, "pQ")
+    if len(out["vertices"]) != len(verts):
+        return fine
+    tri = verts[np.asarray(out["triangles"], dtype=np.int64)]
+    c = uv[tri].mean(axis=1)
+    tri = tri[shapely.contains_xy(geom, c[:, 0], c[:, 1])]
+    t = uv[tri]
+    ccw = (t[:, 1, 0] - t[:, 0, 0]) * (t[:, 2, 1] - t[:, 0, 1]) - (t[:, 1, 1] - t[:, 0, 1]) * (
+        t[:, 2, 0] - t[:, 0, 0]
+    ) > 0
+    return np.where(ccw[:, None], tri, tri[:, ::-1])
 
 
 def map_patch(
@@ -116,10 +143,10 @@ def map_patch(
       When the bent patch folds over itself or stretches badly: the element does not fit
       on the surface there.
     """
-    uv, tri, boundary = plane_mesh(geom, max_edge)
+    uv, tri, boundary, cap = plane_mesh(geom, max_edge)
     points, faces, bary = surface.exp_map(origin, x_axis, y_axis, uv)
     normals = surface.normals(faces, bary)
-    patch = Patch(uv, tri, points, normals, faces, boundary)
+    patch = Patch(uv, tri, points, normals, faces, boundary, cap)
     _check_patch(surface, patch, geom)
     return patch
 
@@ -131,8 +158,9 @@ def _check_patch(surface: Surface, patch: Patch, geom: shapely.Geometry) -> None
     t = patch.points[patch.triangles]
     tri_n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
     n_mid = patch.normals[patch.triangles].sum(axis=1)
-    flipped = np.einsum("ij,ij->i", tri_n, n_mid) <= 0.0
-    ratio = patch.area / max(patch.plane_area, 1e-300)
+    flipped = (tri_n * n_mid).sum(axis=1) <= 0.0
+    area = 0.5 * float(np.sqrt((tri_n * tri_n).sum(axis=1)).sum())
+    ratio = area / max(patch.plane_area, 1e-300)
     across = float(np.sort(surface.extent)[-1])
     if flipped.mean() > 0.02 or not 0.6 < ratio < 1.6 or size > across:
         raise PlacementError(

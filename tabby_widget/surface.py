@@ -230,8 +230,17 @@ class Surface:
     def barycentric(self, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
         """(n, 3) barycentric coordinates of ``points (n, 3)`` in ``faces (n,)``, clamped."""
         tri = self.vertices[self.faces[faces]]
-        bary = trimesh.triangles.points_to_barycentric(tri, points)
-        bary = np.clip(bary, 0.0, None)
+        a = tri[:, 0]
+        e0, e1, d = tri[:, 1] - a, tri[:, 2] - a, points - a
+        d00 = (e0 * e0).sum(axis=1)
+        d01 = (e0 * e1).sum(axis=1)
+        d11 = (e1 * e1).sum(axis=1)
+        d20 = (d * e0).sum(axis=1)
+        d21 = (d * e1).sum(axis=1)
+        denom = d00 * d11 - d01 * d01
+        v = (d11 * d20 - d01 * d21) / denom
+        w = (d00 * d21 - d01 * d20) / denom
+        bary = np.clip(np.stack([1.0 - v - w, v, w], axis=1), 0.0, None)
         return bary / bary.sum(axis=1, keepdims=True)
 
     def snap(self, at: Any) -> SurfacePoint:
@@ -379,12 +388,7 @@ class Surface:
         bary0 = np.asarray(origin.bary)
         trace = self.tracer.bound_tracer.trace_geodesic_from_face
         big = 2**62
-        ends = np.empty((len(uv), 3))
-        for i, v in enumerate(vec):
-            if v @ v == 0.0:
-                ends[i] = start
-            else:
-                ends[i] = trace(origin.face, bary0, v, big)[-1]
+        ends = np.array([trace(origin.face, bary0, v, big)[-1] if v.any() else start for v in vec])
         points, faces, bary = self.closest(ends)
         return points, faces, bary
 
