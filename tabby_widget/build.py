@@ -24,6 +24,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from ._checks import number
 from .errors import BuildError
 from .geodesic import Patch, in_chart, log_coords, map_patch
 from .io import from_manifold, to_manifold
@@ -80,8 +81,8 @@ class Texture:
         for key, value in params.items():
             if value is None and allowed[key] is None:
                 continue
-            values[key] = _positive(key, value)
-        return cls(kind, values, _positive("min_gap", min_gap, allow_zero=True))
+            values[key] = number(value, key, BuildError)
+        return cls(kind, values, number(min_gap, "min_gap", BuildError, allow_zero=True))
 
     def __hash__(self) -> int:
         return hash((self.kind, tuple(sorted(self.params.items())), self.min_gap))
@@ -93,16 +94,6 @@ class Texture:
     def from_dict(cls, d: dict[str, Any]) -> Texture:
         d = dict(d)
         return cls.make(d.pop("kind"), **d)
-
-
-def _positive(name: str, value: Any, allow_zero: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise BuildError(f"{name} must be a number of mm, got {value!r}") from None
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise BuildError(f"{name} must be a positive finite number of mm, got {value!r}")
-    return v
 
 
 # ------------------------------------------------------------------ footprints

@@ -13,7 +13,6 @@ The widget and the headless API run these very same operations, which is what ma
 from __future__ import annotations
 
 import json
-import math
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -25,6 +24,7 @@ import shapely
 import trimesh
 
 from . import log as oplog
+from ._checks import number
 from .build import Texture, build_solid
 from .elements import Element
 from .errors import LogError, PlacementError, TabbyError
@@ -95,17 +95,6 @@ class DesignState:
     selected: int | None = None
     texture: Texture = field(default_factory=Texture.make)
     next_id: int = 1
-
-
-def _finite(name: str, value: Any, positive: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise PlacementError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v) or (positive and v <= 0):
-        kind = "a positive finite" if positive else "a finite"
-        raise PlacementError(f"{name} must be {kind} number, got {value!r}")
-    return v
 
 
 class Design:
@@ -230,8 +219,8 @@ class Design:
         """A validated placement (its footprint mapped, so it is known to fit)."""
         if not isinstance(element, Element):
             raise PlacementError(f"place needs a tw.Element, got {type(element).__name__}")
-        rot = _finite("rotation", rotation)
-        sc = _finite("scale", scale, positive=True)
+        rot = number(rotation, "rotation", PlacementError, positive=False)
+        sc = number(scale, "scale", PlacementError)
         sp = self.surface.snap(at)
         xyz = self.surface.point(sp)
         n = self.surface.normal(sp)

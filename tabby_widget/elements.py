@@ -30,6 +30,7 @@ from shapely.geometry import GeometryCollection, MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.geometry.polygon import orient
 
+from ._checks import number, shown
 from .errors import ElementError
 from .triangulate import triangulate as _triangulate
 
@@ -124,7 +125,7 @@ class Element:
         segments : int
             Number of outline vertices, at least 3.
         """
-        radius = _positive(radius, "radius")
+        radius = number(radius, "radius", ElementError)
         segments = _count(segments, "segments", 3)
         angle = 2.0 * np.pi * np.arange(segments) / segments
         xy = radius * np.column_stack([np.cos(angle), np.sin(angle)])
@@ -140,8 +141,8 @@ class Element:
         width, height : float
             Side lengths along x and y, mesh units.
         """
-        width = _positive(width, "width")
-        height = _positive(height, "height")
+        width = number(width, "width", ElementError)
+        height = number(height, "height", ElementError)
         w, h = width / 2.0, height / 2.0
         xy = np.array([[-w, -h], [w, -h], [w, h], [-w, h]])
         spec = {"kind": "rectangle", "width": width, "height": height}
@@ -159,7 +160,7 @@ class Element:
             Circumradius, mesh units.
         """
         n = _count(n, "n", 3)
-        radius = _positive(radius, "radius")
+        radius = number(radius, "radius", ElementError)
         angle = -np.pi / 2.0 + np.pi / n + 2.0 * np.pi * np.arange(n) / n
         xy = radius * np.column_stack([np.cos(angle), np.sin(angle)])
         spec = {"kind": "polygon", "n": n, "radius": radius}
@@ -181,8 +182,8 @@ class Element:
             Distance of the inner corners from the centre, smaller than ``outer``.
         """
         points = _count(points, "points", 3)
-        outer = _positive(outer, "outer")
-        inner = _positive(inner, "inner")
+        outer = number(outer, "outer", ElementError)
+        inner = number(inner, "inner", ElementError)
         if not inner < outer:
             raise ElementError(
                 f"a star's inner radius must be smaller than its outer radius, "
@@ -257,7 +258,7 @@ class Element:
         ElementError
             If the file cannot be read, is not SVG, or has no closed shape with area.
         """
-        size = _positive(size, "size")
+        size = number(size, "size", ElementError)
         label, name, stream = _svg_source(source)
         geometry, warnings = _svg_geometry(stream, label)
         geometry, dropped = _drop_tiny(geometry)
@@ -367,7 +368,7 @@ class Element:
         s : float
             Positive finite scale factor. Presets stay presets (their sizes scale).
         """
-        s = _positive(s, "scale factor")
+        s = number(s, "scale factor", ElementError)
         if self._spec is not None:
             kind = self._spec["kind"]
             params = {k: self._spec[k] for k in PRESETS[kind]}
@@ -487,30 +488,6 @@ class Element:
 # ---------------------------------------------------------------------- validation
 
 
-def _number_text(value: Any) -> str:
-    """How a rejected value is shown in a message."""
-    if isinstance(value, (bool, np.bool_)):
-        return repr(bool(value))
-    if isinstance(value, (int, np.integer)):
-        return str(int(value))
-    if isinstance(value, (float, np.floating)):
-        return repr(float(value))
-    return repr(value)
-
-
-def _positive(value: Any, name: str) -> float:
-    """``value`` as a float, or ElementError unless it is a positive finite number."""
-    number = math.nan
-    if not isinstance(value, (bool, np.bool_, str, bytes)):
-        try:
-            number = float(value)
-        except (TypeError, ValueError):
-            number = math.nan
-    if not (math.isfinite(number) and number > 0):
-        raise ElementError(f"{name} must be a positive finite number, got {_number_text(value)}")
-    return number
-
-
 def _count(value: Any, name: str, minimum: int) -> int:
     """``value`` as an int, or ElementError unless it is a whole number >= ``minimum``."""
     whole = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
@@ -518,7 +495,7 @@ def _count(value: Any, name: str, minimum: int) -> int:
     number = int(value) if whole or (integral and value == int(value)) else None
     if number is None or number < minimum:
         raise ElementError(
-            f"{name} must be a whole number of at least {minimum}, got {_number_text(value)}"
+            f"{name} must be a whole number of at least {minimum}, got {shown(value)}"
         )
     if number > MAX_VERTICES:
         raise ElementError(f"{name} must be at most {MAX_VERTICES}, got {number}")

@@ -32,6 +32,7 @@ from collections.abc import Callable
 import numpy as np
 import trimesh
 
+from ._checks import number
 from .errors import MeshError
 
 __all__ = [
@@ -68,10 +69,10 @@ def plate(
     mesh : trimesh.Trimesh
         About ``4 * width * depth / resolution**2`` faces (10,800 by default).
     """
-    width = _positive(width, "width")
-    depth = _positive(depth, "depth")
-    thickness = _positive(thickness, "thickness")
-    h = _positive(resolution, "resolution")
+    width = number(width, "width", MeshError)
+    depth = number(depth, "depth", MeshError)
+    thickness = number(thickness, "thickness", MeshError)
+    h = number(resolution, "resolution", MeshError)
     axes = [_even(-s / 2.0, s / 2.0, h) for s in (width, depth, thickness)]
     vertices, faces = _box_surface(axes)
     params = {"width": width, "depth": depth, "thickness": thickness, "resolution": h}
@@ -103,10 +104,10 @@ def cylinder_grip(
     mesh : trimesh.Trimesh
         About 25,000 faces by default.
     """
-    radius = _positive(radius, "radius")
-    height = _positive(height, "height")
-    wall = _positive(wall, "wall")
-    h = _positive(resolution, "resolution")
+    radius = number(radius, "radius", MeshError)
+    height = number(height, "height", MeshError)
+    wall = number(wall, "wall", MeshError)
+    h = number(resolution, "resolution", MeshError)
     if not wall < radius:
         raise MeshError(f"the wall ({wall:g} mm) must be thinner than the radius ({radius:g} mm)")
     inner, z = radius - wall, height / 2.0
@@ -131,8 +132,8 @@ def sphere(radius: float = 20.0, resolution: float = 1.0) -> trimesh.Trimesh:
     mesh : trimesh.Trimesh
         ``20 * 4**level`` faces: 20,480 by default.
     """
-    radius = _positive(radius, "radius")
-    h = _positive(resolution, "resolution")
+    radius = number(radius, "radius", MeshError)
+    h = number(resolution, "resolution", MeshError)
     level = 0
     # the longest icosphere edge is about 1.14 R / 2**level (1.05 R at level 0)
     while level < 7 and 1.15 * radius / 2**level > h:
@@ -168,9 +169,9 @@ def cone(
     mesh : trimesh.Trimesh
         About 9,500 faces by default.
     """
-    radius = _positive(radius, "radius")
-    height = _positive(height, "height")
-    h = _positive(resolution, "resolution")
+    radius = number(radius, "radius", MeshError)
+    height = number(height, "height", MeshError)
+    h = number(resolution, "resolution", MeshError)
     top = float(top_radius)
     if not (math.isfinite(top) and top >= 0):
         raise MeshError(f"top_radius must be a finite number >= 0, got {top_radius!r}")
@@ -211,11 +212,11 @@ def lampshade(
     mesh : trimesh.Trimesh
         About 21,000 faces by default.
     """
-    r0 = _positive(bottom_radius, "bottom_radius")
-    r1 = _positive(top_radius, "top_radius")
-    height = _positive(height, "height")
-    wall = _positive(wall, "wall")
-    h = _positive(resolution, "resolution")
+    r0 = number(bottom_radius, "bottom_radius", MeshError)
+    r1 = number(top_radius, "top_radius", MeshError)
+    height = number(height, "height", MeshError)
+    wall = number(wall, "wall", MeshError)
+    h = number(resolution, "resolution", MeshError)
     rim = wall * math.hypot(r0 - r1, height) / height
     if not rim < min(r0, r1):
         raise MeshError(
@@ -271,11 +272,11 @@ def phone_case(
     mesh : trimesh.Trimesh
         About 21,000 faces by default.
     """
-    width = _positive(width, "width")
-    height = _positive(height, "height")
-    depth = _positive(depth, "depth")
-    corner_asked = _positive(corner, "corner")
-    h = _positive(resolution, "resolution")
+    width = number(width, "width", MeshError)
+    height = number(height, "height", MeshError)
+    depth = number(depth, "depth", MeshError)
+    corner_asked = number(corner, "corner", MeshError)
+    h = number(resolution, "resolution", MeshError)
     f = depth / 2.0
     corner = max(corner_asked, f)
     if not corner <= min(width, height) / 2.0:
@@ -350,17 +351,6 @@ def get(name: str, **params: float) -> trimesh.Trimesh:
 
 
 # ---------------------------------------------------------------------- helpers
-
-
-def _positive(value: float, name: str) -> float:
-    """``value`` as a float, or MeshError unless it is positive and finite."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        number = math.nan
-    if isinstance(value, bool) or not (math.isfinite(number) and number > 0):
-        raise MeshError(f"{name} must be a positive finite number, got {value!r}")
-    return number
 
 
 def _mesh(

@@ -21,6 +21,7 @@ from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.geometry.polygon import orient
 
+from ._checks import number
 from .errors import ElementError
 
 __all__ = ["boundary_edges", "triangulate"]
@@ -64,7 +65,7 @@ def triangulate(
     """
     polygons = _polygons(geom)
     if max_edge is not None:
-        max_edge = _positive(max_edge, "max_edge")
+        max_edge = number(max_edge, "max_edge", ElementError)
     region = MultiPolygon(polygons) if len(polygons) > 1 else polygons[0]
     if not region.is_valid:
         raise ElementError(
@@ -114,17 +115,6 @@ def boundary_edges(faces: np.ndarray) -> np.ndarray:
     key = np.sort(edges, axis=1)
     _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
     return edges[counts[inverse.reshape(-1)] == 1]
-
-
-def _positive(value: float, name: str) -> float:
-    """Return ``value`` as a float, or raise if it is not positive and finite."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        number = math.nan
-    if not (math.isfinite(number) and number > 0):
-        raise ElementError(f"{name} must be a positive finite number, got {value!r}")
-    return number
 
 
 def _polygons(geom: BaseGeometry) -> list[Polygon]:
