@@ -8,7 +8,8 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 BUNDLE := tabby_widget/static/widget.js
-JS_SRC := $(wildcard js/src/*.ts) js/package.json js/package-lock.json js/build.mjs
+JS_SRC := $(filter-out %.test.ts,$(wildcard js/src/*.ts)) js/package.json js/package-lock.json \
+          js/build.mjs js/tsconfig.json
 
 .PHONY: lab test setup system lint check-js bench clean
 

@@ -1,0 +1,26 @@
+// The part of anywidget's model interface the view uses. Trait values are typed
+// `unknown` on purpose: the view checks everything it reads before drawing it.
+
+export type Handler = (...args: unknown[]) => void;
+
+export interface AnyModel {
+  get(name: string): unknown;
+  on(event: string, handler: Handler): void;
+  off(event?: string | null, handler?: Handler | null): void;
+  send(content: unknown, callbacks?: unknown, buffers?: ArrayBuffer[] | ArrayBufferView[]): void;
+}
+
+/** The names of the traits `tabby_widget.TabbyWidget` syncs to the view. */
+export const TRAITS = {
+  meshVertices: "mesh_vertices",
+  meshFaces: "mesh_faces",
+  shadowsVertices: "shadows_vertices",
+  shadowsFaces: "shadows_faces",
+  placements: "placements",
+  selected: "selected",
+  error: "error",
+  logLength: "log_length",
+  canUndo: "can_undo",
+  canRedo: "can_redo",
+  height: "height",
+} as const;

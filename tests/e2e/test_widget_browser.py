@@ -1,0 +1,166 @@
+"""The widget in a real JupyterLab, driven like a person would: open, run, click, undo.
+
+Set ``TABBY_SCREENSHOT=1`` to also save the view to ``docs/screenshot.png`` (for the README).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+import uuid
+from pathlib import Path
+from typing import Any
+
+import pytest
+from playwright.sync_api import Locator, Page, expect
+
+from .conftest import NOTEBOOK, REPO, Lab
+
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]
+
+ROOT = '[data-testid="tabby-root"]'
+READY_TIMEOUT_MS = 90_000  # kernel start, imports, sample mesh, first frame
+STATE_TIMEOUT_MS = 20_000
+GRID_CODE = """import numpy as np
+angles = np.radians([-72.0, -52.0, -32.0])
+points = [(15 * np.cos(a), 15 * np.sin(a), z) for z in (-14.0, 0.0, 14.0) for a in angles]
+w.design.place(tw.Element.circle(radius=2.5), at=points[0])
+for p in points[1:]:
+    w.design.paste(at=p)
+print(f"placements={len(w.design.placements)}")"""
+
+# Samples the canvas through a 2D canvas: how many distinct colours, how much is drawn on.
+PIXEL_STATS = """
+(canvas) => {
+  const c = document.createElement("canvas");
+  c.width = canvas.width;
+  c.height = canvas.height;
+  const ctx = c.getContext("2d");
+  ctx.drawImage(canvas, 0, 0);
+  const data = ctx.getImageData(0, 0, c.width, c.height).data;
+  const colours = new Set();
+  let samples = 0;
+  let drawn = 0;
+  for (let i = 0; i < data.length; i += 4 * 13) {
+    samples++;
+    if (data[i + 3] > 0) drawn++;
+    colours.add(`${data[i] >> 2},${data[i + 1] >> 2},${data[i + 2] >> 2},${data[i + 3] >> 6}`);
+  }
+  return { width: c.width, height: c.height, colours: colours.size, drawn: drawn / samples };
+}
+"""
+
+
+def open_notebook(lab: Lab, page: Page, name: str) -> None:
+    """Open a notebook whose kernel is already running, and wait until it is idle."""
+    lab.start_kernel(name)
+    page.goto(lab.notebook_url(name, uuid.uuid4().hex))
+    page.locator(".jp-Notebook").wait_for(timeout=60_000)
+    expect(
+        page.locator('.jp-Notebook-ExecutionIndicator[data-status="idle"]'),
+        "the notebook's kernel never became idle",
+    ).to_be_visible(timeout=60_000)
+
+
+def run_all_cells(page: Page) -> None:
+    page.get_by_role("menuitem", name="Run", exact=True).click()
+    page.locator('.lm-Menu-item[data-command="runmenu:run-all"]').click()
+
+
+def run_cell(page: Page, index: int, expected: str, code: str | None = None) -> None:
+    """Run code cell ``index`` (Ctrl+Enter), after replacing its code with ``code`` if given,
+    and wait until its output reads ``expected``."""
+    cell = page.locator(".jp-Notebook .jp-Cell").nth(index)
+    cell.locator(".jp-InputArea-editor").click()
+    if code is not None:
+        page.keyboard.press("Control+a")
+        page.keyboard.insert_text(code)
+    page.keyboard.press("Control+Enter")
+    expect(
+        cell.locator(".jp-OutputArea-output"),
+        f"kernel-side check: cell {index} should print {expected!r}",
+    ).to_have_text(expected, timeout=STATE_TIMEOUT_MS)
+
+
+def point_on_surface(page: Page, root: Locator, canvas: Locator) -> tuple[float, float]:
+    """A canvas position over the part, found by hovering like a person: the view shows a
+    cursor dot (and sets ``data-hover="1"``) only where its ray hits the surface."""
+    box = canvas.bounding_box()
+    assert box is not None, "the canvas has no layout box"
+    cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    offsets = [(0, 0)] + [(dx, dy) for dx in (-60, 0, 60) for dy in (-60, 0, 60) if dx or dy]
+    for dx, dy in offsets:
+        x, y = cx + dx, cy + dy
+        page.mouse.move(x, y)
+        deadline = time.monotonic() + 1.0
+        while time.monotonic() < deadline:
+            if root.get_attribute("data-hover") == "1":
+                return x, y
+            page.wait_for_timeout(50)
+    pytest.fail("no point of the canvas is over the part (the hover ray never hit the surface)")
+
+
+def test_click_places_and_ctrl_z_undoes(lab: Lab, page: Page, tmp_path: Path) -> None:
+    open_notebook(lab, page, NOTEBOOK.name)
+    run_all_cells(page)
+
+    root = page.locator(ROOT)
+    expect(root, "the widget never drew its first frame").to_have_attribute(
+        "data-ready", "1", timeout=READY_TIMEOUT_MS
+    )
+    canvas = root.locator('[data-testid="tabby-canvas"]')
+    status = root.locator('[data-testid="tabby-status"]')
+    expect(status).to_contain_text("0 placements")
+
+    stats: dict[str, Any] = canvas.evaluate(PIXEL_STATS)
+    assert stats["width"] > 100 and stats["height"] > 100, stats
+    assert stats["colours"] >= 8, f"the canvas is (nearly) one colour: {stats}"
+    assert 0.05 < stats["drawn"] < 0.95, f"the part should cover some of the canvas: {stats}"
+
+    # A click on the part: one intent, one placement in the kernel, drawn back in the view.
+    x, y = point_on_surface(page, root, canvas)
+    page.mouse.click(x, y)
+    expect(root, "the click did not come back as a placement").to_have_attribute(
+        "data-placements", "1", timeout=STATE_TIMEOUT_MS
+    )
+    expect(status).to_contain_text("1 placement")
+    expect(root.locator('[data-testid="tabby-error"]')).to_have_text("")
+    run_cell(page, 2, "placements=1")
+
+    # Ctrl+Z in the widget (focused by a click on its toolbar, not on the part).
+    status.click()
+    page.keyboard.press("Control+z")
+    expect(root, "Ctrl+Z did not undo the placement").to_have_attribute(
+        "data-placements", "0", timeout=STATE_TIMEOUT_MS
+    )
+    run_cell(page, 2, "placements=0")
+    # ...and the notebook itself was left alone (Z in command mode undoes cell edits).
+    expect(page.locator(".jp-Notebook .jp-Cell")).to_have_count(3)
+
+    # The toolbar does the same as the keys.
+    redo = root.locator('[data-testid="tabby-redo"]')
+    expect(redo).to_be_enabled()
+    redo.click()
+    expect(root).to_have_attribute("data-placements", "1", timeout=STATE_TIMEOUT_MS)
+    root.locator('[data-testid="tabby-delete"]').click()
+    expect(root).to_have_attribute("data-placements", "0", timeout=STATE_TIMEOUT_MS)
+    run_cell(page, 2, "placements=0")
+
+    # Python cells edit the same design, and the view follows (3x3 bumps facing the camera).
+    run_cell(page, 2, "placements=9", code=GRID_CODE)
+    expect(root, "the view did not follow the design's Python API").to_have_attribute(
+        "data-placements", "9", timeout=STATE_TIMEOUT_MS
+    )
+    expect(status).to_contain_text("9 placements")
+    page.mouse.move(0, 0)  # no cursor dot in the picture
+    page.wait_for_timeout(300)
+    shot = tmp_path / "widget.png"
+    root.screenshot(path=str(shot))
+    if os.environ.get("TABBY_SCREENSHOT") == "1":
+        docs = REPO / "docs"
+        docs.mkdir(exist_ok=True)
+        shutil.copy(shot, docs / "screenshot.png")
+
+    errors = [line for line in lab.console if line.startswith("[pageerror]")]
+    assert not errors, "\n".join(errors)

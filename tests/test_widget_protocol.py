@@ -1,0 +1,415 @@
+"""The widget's kernel side: traits it publishes and every message the view can send.
+
+The message handler is called directly (as the comm would call it), with good and
+malformed messages. A refused message must leave the design and the traits as they were,
+say why in ``error`` and answer ``{"type": "error", "id": ...}``; nothing may raise.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import tabby_widget as tw
+from tabby_widget import widget as widget_module
+from tabby_widget.widget import TabbyWidget, parse_intent
+
+
+class Harness:
+    """A widget on a fresh design, with the replies it sends collected."""
+
+    def __init__(self, surface: tw.Surface, **kwargs: Any) -> None:
+        self.design = tw.Design(surface)
+        self.widget = TabbyWidget(self.design, **kwargs)
+        self.replies: list[dict[str, Any]] = []
+        self.widget.send = lambda content, buffers=None: self.replies.append(content)
+
+    def send(self, content: Any, buffers: list[Any] | None = None) -> dict[str, Any]:
+        """Deliver one message as the comm would; returns the reply."""
+        before = len(self.replies)
+        self.widget._on_msg(self.widget, content, buffers or [])
+        assert len(self.replies) == before + 1, "every message gets exactly one reply"
+        return self.replies[-1]
+
+    def snapshot(self) -> tuple[Any, ...]:
+        w = self.widget
+        return (
+            self.design.state,
+            len(self.design.log),
+            w.shadows_vertices,
+            w.shadows_faces,
+            w.placements,
+            w.selected,
+            w.log_length,
+        )
+
+
+def surface_point(surface: tw.Surface, xyz: tuple[float, float, float]) -> tuple[list[float], int]:
+    """A point exactly on the surface near ``xyz``, and its face: what a ray hit gives."""
+    sp = surface.snap(xyz)
+    return surface.point(sp).tolist(), sp.face
+
+
+@pytest.fixture
+def h(grip: tw.Surface) -> Harness:
+    return Harness(grip)
+
+
+def pick(h: Harness, xyz: tuple[float, float, float], rid: str = "r1") -> dict[str, Any]:
+    point, face = surface_point(h.design.surface, xyz)
+    return h.send({"type": "pick", "id": rid, "point": point, "face": face})
+
+
+# ---------------------------------------------------------------------- traits
+
+
+def test_mesh_traits_are_little_endian_float32_and_uint32(h: Harness) -> None:
+    s = h.design.surface
+    w = h.widget
+    assert isinstance(w.mesh_vertices, bytes) and isinstance(w.mesh_faces, bytes)
+    assert len(w.mesh_vertices) == s.vertices.shape[0] * 3 * 4
+    assert len(w.mesh_faces) == s.faces.shape[0] * 3 * 4
+    v = np.frombuffer(w.mesh_vertices, dtype="<f4").reshape(-1, 3)
+    f = np.frombuffer(w.mesh_faces, dtype="<u4").reshape(-1, 3)
+    np.testing.assert_allclose(v, s.vertices, rtol=1e-6, atol=1e-5)
+    np.testing.assert_array_equal(f, s.faces)
+
+
+def test_initial_state_is_empty(h: Harness) -> None:
+    w = h.widget
+    assert (w.shadows_vertices, w.shadows_faces, w.placements) == (b"", b"", [])
+    assert (w.selected, w.error, w.log_length, w.can_undo, w.can_redo) == (-1, "", 0, False, False)
+
+
+def test_default_element_is_a_circle_two_percent_of_the_part(h: Harness) -> None:
+    el = h.widget.element
+    assert el.name == "circle"
+    assert el.radius == pytest.approx(0.02 * h.design.surface.scale, rel=0.1)
+
+
+def shadow_arrays(w: TabbyWidget) -> tuple[np.ndarray, np.ndarray]:
+    assert len(w.shadows_vertices) % 12 == 0 and len(w.shadows_faces) % 12 == 0
+    v = np.frombuffer(w.shadows_vertices, dtype="<f4").reshape(-1, 3)
+    f = np.frombuffer(w.shadows_faces, dtype="<u4").reshape(-1, 3)
+    return v, f
+
+
+def test_shadows_are_merged_with_per_placement_face_ranges(h: Harness) -> None:
+    for i, z in enumerate((-15.0, 0.0, 15.0)):
+        assert pick(h, (15.0, 0.0, z), rid=f"p{i}")["type"] == "ack"
+    w = h.widget
+    v, f = shadow_arrays(w)
+    assert len(w.placements) == 3 and f.max() < len(v)
+    first = 0
+    for summary, p in zip(w.placements, h.design.placements, strict=True):
+        sv, sf = h.design.shadow(p)
+        assert summary["id"] == p.id and summary["element"] == p.element.name
+        assert summary["shadow"] == [first, len(sf)]
+        np.testing.assert_allclose(summary["point"], p.point)
+        ranged = f[first : first + len(sf)]
+        np.testing.assert_allclose(v[ranged], sv[sf], rtol=1e-5, atol=1e-4)
+        first += len(sf)
+    assert first == len(f)
+
+
+# ---------------------------------------------------------------------- good messages
+
+
+def test_first_click_places_the_element_then_clicks_paste_copies(h: Harness) -> None:
+    r = pick(h, (15.0, 0.0, 0.0), rid="a")
+    assert r == {"type": "ack", "id": "a", "message": "placed #1"}
+    first = h.design.placements[0]
+    np.testing.assert_allclose(
+        first.point, surface_point(h.design.surface, (15, 0, 0))[0], atol=1e-9
+    )
+    assert h.widget.selected == first.id and h.widget.log_length == 1
+    r = pick(h, (0.0, 15.0, 10.0), rid="b")
+    assert r["type"] == "ack" and r["message"] == "pasted a copy of #1 as #2"
+    second = h.design.placements[1]
+    assert second.element == first.element and h.widget.selected == second.id
+    assert [d["op"] for d in h.design.log] == ["place", "paste"]
+
+
+def test_click_on_a_placement_selects_it(h: Harness) -> None:
+    pick(h, (15.0, 0.0, 0.0))
+    pick(h, (0.0, 15.0, 0.0))
+    assert h.widget.selected == 2
+    # Slightly off the first one's centre, but on its footprint.
+    r = pick(h, (15.0, 0.3, 0.3), rid="s")
+    assert r["message"] == "selected #1" and h.widget.selected == 1
+    assert len(h.design.placements) == 2
+    r = pick(h, (15.0, 0.0, 0.0), rid="s2")
+    assert r["message"] == "#1 is already selected"
+    assert [d["op"] for d in h.design.log] == ["place", "paste", "select"]
+
+
+def test_click_on_the_far_side_of_a_thin_wall_does_not_select() -> None:
+    thin = tw.Surface(tw.samples.get("plate", thickness=1.0))
+    h = Harness(thin)
+    pick(h, (0.0, 0.0, 0.5))
+    assert h.widget.element.radius > 1.0  # so the bottom is within reach in 3D
+    r = pick(h, (0.0, 0.0, -0.5), rid="under")
+    assert r["message"] == "pasted a copy of #1 as #2", r
+
+
+def test_setting_the_element_makes_the_next_click_place_it(h: Harness) -> None:
+    pick(h, (15.0, 0.0, 0.0))
+    star = tw.Element.star(points=5, outer=2.0)
+    h.widget.element = star
+    assert pick(h, (0.0, 15.0, 0.0))["message"] == "placed #2"
+    assert h.design.placements[1].element == star
+    assert pick(h, (-15.0, 0.0, 0.0))["message"] == "pasted a copy of #2 as #3"
+
+
+def test_undo_redo_remove_and_select(h: Harness) -> None:
+    pick(h, (15.0, 0.0, 0.0))
+    pick(h, (0.0, 15.0, 0.0))
+    assert h.send({"type": "undo", "id": "u"}) == {"type": "ack", "id": "u", "message": "undone"}
+    assert len(h.widget.placements) == 1 and h.widget.can_redo
+    assert h.send({"type": "redo", "id": "r"})["message"] == "redone"
+    assert len(h.widget.placements) == 2 and not h.widget.can_redo
+    assert h.send({"type": "remove", "id": "d", "target": 2})["message"] == "removed #2"
+    assert [p["id"] for p in h.widget.placements] == [1] and h.widget.selected == -1
+    assert h.send({"type": "select", "id": "s", "target": 1})["message"] == "selected #1"
+    assert h.widget.selected == 1
+    assert h.send({"type": "select", "id": "c", "target": None})["message"] == "selection cleared"
+    assert h.widget.selected == -1
+    assert h.send({"type": "select", "target": None}) == {
+        "type": "ack",
+        "id": None,
+        "message": "selection unchanged",
+    }
+
+
+def test_python_api_calls_refresh_the_view(h: Harness) -> None:
+    h.design.place(tw.Element.circle(radius=1.0), at=(15.0, 0.0, 0.0))
+    assert len(h.widget.placements) == 1 and h.widget.selected == 1
+    assert len(h.widget.shadows_faces) > 0
+    h.design.undo()
+    assert h.widget.placements == [] and h.widget.shadows_faces == b""
+
+
+def test_a_success_clears_the_last_error(h: Harness) -> None:
+    h.send({"type": "undo", "id": "u"})
+    assert h.widget.error == "nothing to undo"
+    pick(h, (15.0, 0.0, 0.0))
+    assert h.widget.error == ""
+
+
+# ---------------------------------------------------------------------- refused messages
+
+N = 10**6
+BAD_MESSAGES: list[tuple[Any, str]] = [
+    (None, "must be a JSON object"),
+    ([1, 2, 3], "must be a JSON object"),
+    ("pick", "must be a JSON object"),
+    ({}, "unknown view message type None"),
+    ({"type": "explode"}, "unknown view message type 'explode'"),
+    ({"type": 3}, "unknown view message type 3"),
+    ({"type": "undo", "extra": 1}, "unexpected field(s) 'extra'"),
+    ({"type": "undo", **{f"k{i}": i for i in range(10**5)}}, "unexpected field(s)"),
+    ({"type": "pick", "point": [15, 0, 0]}, "needs face"),
+    ({"type": "pick", "face": 0}, "needs point"),
+    ({"type": "pick", "point": [math.nan, 0.0, 0.0], "face": 0}, "must be finite"),
+    ({"type": "pick", "point": [0.0, math.inf, 0.0], "face": 0}, "must be finite"),
+    ({"type": "pick", "point": [0, 10**400, 0], "face": 0}, "must be finite"),
+    ({"type": "pick", "point": [0.0, 0.0], "face": 0}, "got 2 values"),
+    ({"type": "pick", "point": [0.0] * 4, "face": 0}, "got 4 values"),
+    ({"type": "pick", "point": [0.0] * N, "face": 0}, f"got {N} values"),
+    ({"type": "pick", "point": "15,0,0", "face": 0}, "three numbers"),
+    ({"type": "pick", "point": {"x": 1}, "face": 0}, "three numbers"),
+    ({"type": "pick", "point": ["1", 0, 0], "face": 0}, "three numbers"),
+    ({"type": "pick", "point": [True, 0, 0], "face": 0}, "three numbers"),
+    ({"type": "pick", "point": [15, 0, 0], "face": -1}, "face -1 is not on this surface"),
+    ({"type": "pick", "point": [15, 0, 0], "face": 10**30}, "is not on this surface"),
+    ({"type": "pick", "point": [15, 0, 0], "face": 1.0}, "face must be an integer"),
+    ({"type": "pick", "point": [15, 0, 0], "face": True}, "face must be an integer"),
+    ({"type": "pick", "point": [15, 0, 0], "face": "7"}, "face must be an integer"),
+    ({"type": "pick", "point": [15, 0, 0], "face": [0] * N}, "face must be an integer"),
+    ({"type": "undo", "id": 5}, "id must be a short string"),
+    ({"type": "undo", "id": "x" * 1000}, "id must be a short string"),
+    ({"type": "remove", "target": "1"}, "remove target must be an integer"),
+    ({"type": "remove", "target": None}, "remove target must be an integer"),
+    ({"type": "remove", "target": -3}, "must be a placement id"),
+    ({"type": "remove", "target": 99}, "no placement #99"),
+    ({"type": "select", "target": 1.5}, "select target must be an integer"),
+    ({"type": "select", "target": 42}, "no placement #42"),
+    ({"type": "select"}, "needs target"),
+    ({"type": "redo"}, "nothing to redo"),
+]
+
+
+@pytest.mark.parametrize(("content", "expected"), BAD_MESSAGES, ids=[e for _, e in BAD_MESSAGES])
+def test_bad_message_changes_nothing_and_says_why(h: Harness, content: Any, expected: str) -> None:
+    pick(h, (15.0, 0.0, 0.0))  # some state to keep
+    before = h.snapshot()
+    reply = h.send(content)
+    assert reply["type"] == "error"
+    assert expected in reply["message"], reply["message"]
+    assert h.widget.error == reply["message"]
+    assert h.snapshot() == before
+
+
+def test_undo_with_nothing_to_undo_is_refused(h: Harness) -> None:
+    before = h.snapshot()
+    assert h.send({"type": "undo", "id": "u"}) == {
+        "type": "error",
+        "id": "u",
+        "message": "nothing to undo",
+    }
+    assert h.widget.error == "nothing to undo" and h.snapshot() == before
+
+
+def test_error_reply_carries_the_request_id(h: Harness) -> None:
+    reply = h.send({"type": "explode", "id": "abc"})
+    assert reply["id"] == "abc" and reply["type"] == "error"
+    assert h.send({"type": "explode", "id": 12})["id"] is None
+
+
+def test_binary_buffers_are_refused(h: Harness) -> None:
+    reply = h.send({"type": "undo", "id": "b"}, buffers=[memoryview(b"1234")])
+    assert reply["type"] == "error" and "no binary buffers" in reply["message"]
+
+
+def test_a_point_that_is_not_on_its_face_is_refused(h: Harness) -> None:
+    point, face = surface_point(h.design.surface, (15.0, 0.0, 0.0))
+    before = h.snapshot()
+    far = [point[0], point[1] + 10.0, point[2]]
+    reply = h.send({"type": "pick", "id": "f", "point": far, "face": face})
+    assert reply["type"] == "error" and f"is not on face {face}" in reply["message"]
+    assert h.snapshot() == before
+
+
+def test_a_design_refusal_is_reported(grip: tw.Surface) -> None:
+    # An element far larger than the part cannot be placed: PlacementError, kept readable.
+    h = Harness(grip, element=tw.Element.circle(radius=500.0))
+    reply = pick(h, (15.0, 0.0, 0.0))
+    assert reply["type"] == "error" and reply["message"] == h.widget.error != ""
+    assert h.design.placements == [] and h.widget.placements == []
+
+
+def test_an_internal_failure_is_reported_not_raised(
+    h: Harness, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def broken(*_args: Any, **_kwargs: Any) -> None:
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(h.design, "undo", broken)
+    reply = h.send({"type": "undo", "id": "x"})
+    assert reply == {"type": "error", "id": "x", "message": "internal error (RuntimeError: boom)"}
+
+
+def test_the_browser_cannot_write_design_state(h: Harness) -> None:
+    h.widget.set_state({"placements": [{"id": 7}], "selected": 7, "error": "hi", "height": 300})
+    assert h.widget.placements == [] and h.widget.selected == -1 and h.widget.error == ""
+    assert h.widget.height == 300  # view settings are the view's
+
+
+json_values = st.recursive(
+    st.none()
+    | st.booleans()
+    | st.integers(-(2**70), 2**70)
+    | st.floats(allow_nan=True, allow_infinity=True)
+    | st.text(max_size=8),
+    lambda children: (
+        st.lists(children, max_size=4) | st.dictionaries(st.text(max_size=6), children, max_size=4)
+    ),
+    max_leaves=12,
+)
+messages = st.one_of(
+    json_values,
+    st.fixed_dictionaries(
+        {"type": st.sampled_from(["pick", "undo", "redo", "remove", "select", "nope"])},
+        optional={
+            "id": json_values,
+            "point": json_values,
+            "face": json_values,
+            "target": json_values,
+        },
+    ),
+)
+
+
+@settings(
+    max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(content=messages)
+def test_any_message_gets_one_reply_and_errors_change_nothing(h: Harness, content: Any) -> None:
+    before = h.snapshot()
+    reply = h.send(content)
+    assert reply["type"] in ("ack", "error")
+    if reply["type"] == "error":
+        assert reply["message"] and h.snapshot() == before
+
+
+# ---------------------------------------------------------------------- construction
+
+
+def test_unknown_keywords_are_a_type_error_with_a_suggestion(grip: tw.Surface) -> None:
+    design = tw.Design(grip)
+    with pytest.raises(
+        TypeError, match=r"unexpected keyword argument 'heigth'; did you mean 'height'"
+    ):
+        TabbyWidget(design, heigth=300)
+    with pytest.raises(TypeError, match=r"needs a tw\.Design"):
+        TabbyWidget(grip)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"element must be a tw\.Element"):
+        TabbyWidget(design, element="circle")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="height must be an integer"):
+        TabbyWidget(design, height=300.0)  # type: ignore[arg-type]
+
+
+def test_a_missing_bundle_says_how_to_build_it(
+    grip: tw.Surface, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(widget_module, "_BUNDLE", tmp_path / "widget.js")
+    with pytest.raises(
+        FileNotFoundError, match=r"bundle .* is missing\. Build it .* npm run build"
+    ):
+        TabbyWidget(tw.Design(grip))
+
+
+def test_from_sample_and_from_file(tmp_path: Path) -> None:
+    w = TabbyWidget.from_sample("plate", height=300)
+    assert w.height == 300 and w.design.surface.source["sample"] == "plate"
+    with pytest.raises(tw.MeshError, match="unknown sample 'plat'"):
+        TabbyWidget.from_sample("plat")
+    path = tmp_path / "plate.stl"
+    w.design.surface.mesh.export(path)
+    w2 = TabbyWidget.from_file(path)
+    assert len(w2.mesh_faces) == len(w.mesh_faces)
+
+
+def test_close_stops_following_the_design(h: Harness) -> None:
+    h.widget.close()
+    h.design.place(tw.Element.circle(radius=1.0), at=(15.0, 0.0, 0.0))
+    assert h.widget.placements == []
+
+
+def test_parse_intent_returns_plain_values() -> None:
+    intent = parse_intent({"type": "pick", "id": "i", "point": [1, 2, 3], "face": 4}, face_count=5)
+    assert intent.point == (1.0, 2.0, 3.0) and intent.face == 4 and intent.id == "i"
+    assert all(isinstance(x, float) for x in intent.point)
+
+
+def test_the_view_reads_only_traits_the_widget_syncs() -> None:
+    """js/src/model.ts names the traits the view reads; each must be synced by the widget."""
+    source = (Path(__file__).parent.parent / "js" / "src" / "model.ts").read_text()
+    block = source[source.index("export const TRAITS") :]
+    block = block[: block.index("} as const")]
+    names = set(re.findall(r':\s*"(\w+)"', block))
+    synced = set(TabbyWidget.class_trait_names(sync=True))
+    assert names and names <= synced, sorted(names - synced)
+
+
+def test_the_view_sends_only_intents_the_widget_knows() -> None:
+    source = (Path(__file__).parent.parent / "js" / "src" / "protocol.ts").read_text()
+    sent = set(re.findall(r'type: "(\w+)"', source))
+    assert sent - {"ack", "error"} == set(widget_module.INTENT_FIELDS)
