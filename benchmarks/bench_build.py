@@ -7,10 +7,10 @@ For each N it times, in the same process:
 - ``floor``: a bare ``Manifold.batch_boolean`` of the very same prebuilt prisms;
 - ``naive``: what a user would write, one ``body = body + prism`` union at a time.
 
-and prints the table with ratios. ``--quick`` (used by CI as a smoke run) uses fewer
-elements and skips the slow naive runs past 100 elements.
+and prints the table with ratios. ``--quick`` stops at 100 elements;
+``--smoke`` (what the test suite runs, never as a pass/fail timing) takes seconds.
 
-    python benchmarks/bench_build.py [--quick]
+    python benchmarks/bench_build.py [--quick | --smoke]
 """
 
 from __future__ import annotations
@@ -82,15 +82,18 @@ def run(surface: tw.Surface, n: int, naive_limit: int) -> dict[str, float]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--quick", action="store_true", help="smoke run: 9 and 100 elements only")
+    ap.add_argument("--quick", action="store_true", help="9 and 100 elements only")
+    ap.add_argument("--smoke", action="store_true", help="seconds-long run for CI (20k faces)")
     ap.add_argument("--faces", type=int, default=100_000)
     args = ap.parse_args()
+    if args.smoke:
+        args.quick, args.faces = True, 20_000
     t0 = time.perf_counter()
     surface = sphere_surface(args.faces)
     surface.tracer  # noqa: B018 - build the cached operators outside the timings
     surface.corner_normals  # noqa: B018
     t_setup = time.perf_counter() - t0
-    counts = [9, 100] if args.quick else [9, 100, 1000]
+    counts = [9, 30] if args.smoke else [9, 100] if args.quick else [9, 100, 1000]
     print(f"sphere r=50, {len(surface.faces)} faces (surface setup {t_setup:.2f} s)")
     header = f"{'bumps':>6} {'map s':>7} {'build s':>8} {'total s':>8} {'floor s':>8} {'total/floor':>11} {'naive s':>8} {'naive/total':>11}"
     print(header)

@@ -195,6 +195,16 @@ class Surface:
         out[face, corner] = acc
         return out
 
+    @cached_property
+    def face_adjacency(self) -> np.ndarray:
+        """(k, 2) int: pairs of faces sharing an edge (trimesh's, cached)."""
+        return np.asarray(self.mesh.face_adjacency, dtype=np.int64)
+
+    @cached_property
+    def dihedral_angles(self) -> np.ndarray:
+        """(k,) float: angle in radians between the normals of each adjacent face pair."""
+        return np.asarray(self.mesh.face_adjacency_angles, dtype=np.float64)
+
     # ------------------------------------------------------------------ queries
     @cached_property
     def _aabb(self) -> igl.AABB:
