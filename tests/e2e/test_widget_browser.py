@@ -14,6 +14,7 @@ from typing import Any
 
 import pytest
 from playwright.sync_api import Locator, Page, expect
+from playwright.sync_api import TimeoutError as PlaywrightTimeoutError
 
 from .conftest import NOTEBOOK, REPO, Lab
 
@@ -61,6 +62,22 @@ def open_notebook(lab: Lab, page: Page, name: str) -> None:
         page.locator('.jp-Notebook-ExecutionIndicator[data-status="idle"]'),
         "the notebook's kernel never became idle",
     ).to_be_visible(timeout=60_000)
+    dismiss_kernel_picker(page)
+
+
+def dismiss_kernel_picker(page: Page, wait_ms: int = 4_000) -> None:
+    """Accept JupyterLab's "Select Kernel" dialog if it pops up anyway.
+
+    The session is created before the page opens, but JupyterLab sometimes still asks
+    (seen once in a fresh-venv CI run); its default is the running python3 kernel.
+    """
+    button = page.locator(".jp-Dialog .jp-mod-accept")
+    try:
+        button.wait_for(state="visible", timeout=wait_ms)
+    except PlaywrightTimeoutError:
+        return
+    button.click()
+    expect(page.locator(".jp-Dialog")).to_have_count(0, timeout=10_000)
 
 
 def run_all_cells(page: Page) -> None:
