@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 from . import samples
 from .build import Texture
-from .design import Design, DesignState, Placement
+from .design import AcceptedPattern, Design, DesignState, PatternHandle, Placement
 from .elements import Element
 from .errors import (
     BuildError,
@@ -29,6 +29,9 @@ from .errors import (
     ProtocolError,
     TabbyError,
 )
+from .patterns import Pattern, PatternError, Spec
+from .regions import Region, RegionError, RegionSelector
+from .suggest import Suggestion
 from .surface import Surface, SurfacePoint
 
 if TYPE_CHECKING:
@@ -37,6 +40,7 @@ if TYPE_CHECKING:
 __version__ = "0.1.0"
 
 __all__ = [
+    "AcceptedPattern",
     "BuildError",
     "Design",
     "DesignState",
@@ -45,9 +49,17 @@ __all__ = [
     "ExportError",
     "LogError",
     "MeshError",
+    "Pattern",
+    "PatternError",
+    "PatternHandle",
     "Placement",
     "PlacementError",
     "ProtocolError",
+    "Region",
+    "RegionError",
+    "RegionSelector",
+    "Spec",
+    "Suggestion",
     "Surface",
     "SurfacePoint",
     "TabbyError",

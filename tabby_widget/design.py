@@ -24,12 +24,15 @@ import shapely
 import trimesh
 
 from . import log as oplog
+from . import suggest
 from ._checks import number
 from .build import Texture, build_solid
 from .elements import Element
 from .errors import LogError, PlacementError, TabbyError
 from .geodesic import Patch, map_patch
 from .io import write_solid
+from .patterns import Pattern, Spec
+from .regions import Region, selector
 from .surface import Surface, SurfacePoint
 
 Listener = Callable[[dict[str, Any]], None]
@@ -95,6 +98,21 @@ class DesignState:
     selected: int | None = None
     texture: Texture = field(default_factory=Texture.make)
     next_id: int = 1
+    #: The faces the current work fills: set by the first placement, adjustable.
+    region: Region | None = None
+    #: Keys of suggestions the designer turned down (not offered again).
+    rejected: frozenset[str] = frozenset()
+    #: Patterns accepted so far, each with the ids of the placements it generated.
+    patterns: tuple[AcceptedPattern, ...] = ()
+
+
+@dataclass(frozen=True)
+class AcceptedPattern:
+    """A pattern the designer accepted, the region it fills, and the placements it made."""
+
+    pattern: Pattern
+    region: Region
+    ids: tuple[int, ...]
 
 
 class Design:
@@ -120,6 +138,7 @@ class Design:
         self._listeners: list[Listener] = []
         self._patches: dict[tuple[Any, ...], Patch] = {}
         self._built: tuple[tuple[Any, ...], trimesh.Trimesh] | None = None
+        self._suggested: tuple[tuple[Any, ...], list[suggest.Suggestion]] | None = None
 
     def __repr__(self) -> str:
         return (
@@ -238,6 +257,9 @@ class Design:
         """
         s = self._state
         p = self._make(s.next_id, element, at, rotation, scale)
+        region = s.region
+        if region is None or not region.mask[p.at.face]:
+            region = self._infer_region(p.at)
         self._commit(
             {
                 "op": "place",
@@ -246,7 +268,13 @@ class Design:
                 "rotation": p.rotation,
                 "scale": p.scale,
             },
-            replace(s, placements=(*s.placements, p), selected=p.id, next_id=s.next_id + 1),
+            replace(
+                s,
+                placements=(*s.placements, p),
+                selected=p.id,
+                next_id=s.next_id + 1,
+                region=region,
+            ),
         )
         return p
 
@@ -338,6 +366,242 @@ class Design:
         state = self._redo.pop()
         self._commit({"op": "redo"}, state, undoable=False)
 
+    # ------------------------------------------------------------------ regions
+    @property
+    def region(self) -> Region | None:
+        """The faces the current work fills (set by the first placement), or None."""
+        return self._state.region
+
+    @property
+    def segment_labels(self) -> np.ndarray:
+        """(m,) int: the candidate region of every face, computed once per surface."""
+        return selector(self.surface).labels
+
+    def _infer_region(self, at: SurfacePoint, method: str | None = None) -> Region:
+        sel = selector(self.surface)
+        return sel.infer(at) if method is None else sel.infer(at, method=method)
+
+    def _need_region(self) -> Region:
+        if self._state.region is None:
+            raise TabbyError("there is no region yet: place an element or select a region first")
+        return self._state.region
+
+    def select_region(self, at: Any, *, method: str | None = None) -> Region:
+        """Make the region under ``at`` (a 3D point or SurfacePoint) the current one."""
+        sp = self.surface.snap(at)
+        region = self._infer_region(sp, method)
+        rec: dict[str, Any] = {"op": "select_region", "at": sp.to_dict(), "method": method}
+        self._commit(rec, replace(self._state, region=region))
+        return region
+
+    def grow_region(self, rings: int = 1) -> Region:
+        """Grow the region by ``rings`` rings of faces."""
+        region = selector(self.surface).grow(self._need_region(), _rings(rings))
+        self._commit({"op": "grow_region", "rings": rings}, replace(self._state, region=region))
+        return region
+
+    def shrink_region(self, rings: int = 1) -> Region:
+        """Shrink the region by ``rings`` rings of faces."""
+        region = selector(self.surface).shrink(self._need_region(), _rings(rings))
+        self._commit({"op": "shrink_region", "rings": rings}, replace(self._state, region=region))
+        return region
+
+    def paint_region(self, faces: Any, *, erase: bool = False) -> Region:
+        """Add faces to the region (a brush stroke), or remove them with ``erase=True``."""
+        idx = _face_list(faces, len(self.surface.faces))
+        sel = selector(self.surface)
+        current = self._state.region
+        if current is None:
+            if erase:
+                raise TabbyError("there is no region to erase from")
+            current = Region(np.zeros(0, dtype=np.int64), len(self.surface.faces))
+        region = sel.remove(current, idx) if erase else sel.add(current, idx)
+        self._commit(
+            {"op": "paint_region", "faces": idx.tolist(), "erase": bool(erase)},
+            replace(self._state, region=region),
+        )
+        return region
+
+    # ------------------------------------------------------------------ suggestions
+    def _free_placements(self) -> list[Placement]:
+        """Placements not generated by an accepted pattern (where demonstrations live)."""
+        taken = {i for ap in self._state.patterns for i in ap.ids}
+        return [p for p in self._state.placements if p.id not in taken]
+
+    @property
+    def suggestions(self) -> list[suggest.Suggestion]:
+        """Ranked pattern suggestions for the current demonstration (may be empty)."""
+        s = self._state
+        demos = suggest.demonstration(self._free_placements())
+        if s.region is None or len(demos) < 2:
+            return []
+        key = (tuple(demos), s.region, s.rejected)
+        cached = self._suggested
+        if cached is None or cached[0] != key:
+            try:
+                found = suggest.infer(self.surface, demos, s.region.mask, s.rejected)
+            except TabbyError:  # a demonstration that suggests nothing is not an error
+                found = []
+            self._suggested = (key, found)
+            cached = self._suggested
+        return list(cached[1])
+
+    @property
+    def suggestion(self) -> suggest.Suggestion | None:
+        """The best suggestion, or None."""
+        found = self.suggestions
+        return found[0] if found else None
+
+    def suggestion_shadow(self, index: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """Footprints of suggestion ``index`` bent onto the surface, for drawing.
+
+        Returns ``vertices (k, 3)``, ``faces (j, 3)``; elements that do not fit are left out.
+        """
+        found = self.suggestions
+        if not 0 <= index < len(found):
+            raise TabbyError(f"there is no suggestion {index} (there are {len(found)})")
+        sug = found[index]
+        parts_v, parts_f, count = [], [], 0
+        for spec in sug.specs:
+            try:
+                patch = self.patch(self._spec_placement(0, sug.pattern.element, spec))
+            except TabbyError:
+                continue
+            lift = 2e-3 * self.surface.scale
+            parts_v.append(patch.points + lift * patch.normals)
+            parts_f.append(patch.triangles + count)
+            count += len(patch.points)
+        if not parts_v:
+            return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
+        return np.concatenate(parts_v), np.concatenate(parts_f)
+
+    def _spec_placement(self, pid: int, element: Element, spec: Spec) -> Placement:
+        xyz = self.surface.point(spec.at)
+        n = self.surface.normal(spec.at)
+        return Placement(
+            pid,
+            element,
+            spec.at,
+            float(spec.rotation),
+            float(spec.scale),
+            tuple(xyz.tolist()),
+            tuple(n.tolist()),  # type: ignore[arg-type]
+        )
+
+    def _realise(
+        self, pattern: Pattern, specs: list[Spec], first_id: int
+    ) -> tuple[list[Placement], int]:
+        """Placements for a pattern's specs (those that fit); returns them and the next id."""
+        out: list[Placement] = []
+        pid = first_id
+        for spec in specs:
+            p = self._spec_placement(pid, pattern.element, spec)
+            try:
+                self.patch(p)
+            except TabbyError:  # an element that does not fit there is dropped, not an error
+                continue
+            out.append(p)
+            pid += 1
+        return out, pid
+
+    def accept(self, index: int = 0) -> list[Placement]:
+        """Accept suggestion ``index`` (the best by default): its placements replace the
+        demonstration and become a pattern, adjustable through :attr:`pattern`."""
+        found = self.suggestions
+        if not found:
+            raise TabbyError(
+                "there is no suggestion to accept: place an element and paste a copy or two"
+            )
+        if (
+            isinstance(index, bool)
+            or not isinstance(index, (int, np.integer))
+            or not (0 <= index < len(found))
+        ):
+            raise TabbyError(f"there is no suggestion {index!r} (there are {len(found)})")
+        sug = found[int(index)]
+        s = self._state
+        demo_ids = {p.id for p in suggest.demonstration(self._free_placements())}
+        made, next_id = self._realise(sug.pattern, list(sug.specs), s.next_id)
+        region = self._need_region()
+        self._commit(
+            {"op": "accept", "index": int(index), "key": sug.key},
+            replace(
+                s,
+                placements=tuple(p for p in s.placements if p.id not in demo_ids) + tuple(made),
+                selected=None,
+                next_id=next_id,
+                patterns=(
+                    *s.patterns,
+                    AcceptedPattern(sug.pattern, region, tuple(p.id for p in made)),
+                ),
+            ),
+        )
+        return made
+
+    def reject(self, index: int = 0) -> None:
+        """Turn down suggestion ``index`` (the best by default); it is not offered again."""
+        found = self.suggestions
+        if not found:
+            raise TabbyError("there is no suggestion to reject")
+        if (
+            isinstance(index, bool)
+            or not isinstance(index, (int, np.integer))
+            or not (0 <= index < len(found))
+        ):
+            raise TabbyError(f"there is no suggestion {index!r} (there are {len(found)})")
+        key = found[int(index)].key
+        s = self._state
+        self._commit(
+            {"op": "reject", "index": int(index), "key": key},
+            replace(s, rejected=s.rejected | {key}),
+        )
+
+    @property
+    def pattern(self) -> PatternHandle | None:
+        """The most recently accepted pattern, to adjust with ``.update(...)``; or None."""
+        return PatternHandle(self, len(self._state.patterns) - 1) if self._state.patterns else None
+
+    @property
+    def patterns(self) -> list[PatternHandle]:
+        return [PatternHandle(self, i) for i in range(len(self._state.patterns))]
+
+    def update_pattern(self, index: int = -1, **changes: Any) -> list[Placement]:
+        """Change an accepted pattern (spacing, count, rotation, scale, element, region,
+        fill, ...): its placements are regenerated, all other placements stay."""
+        s = self._state
+        if not s.patterns:
+            raise TabbyError("there is no accepted pattern to update")
+        if not -len(s.patterns) <= index < len(s.patterns):
+            raise TabbyError(f"there is no pattern {index} (there are {len(s.patterns)})")
+        k = index % len(s.patterns)
+        ap = s.patterns[k]
+        region = changes.pop("region", ap.region)
+        if not isinstance(region, Region):
+            raise TabbyError(f"region must be a tw.Region, got {type(region).__name__}")
+        pattern = ap.pattern.update(**changes) if changes else ap.pattern
+        made, next_id = self._realise(
+            pattern, pattern.generate(self.surface, region.mask), s.next_id
+        )
+        old = set(ap.ids)
+        rec_changes = {
+            key: (v.to_dict() if hasattr(v, "to_dict") else v) for key, v in changes.items()
+        }
+        if region is not ap.region:
+            rec_changes["region"] = region.to_dict()
+        patterns = list(s.patterns)
+        patterns[k] = AcceptedPattern(pattern, region, tuple(p.id for p in made))
+        self._commit(
+            {"op": "update_pattern", "index": k, "changes": rec_changes},
+            replace(
+                s,
+                placements=tuple(p for p in s.placements if p.id not in old) + tuple(made),
+                selected=None if s.selected in old else s.selected,
+                next_id=next_id,
+                patterns=tuple(patterns),
+            ),
+        )
+        return made
+
     # ------------------------------------------------------------------ output
     def build(self) -> trimesh.Trimesh:
         """The textured solid: watertight and a volume, or :class:`BuildError`."""
@@ -400,3 +664,61 @@ class Design:
     def to_code(self) -> str:
         """Python source that rebuilds this design step by step."""
         return oplog.to_code(self.surface, self._log)
+
+
+class PatternHandle:
+    """An accepted pattern of a design; ``update`` changes it as one logged operation."""
+
+    def __init__(self, design: Design, index: int) -> None:
+        self._design = design
+        self._index = index
+
+    @property
+    def pattern(self) -> Pattern:
+        return self._design.state.patterns[self._index].pattern
+
+    @property
+    def region(self) -> Region:
+        return self._design.state.patterns[self._index].region
+
+    @property
+    def placements(self) -> list[Placement]:
+        ids = set(self._design.state.patterns[self._index].ids)
+        return [p for p in self._design.placements if p.id in ids]
+
+    @property
+    def kind(self) -> str:
+        return self.pattern.kind
+
+    def label(self) -> str:
+        return self.pattern.label()
+
+    def update(self, **changes: Any) -> list[Placement]:
+        """Change the pattern (see :meth:`Design.update_pattern`)."""
+        return self._design.update_pattern(self._index, **changes)
+
+    def __repr__(self) -> str:
+        return f"<Pattern {self.label()}: {len(self.placements)} placements>"
+
+
+def _rings(rings: Any) -> int:
+    if (
+        isinstance(rings, bool)
+        or not isinstance(rings, (int, np.integer))
+        or not 0 < rings <= 10_000
+    ):
+        raise TabbyError(f"rings must be a whole number from 1 to 10000, got {rings!r}")
+    return int(rings)
+
+
+def _face_list(faces: Any, count: int) -> np.ndarray:
+    try:
+        idx = np.asarray(faces)
+    except (TypeError, ValueError):
+        idx = np.asarray([None])
+    if idx.ndim != 1 or (len(idx) and not np.issubdtype(idx.dtype, np.integer)):
+        raise TabbyError(f"faces must be a list of face indices, got {faces!r:.60}")
+    idx = idx.astype(np.int64)
+    if len(idx) and (idx.min() < 0 or idx.max() >= count):
+        raise TabbyError(f"face indices must be in 0..{count - 1}")
+    return np.unique(idx)

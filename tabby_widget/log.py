@@ -39,6 +39,13 @@ OPS: dict[str, tuple[str, ...]] = {
     "texture": ("kind",),
     "undo": (),
     "redo": (),
+    "select_region": ("at",),
+    "grow_region": ("rings",),
+    "shrink_region": ("rings",),
+    "paint_region": ("faces", "erase"),
+    "accept": ("index", "key"),
+    "reject": ("key",),
+    "update_pattern": ("index", "changes"),
 }
 
 
@@ -87,7 +94,46 @@ def apply(design: Design, rec: Any) -> Any:
         return design.texture(rec["kind"], min_gap=rec.get("min_gap"), **params)
     if op == "undo":
         return design.undo()
-    return design.redo()
+    if op == "redo":
+        return design.redo()
+    if op == "select_region":
+        return design.select_region(_sp(rec["at"], "at"), method=rec.get("method"))
+    if op == "grow_region":
+        return design.grow_region(rec["rings"])
+    if op == "shrink_region":
+        return design.shrink_region(rec["rings"])
+    if op == "paint_region":
+        return design.paint_region(rec["faces"], erase=rec["erase"])
+    if op == "accept":
+        found = design.suggestions
+        i = rec["index"]
+        if not (isinstance(i, int) and 0 <= i < len(found)) or found[i].key != rec["key"]:
+            raise LogError(
+                f"the suggestion accepted then ({rec['key']!r}) is not offered now; "
+                "the design was saved by a different version"
+            )
+        return design.accept(i)
+    if op == "reject":
+        found = design.suggestions
+        i = rec.get("index", 0)
+        if not (isinstance(i, int) and 0 <= i < len(found)) or found[i].key != rec["key"]:
+            raise LogError(f"the suggestion rejected then ({rec['key']!r}) is not offered now")
+        return design.reject(i)
+    return design.update_pattern(rec["index"], **decode_changes(rec["changes"]))
+
+
+def decode_changes(changes: Any) -> dict[str, Any]:
+    """Pattern changes from a log record (elements and regions back to objects)."""
+    from .regions import Region
+
+    if not isinstance(changes, dict):
+        raise LogError("pattern changes must be a JSON object")
+    out = dict(changes)
+    if "element" in out:
+        out["element"] = Element.from_dict(out["element"])
+    if "region" in out:
+        out["region"] = Region.from_dict(out["region"])
+    return out
 
 
 # ------------------------------------------------------------------ surfaces
@@ -195,6 +241,14 @@ def _element_code(d: dict[str, Any]) -> str:
     return f"tw.Element.from_dict({d!r})"
 
 
+def _change_code(key: str, value: Any) -> str:
+    if key == "element":
+        return _element_code(value)
+    if key == "region":
+        return f"tw.Region.from_dict({value!r})"
+    return repr(value)
+
+
 def _sp_code(d: dict[str, Any]) -> str:
     return f"tw.SurfacePoint({d['face']}, {tuple(d['bary'])!r})"
 
@@ -241,4 +295,18 @@ def to_code(surface: Surface, records: list[dict[str, Any]]) -> str:
             lines.append(f"design.texture({rec['kind']!r}{args})")
         elif op in ("undo", "redo"):
             lines.append(f"design.{op}()")
+        elif op == "reject":
+            lines.append(f"design.reject({rec.get('index', 0)!r})  # {rec['key']}")
+        elif op == "select_region":
+            method = "" if rec.get("method") is None else f", method={rec['method']!r}"
+            lines.append(f"design.select_region({_sp_code(rec['at'])}{method})")
+        elif op in ("grow_region", "shrink_region"):
+            lines.append(f"design.{op}({rec['rings']!r})")
+        elif op == "paint_region":
+            lines.append(f"design.paint_region({rec['faces']!r}, erase={rec['erase']!r})")
+        elif op == "accept":
+            lines.append(f"design.accept({rec['index']!r})  # {rec['key']}")
+        elif op == "update_pattern":
+            args = "".join(f", {k}={_change_code(k, v)}" for k, v in rec["changes"].items())
+            lines.append(f"design.update_pattern({rec['index']!r}{args})")
     return "\n".join(lines) + "\n"

@@ -1,0 +1,1186 @@
+"""Which faces a texture fills: semantic region selection.
+
+When an element is dropped on a part, the designer means a *region*: the side of a
+cylinder, not its caps; the flat top of a rounded box up to its fillets; the ball of a
+chess pawn, not its neck. :class:`Region` is such a set of faces (immutable, hashable,
+JSON-able) and :class:`RegionSelector` finds them.
+
+A selector is built once per :class:`~tabby_widget.Surface` (:func:`selector` caches it)
+and precomputes, in vectorised numpy / scipy.sparse:
+
+- crease edges: the angle between *bilaterally filtered* face normals (noise is smoothed,
+  creases are kept) above :data:`SHARP_ANGLE`;
+- a curvature magnitude per face, ``max(|k1|, |k2|)``: on clean and CAD meshes the
+  normal-cycle estimate (dihedral angle times edge length, integrated over a face's
+  neighbourhood, which stays exact for long thin CAD triangles); on noisy, scan-like
+  meshes ``igl.principal_curvature`` (a quadric fit in a ball, robust to noise) on the
+  mesh cut open along the creases, so that a fit never straddles one;
+- :attr:`RegionSelector.labels`, a segmentation into candidate regions that the browser
+  highlights under the cursor without asking Python.
+
+A drop is then refined by one of two methods (``infer(seed, method=...)``):
+
+``"grow"`` (the default)
+    region growing from the seed face over face adjacency, stopped by crease edges and by
+    faces whose curvature differs from the seed's by more than :data:`CURVATURE_RATIO`
+    (fillets, handles, rims), followed by a border refinement that walks back out to
+    where the surface really starts to bend (curvature estimates are blurred over a few
+    faces) and fills noise holes.
+``"harmonic"``
+    the paper's harmonic field (Zheng & Tai 2010): faces of high distortion (large angle
+    deficit at a vertex, or curvature far above that of their surroundings) and crease
+    edges are terminals held at 0, the cursor is the source, and the region is where the
+    normalised field exceeds :data:`HARMONIC_THRESHOLD`. The system matrix is factored
+    once per block of the mesh (lazily, on the first harmonic query in that block) and
+    each query is one back-substitution. A terminal's pull on the field falls off with
+    its distance from the cursor, which is how the cursor-distance weighting of terminals
+    enters without refactoring per query. The same border refinement follows.
+
+Both score alike on the project's labelled test set (``tests/region_shapes.py``), and
+``"grow"`` is the default because it needs no factorisation, is faster at 1M faces, and
+its behaviour is easy to predict from the geometry.
+
+Every query returns a new :class:`Region`; nothing is mutated.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+import igl
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse import csgraph
+
+from .errors import PlacementError, TabbyError
+from .surface import Surface, SurfacePoint
+
+__all__ = [
+    "DEFAULT_METHOD",
+    "METHODS",
+    "Region",
+    "RegionError",
+    "RegionSelector",
+    "selector",
+]
+
+#: Degrees between (filtered) normals of adjacent faces above which their edge is a crease.
+SHARP_ANGLE = 30.0
+#: A face belongs with the seed while its curvature is within this factor of the seed's.
+CURVATURE_RATIO = 3.0
+#: Curvatures below ``FLAT_CURVATURE / surface.scale`` (1/mm) count as flat.
+FLAT_CURVATURE = 2.0
+#: Area-weighted median angle (degrees) between raw and filtered normals above which a
+#: mesh is treated as noisy (scan-like) and its curvature comes from quadric fits.
+NOISE_ANGLE = 2.0
+#: Degrees a face's normal may deviate, beyond what the seed's curvature explains, from
+#: the nearest face of the grown region during border refinement (noise-free meshes).
+BORDER_ANGLE = 0.5
+#: Holes (face sets enclosed by a region and not bounded by creases) smaller than this
+#: fraction of the region's area are filled.
+HOLE_FRACTION = 0.01
+#: Harmonic method: faces whose normalised field value is at least this are in.
+HARMONIC_THRESHOLD = 1e-4
+#: Harmonic method: an angle deficit (radians) above this makes a vertex a terminal.
+DEFICIT_ANGLE = 0.5
+#: Inference methods, and the default.
+METHODS = ("grow", "harmonic")
+DEFAULT_METHOD = "grow"
+
+#: Rings of faces around the seed whose (area-weighted median) curvature is the seed's.
+_SEED_RINGS = 3
+#: Iterations of the bilateral normal filter.
+_FILTER_ITERATIONS = 4
+#: Range parameter of the bilateral filter, on ``1 - cos(angle)``.
+_FILTER_RANGE = 0.2
+#: Segmentation stops flooding once this fraction of the area has a label...
+_SEGMENT_AREA = 0.995
+#: ...or after this many floods; leftover faces become connected-component segments.
+_SEGMENT_FLOODS = 96
+
+
+class RegionError(TabbyError):
+    """A region is malformed, belongs to another mesh, or a region operation is invalid."""
+
+
+# ====================================================================== Region
+
+
+class Region:
+    """An immutable set of faces of one mesh: the part of the surface a texture fills.
+
+    Parameters
+    ----------
+    faces : (k,) int array-like, or (face_count,) bool mask
+      Face indices (any order, repeats allowed) or a per-face mask.
+    face_count : int
+      Number of faces of the whole mesh.
+    surface : Surface, optional
+      The surface the region lies on; only used so that ``repr`` can show the area and
+      topology. It is held weakly and plays no part in equality.
+
+    Attributes
+    ----------
+    faces : (k,) int64
+      Sorted, unique, read-only.
+    face_count : int
+    mask : (face_count,) bool
+      Read-only.
+    """
+
+    __slots__ = ("__weakref__", "_cache", "_face_count", "_faces", "_hash", "_surface")
+
+    def __init__(self, faces: Any, face_count: int, *, surface: Surface | None = None) -> None:
+        if isinstance(face_count, (bool, np.bool_)) or not isinstance(
+            face_count, (int, np.integer)
+        ):
+            raise RegionError(f"face_count must be an integer, got {face_count!r}")
+        m = int(face_count)
+        if m < 0:
+            raise RegionError(f"face_count must be >= 0, got {m}")
+        arr = np.asarray(faces)
+        if arr.dtype == bool:
+            if arr.shape != (m,):
+                raise RegionError(
+                    f"a face mask must have one entry per face ({m}), got shape {arr.shape}"
+                )
+            idx = np.flatnonzero(arr)
+        else:
+            arr = arr.reshape(-1) if arr.ndim == 0 else arr
+            if arr.ndim != 1:
+                raise RegionError(f"faces must be a 1-D list of indices, got shape {arr.shape}")
+            if arr.size == 0:
+                idx = np.zeros(0, dtype=np.int64)
+            else:
+                if not np.issubdtype(arr.dtype, np.integer):
+                    raise RegionError(f"faces must be integers, got {arr.dtype} values")
+                idx = np.unique(arr.astype(np.int64))
+                if idx[0] < 0 or idx[-1] >= m:
+                    bad = idx[0] if idx[0] < 0 else idx[-1]
+                    raise RegionError(f"face {bad} is not on this mesh (it has {m} faces)")
+        self._init(np.ascontiguousarray(idx, dtype=np.int64), m, surface)
+
+    def _init(self, faces: np.ndarray, m: int, surface: Surface | None) -> None:
+        faces.flags.writeable = False
+        self._faces = faces
+        self._face_count = m
+        self._hash: int | None = None
+        self._cache: dict[str, Any] = {}
+        self._surface = weakref.ref(surface) if surface is not None else None
+
+    @classmethod
+    def _trusted(cls, faces: np.ndarray, m: int, surface: Surface | None = None) -> Region:
+        """A region from already sorted, unique, in-range int64 indices (no checks)."""
+        r = cls.__new__(cls)
+        r._init(np.ascontiguousarray(faces, dtype=np.int64), m, surface)
+        return r
+
+    @classmethod
+    def from_mask(cls, mask: Any, *, surface: Surface | None = None) -> Region:
+        """The region of a ``(m,) bool`` per-face mask."""
+        mask = np.asarray(mask)
+        if mask.dtype != bool or mask.ndim != 1:
+            raise RegionError(
+                f"a face mask must be a 1-D bool array, got {mask.dtype} {mask.shape}"
+            )
+        return cls._trusted(np.flatnonzero(mask), len(mask), surface)
+
+    # ------------------------------------------------------------------ basics
+    @property
+    def faces(self) -> np.ndarray:
+        """(k,) int64: sorted unique face indices (read-only)."""
+        return self._faces
+
+    @property
+    def face_count(self) -> int:
+        """Number of faces of the whole mesh."""
+        return self._face_count
+
+    @property
+    def mask(self) -> np.ndarray:
+        """(face_count,) bool: True on the region's faces (read-only)."""
+        mask = self._cache.get("mask")
+        if mask is None:
+            mask = np.zeros(self._face_count, dtype=bool)
+            mask[self._faces] = True
+            mask.flags.writeable = False
+            self._cache["mask"] = mask
+        return mask
+
+    @property
+    def is_empty(self) -> bool:
+        """True when the region has no faces."""
+        return len(self._faces) == 0
+
+    def contains(self, faces: Any) -> np.ndarray:
+        """Whether each of ``faces`` is in the region.
+
+        Parameters
+        ----------
+        faces : int or (n,) int array-like
+
+        Returns
+        -------
+        (n,) bool  (a 0-d array for a single int)
+        """
+        idx = np.asarray(faces)
+        if idx.size and not np.issubdtype(idx.dtype, np.integer):
+            raise RegionError(f"faces must be integers, got {idx.dtype} values")
+        idx = idx.astype(np.int64)
+        if idx.size and (idx.min() < 0 or idx.max() >= self._face_count):
+            bad = idx.min() if idx.min() < 0 else idx.max()
+            raise RegionError(f"face {bad} is not on this mesh (it has {self._face_count} faces)")
+        return self.mask[idx]
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Region):
+            return NotImplemented
+        return self._face_count == other._face_count and np.array_equal(self._faces, other._faces)
+
+    def __hash__(self) -> int:
+        if self._hash is None:
+            self._hash = hash((self._face_count, self._faces.tobytes()))
+        return self._hash
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (Region, (np.array(self._faces), self._face_count))
+
+    def __repr__(self) -> str:
+        n = len(self._faces)
+        surface = self._surface() if self._surface is not None else None
+        if surface is None or len(surface.faces) != self._face_count:
+            return f"<Region: {n:,} of {self._face_count:,} faces>"
+        return f"<Region: {n:,} faces, {self.area(surface):,.1f} mm², {self.topology(surface)}>"
+
+    # ------------------------------------------------------------------ serialisation
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able and exact: ``{"face_count": m, "runs": [[start, length], ...]}``.
+
+        ``runs`` run-length encode the sorted faces, so a region made of a few surface
+        pieces stays a few numbers however fine the mesh.
+        """
+        f = self._faces
+        if len(f) == 0:
+            runs: list[list[int]] = []
+        else:
+            breaks = np.flatnonzero(np.diff(f) != 1) + 1
+            starts = f[np.r_[0, breaks]]
+            lengths = np.diff(np.r_[0, breaks, len(f)])
+            runs = np.column_stack([starts, lengths]).tolist()
+        return {"face_count": self._face_count, "runs": runs}
+
+    @classmethod
+    def from_dict(cls, d: Any) -> Region:
+        """Inverse of :meth:`to_dict`; :class:`RegionError` if ``d`` is malformed."""
+        if not isinstance(d, dict) or set(d) != {"face_count", "runs"}:
+            raise RegionError(
+                f"a saved region must be a JSON object with 'face_count' and 'runs', got {d!r:.80}"
+            )
+        m, runs = d["face_count"], d["runs"]
+        if isinstance(m, bool) or not isinstance(m, int) or m < 0:
+            raise RegionError(f"a saved region's face_count must be an integer >= 0, got {m!r}")
+        if not isinstance(runs, list) or not all(
+            isinstance(r, (list, tuple))
+            and len(r) == 2
+            and all(isinstance(x, int) and not isinstance(x, bool) for x in r)
+            for r in runs
+        ):
+            raise RegionError("a saved region's runs must be a list of [start, length] integers")
+        if not runs:
+            return cls._trusted(np.zeros(0, dtype=np.int64), m)
+        arr = np.asarray(runs, dtype=np.int64).reshape(-1, 2)
+        starts, lengths = arr[:, 0], arr[:, 1]
+        if (lengths <= 0).any() or starts.min() < 0 or (starts + lengths).max() > m:
+            raise RegionError(f"a saved region's runs leave the mesh's {m} faces")
+        total = int(lengths.sum())
+        offsets = np.repeat(starts - np.r_[0, np.cumsum(lengths)[:-1]], lengths)
+        faces = np.arange(total, dtype=np.int64) + offsets
+        if (np.diff(faces) <= 0).any():
+            faces = np.unique(faces)
+        return cls._trusted(faces, m)
+
+    # ------------------------------------------------------------------ geometry
+    def _check(self, surface: Surface) -> None:
+        if not isinstance(surface, Surface):
+            raise RegionError(f"expected a tw.Surface, got {type(surface).__name__}")
+        if len(surface.faces) != self._face_count:
+            raise RegionError(
+                f"this region is on a mesh of {self._face_count:,} faces, "
+                f"not this surface of {len(surface.faces):,}"
+            )
+
+    def area(self, surface: Surface) -> float:
+        """Total area of the region's faces on ``surface`` (mm²)."""
+        self._check(surface)
+        return float(surface.face_areas[self._faces].sum())
+
+    def boundary_loops(self, surface: Surface) -> list[np.ndarray]:
+        """Closed loops of vertex indices bounding the region.
+
+        Each loop runs with the region on its left (seen from outside), starting anywhere;
+        loops are ordered longest first. A closed region has none.
+
+        Returns
+        -------
+        list of (k_i,) int64
+        """
+        self._check(surface)
+        key = "loops"
+        if key not in self._cache:
+            self._cache[key] = _boundary_loops(surface.faces, self._faces, len(surface.vertices))
+        return [loop.copy() for loop in self._cache[key]]
+
+    def topology(self, surface: Surface) -> str:
+        """``'disc'``, ``'band'`` (an annulus), ``'closed'`` or ``'other'``.
+
+        ``'closed'``: a whole closed component of the mesh. ``'disc'``: connected, one
+        boundary loop, Euler characteristic 1. ``'band'``: connected, two boundary loops,
+        Euler characteristic 0 (the side of a cylinder). Anything else (several pieces,
+        holes, handles, an empty region) is ``'other'``.
+        """
+        self._check(surface)
+        if "topology" not in self._cache:
+            self._cache["topology"] = self._topology(surface)
+        return self._cache["topology"]
+
+    def _topology(self, surface: Surface) -> str:
+        f = self._faces
+        if len(f) == 0:
+            return "other"
+        sub = surface.faces[f]
+        pairs = surface.face_adjacency
+        inside = self.mask[pairs[:, 0]] & self.mask[pairs[:, 1]]
+        local = np.full(self._face_count, -1, dtype=np.int64)
+        local[f] = np.arange(len(f))
+        p = local[pairs[inside]]
+        g = sp.coo_matrix((np.ones(len(p)), (p[:, 0], p[:, 1])), shape=(len(f), len(f)))
+        if csgraph.connected_components(g, directed=False)[0] != 1:
+            return "other"
+        n_v = len(np.unique(sub))
+        edges = np.sort(np.concatenate([sub[:, [0, 1]], sub[:, [1, 2]], sub[:, [2, 0]]]), axis=1)
+        n_e = len(np.unique(edges[:, 0] * (int(sub.max()) + 1) + edges[:, 1]))
+        chi = n_v - n_e + len(f)
+        loops = len(self.boundary_loops(surface))
+        if loops == 0:
+            return "closed"
+        if loops == 1 and chi == 1:
+            return "disc"
+        if loops == 2 and chi == 0:
+            return "band"
+        return "other"
+
+
+def _boundary_loops(faces: np.ndarray, region: np.ndarray, n_vertices: int) -> list[np.ndarray]:
+    """Boundary loops of the faces ``region`` of a closed, consistently wound mesh.
+
+    A half-edge ``a -> b`` of a region face is on the boundary when its twin ``b -> a``
+    (in the neighbouring face) is not in the region. Loops follow boundary half-edges
+    head to tail; at a vertex where the region touches itself (two boundary half-edges
+    leave it) the next one is found by turning around the vertex through region faces.
+    """
+    if len(region) == 0:
+        return []
+    tri = faces[region]
+    a = tri.reshape(-1)
+    b = tri[:, [1, 2, 0]].reshape(-1)
+    n = np.int64(n_vertices)
+    keys = a * n + b
+    boundary = ~np.isin(b * n + a, keys)
+    if not boundary.any():
+        return []
+    ha, hb = a[boundary], b[boundary]
+    # half-edge lookup: key -> (position in the flat corner list)
+    order = np.argsort(keys)
+    sorted_keys = keys[order]
+
+    def find(k: np.ndarray) -> np.ndarray:
+        pos = np.searchsorted(sorted_keys, k)
+        pos = np.minimum(pos, len(sorted_keys) - 1)
+        hit = sorted_keys[pos] == k
+        return np.where(hit, order[pos], -1)
+
+    bpos = np.flatnonzero(boundary)  # flat corner index of each boundary half-edge
+    # outgoing boundary half-edges per vertex
+    starts_sorted = np.argsort(ha, kind="stable")
+    counts = np.bincount(ha, minlength=n_vertices)
+    first = np.full(n_vertices, -1, dtype=np.int64)
+    uniq = np.flatnonzero(counts)
+    first[uniq] = starts_sorted[np.searchsorted(ha[starts_sorted], uniq)]
+    index_of_pos = np.full(len(a), -1, dtype=np.int64)
+    index_of_pos[bpos] = np.arange(len(bpos))
+    nxt = first[hb].copy()
+    ambiguous = np.flatnonzero(counts[hb] > 1)
+    for h in ambiguous:
+        # turn around vertex v = hb[h] inside the region until a boundary half-edge leaves v
+        pos = bpos[h]
+        face, corner = divmod(int(pos), 3)
+        out_pos = face * 3 + (corner + 1) % 3  # the half-edge leaving v in the same face
+        for _ in range(len(a)):
+            if boundary[out_pos]:
+                break
+            twin = int(find(np.array([b[out_pos] * n + a[out_pos]]))[0])
+            tface, tcorner = divmod(twin, 3)
+            out_pos = tface * 3 + (tcorner + 1) % 3
+        nxt[h] = index_of_pos[out_pos]
+    loops: list[np.ndarray] = []
+    seen = np.zeros(len(ha), dtype=bool)
+    for start in range(len(ha)):
+        if seen[start]:
+            continue
+        loop = []
+        h = start
+        while not seen[h]:
+            seen[h] = True
+            loop.append(ha[h])
+            h = int(nxt[h])
+            if h < 0:
+                break
+        loops.append(np.asarray(loop, dtype=np.int64))
+    loops.sort(key=len, reverse=True)
+    return loops
+
+
+# ====================================================================== face graph
+
+
+class _FaceGraph:
+    """Symmetric CSR structure of face adjacency, reused for every masked subgraph.
+
+    Entry ``e`` of the CSR arrays is the directed edge ``rows[e] -> cols[e]`` of adjacency
+    pair ``pair[e]``; masking nodes or pairs only filters these arrays (no sorting).
+    """
+
+    def __init__(self, pairs: np.ndarray, m: int) -> None:
+        k = len(pairs)
+        rows = np.r_[pairs[:, 0], pairs[:, 1]]
+        cols = np.r_[pairs[:, 1], pairs[:, 0]]
+        pid = np.r_[np.arange(k), np.arange(k)]
+        order = np.lexsort((cols, rows))
+        self.m = m
+        self.rows = rows[order]
+        self.cols = cols[order]
+        self.pair = pid[order]
+        self.indptr = np.r_[0, np.cumsum(np.bincount(self.rows, minlength=m))]
+
+    def matrix(self, data: np.ndarray) -> sp.csr_matrix:
+        """The (m, m) CSR matrix with ``data`` per entry."""
+        return sp.csr_matrix((data, self.cols, self.indptr), shape=(self.m, self.m))
+
+    def sub(self, keep: np.ndarray, data: np.ndarray | None = None) -> sp.csr_matrix:
+        """The CSR matrix of the entries where ``keep`` (per entry) is True."""
+        counts = np.bincount(self.rows[keep], minlength=self.m)
+        indptr = np.r_[0, np.cumsum(counts)]
+        vals = np.ones(int(indptr[-1])) if data is None else data[keep]
+        return sp.csr_matrix((vals, self.cols[keep], indptr), shape=(self.m, self.m))
+
+    def row_min(self, values: np.ndarray, entries: np.ndarray) -> np.ndarray:
+        """Per face, the minimum of ``values`` over its neighbours along ``entries``."""
+        out = values.copy()
+        r, c = self.rows[entries], self.cols[entries]
+        np.minimum.at(out, r, values[c])
+        return out
+
+
+def _flood(graph: sp.csr_matrix, seed: int, m: int) -> np.ndarray:
+    """(m,) bool: the faces reachable from ``seed`` in ``graph``."""
+    mask = np.zeros(m, dtype=bool)
+    mask[csgraph.breadth_first_order(graph, seed, directed=True, return_predecessors=False)] = True
+    return mask
+
+
+def _weighted_median(values: np.ndarray, weights: np.ndarray) -> float:
+    order = np.argsort(values)
+    cw = np.cumsum(weights[order])
+    return float(values[order][min(np.searchsorted(cw, cw[-1] / 2.0), len(order) - 1)])
+
+
+# ====================================================================== features
+
+
+@dataclass
+class _Features:
+    """What a selector precomputes once per mesh (see :func:`_features`)."""
+
+    graph: _FaceGraph
+    pairs: np.ndarray  # (k, 2) adjacent faces
+    sharp: np.ndarray  # (k,) bool crease
+    dist: np.ndarray  # (k,) centroid distance
+    edge_len: np.ndarray  # (k,) shared edge length
+    normals: np.ndarray  # (m, 3) normals compared during border refinement
+    kappa: np.ndarray  # (m,) curvature magnitude, 1/mm
+    flat: float  # curvatures below this are flat
+    reach: float  # how far border refinement may walk, mm
+    noisy: bool
+    fit_radius: int  # igl ball radius (average edges) when noisy, else 0
+    cut_vertices: np.ndarray  # (n', 3) the mesh cut open along creases
+    cut_faces: np.ndarray  # (m, 3) faces of the cut mesh (same order)
+    cut_index: np.ndarray  # (n',) original vertex of each cut vertex
+
+
+def _oriented_edges(faces: np.ndarray, pairs: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """The shared edge of each pair, as ``(a, b)`` with ``a -> b`` in the first face's winding."""
+    f0 = faces[pairs[:, 0]]
+    p0 = np.argmax(f0 == edges[:, :1], axis=1)
+    p1 = np.argmax(f0 == edges[:, 1:], axis=1)
+    forward = p1 == (p0 + 1) % 3
+    return np.where(forward[:, None], edges, edges[:, ::-1])
+
+
+def _features(surface: Surface) -> _Features:
+    """Crease edges, filtered normals and a per-face curvature magnitude."""
+    mesh = surface.mesh
+    faces, verts = surface.faces, surface.vertices
+    m = len(faces)
+    area = surface.face_areas
+    pairs = surface.face_adjacency
+    graph = _FaceGraph(pairs, m)
+    i, j = pairs[:, 0], pairs[:, 1]
+    e = _oriented_edges(faces, pairs, np.asarray(mesh.face_adjacency_edges, dtype=np.int64))
+    ev = verts[e[:, 1]] - verts[e[:, 0]]
+    edge_len = np.sqrt(np.einsum("ij,ij->i", ev, ev))
+    edge_dir = ev / np.maximum(edge_len, 1e-300)[:, None]
+    centers = np.asarray(mesh.triangles_center)
+    dist = np.linalg.norm(centers[i] - centers[j], axis=1)
+    rho = float(np.median(edge_len)) if len(edge_len) else 1.0
+    # spatial weight of a neighbour: large faces far away (CAD) barely mix
+    w_space = np.exp(-((dist / max(rho, 1e-300)) ** 2))
+    raw = surface.face_normals
+
+    # bilateral normal filter (Zheng et al. 2011 style): averages noise, keeps creases.
+    # Hand-written because no library filters face normals; it is a few sparse products.
+    n = raw.copy()
+    for _ in range(_FILTER_ITERATIONS):
+        cos = np.einsum("ij,ij->i", n[i], n[j])
+        w = w_space * np.exp(-(1.0 - cos) / _FILTER_RANGE**2)
+        acc = area[:, None] * n + graph.matrix(w[graph.pair] * area[graph.cols]) @ n
+        n = acc / np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
+    cos = np.clip(np.einsum("ij,ij->i", n[i], n[j]), -1.0, 1.0)
+    sharp = (cos < math.cos(math.radians(SHARP_ANGLE))) | (surface.dihedral_angles > 1.3)
+
+    kappa = _normal_cycle_curvature(graph, pairs, n, edge_dir, edge_len, cos, sharp, area, w_space)
+    dev = np.arccos(np.clip(np.einsum("ij,ij->i", raw, n), -1.0, 1.0))
+    noisy = bool(m) and math.degrees(_weighted_median(dev, area)) > NOISE_ANGLE
+    cut_v, cut_f, cut_i = _cut_along(verts, faces, pairs, e, sharp)
+    reach = 3.0 * rho
+    fit_radius = 0
+    if noisy:
+        kappa, fit_radius, ball = _fitted_curvature(faces, verts, cut_v, cut_f, kappa)
+        reach = 1.5 * ball
+    flat = FLAT_CURVATURE / max(surface.scale, 1e-300)
+    return _Features(
+        graph=graph,
+        pairs=pairs,
+        sharp=sharp,
+        dist=dist,
+        edge_len=edge_len,
+        normals=n if noisy else raw,
+        kappa=kappa,
+        flat=flat,
+        reach=reach,
+        noisy=noisy,
+        fit_radius=fit_radius,
+        cut_vertices=cut_v,
+        cut_faces=cut_f,
+        cut_index=cut_i,
+    )
+
+
+def _cut_along(
+    verts: np.ndarray, faces: np.ndarray, pairs: np.ndarray, edges: np.ndarray, sharp: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The mesh cut open along crease edges (``igl.cut_mesh``), faces in the same order.
+
+    ``edges[k]`` runs ``a -> b`` in the first face of pair ``k`` and so ``b -> a`` in
+    the second; libigl flags edge ``c`` of a face as ``faces[f, c] -> faces[f, c + 1]``.
+    """
+    if not sharp.any():
+        return verts, faces, np.arange(len(verts))
+    cut = np.zeros(faces.shape, dtype=bool)
+    a = edges[sharp]
+    first, second = pairs[sharp, 0], pairs[sharp, 1]
+    cut[first, np.argmax(faces[first] == a[:, :1], axis=1)] = True
+    cut[second, np.argmax(faces[second] == a[:, 1:], axis=1)] = True
+    v, f, idx = igl.cut_mesh(verts, faces, cut)
+    return v, f, idx
+
+
+def _normal_cycle_curvature(
+    graph: _FaceGraph,
+    pairs: np.ndarray,
+    normals: np.ndarray,
+    edge_dir: np.ndarray,
+    edge_len: np.ndarray,
+    cos: np.ndarray,
+    sharp: np.ndarray,
+    area: np.ndarray,
+    w_space: np.ndarray,
+) -> np.ndarray:
+    """(m,) ``max(|k1|, |k2|)`` from the normal-cycle curvature tensor (Cohen-Steiner & Morvan).
+
+    Each non-crease edge adds ``beta * length / 2 * e e^T`` (``beta`` the signed angle
+    between the filtered normals) to both faces; the integrated tensor is summed over
+    a face's neighbourhood and divided by the neighbourhood's area. Unlike k-ring or
+    ball quadric fits this stays exact on long thin CAD triangles, so it is the estimate
+    for noise-free meshes (hand-written: libigl has no normal-cycle estimator).
+    """
+    m = len(area)
+    i, j = pairs[:, 0], pairs[:, 1]
+    sin = np.einsum("ij,ij->i", np.cross(normals[i], normals[j]), edge_dir)
+    beta = np.where(sharp, 0.0, np.arctan2(sin, cos))
+    a, b = [0, 0, 0, 1, 1, 2], [0, 1, 2, 1, 2, 2]
+    outer = edge_dir[:, a] * edge_dir[:, b]  # (k, 6): xx, xy, xz, yy, yz, zz
+    per_pair = (beta * edge_len / 2.0)[:, None] * outer  # (k, 6) symmetric tensor entries
+    inc = _incidence(pairs, m)
+    tensor = inc @ per_pair
+    smooth = graph.matrix((w_space * ~sharp)[graph.pair])
+    acc_a = area.copy()
+    for _ in range(2):
+        tensor = tensor + smooth @ tensor
+        acc_a = acc_a + smooth @ acc_a
+    t = tensor / acc_a[:, None]
+    return _max_abs_eig(t, normals)
+
+
+def _incidence(pairs: np.ndarray, m: int) -> sp.csr_matrix:
+    """(m, k) face-pair incidence matrix: 1 where face f is in pair p."""
+    k = len(pairs)
+    rows = np.r_[pairs[:, 0], pairs[:, 1]]
+    cols = np.r_[np.arange(k), np.arange(k)]
+    return sp.csr_matrix((np.ones(2 * k), (rows, cols)), shape=(m, k))
+
+
+def _max_abs_eig(t6: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """max |eigenvalue| of symmetric tensors ``(m, 6)`` restricted to each tangent plane."""
+    xx, xy, xz, yy, yz, zz = t6.T
+    helper = np.where(np.abs(normals[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    u = np.cross(normals, helper)
+    u /= np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-300)
+    v = np.cross(normals, u)
+
+    def quad(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+        px, py, pz = p.T
+        qx, qy, qz = q.T
+        return (
+            xx * px * qx
+            + yy * py * qy
+            + zz * pz * qz
+            + xy * (px * qy + py * qx)
+            + xz * (px * qz + pz * qx)
+            + yz * (py * qz + pz * qy)
+        )
+
+    a, b, c = quad(u, u), quad(u, v), quad(v, v)
+    return np.abs((a + c) / 2.0) + np.sqrt(((a - c) / 2.0) ** 2 + b**2)
+
+
+def _fitted_curvature(
+    faces: np.ndarray,
+    verts: np.ndarray,
+    cut_v: np.ndarray,
+    cut_f: np.ndarray,
+    fallback: np.ndarray,
+) -> tuple[np.ndarray, int, float]:
+    """Per-face ``max(|k1|, |k2|)`` from ``igl.principal_curvature`` on the crease-cut mesh.
+
+    The ball radius (in average edge lengths, libigl's unit) is at least twice the long
+    edges of skinny triangles, so every ball holds a two-dimensional patch of points;
+    on the cut mesh no ball reaches across a crease. Faces larger than the ball, and
+    degenerate fits, keep ``fallback``.
+
+    Returns
+    -------
+    kappa : (m,) float
+    radius : int
+      Ball radius passed to libigl.
+    ball : float
+      The same in mm.
+    """
+    corner = np.linalg.norm(verts[faces] - verts[np.roll(faces, -1, axis=1)], axis=2)
+    longest = corner.max(axis=1)
+    mean_edge = float(corner.mean())
+    radius = max(2, math.ceil(2.0 * float(np.percentile(longest, 90)) / mean_edge))
+    ball = radius * mean_edge
+    v, f = cut_v, cut_f
+    _, _, k1, k2, _ = igl.principal_curvature(v, f, radius, False)
+    kv = np.maximum(np.abs(k1), np.abs(k2))
+    fitted = np.median(kv[f], axis=1)
+    good = (longest <= ball) & np.isfinite(fitted) & (fitted > 1e-9 / ball)
+    return np.where(good, fitted, fallback), radius, ball
+
+
+# ====================================================================== selector
+
+
+class RegionSelector:
+    """Finds the region a designer means on one surface.
+
+    Build it with :func:`selector` (cached per surface). Construction precomputes the
+    crease edges, per-face curvature and the :attr:`labels` segmentation; the harmonic
+    method's factorisations are made on its first use in each block of the mesh.
+
+    Parameters
+    ----------
+    surface : Surface
+
+    Attributes
+    ----------
+    surface : Surface
+    labels : (m,) int64
+      Candidate region of every face (0 is the largest by area), read-only.
+    curvature : (m,) float
+      ``max(|k1|, |k2|)`` per face, 1/mm, read-only.
+    noisy : bool
+      Whether the mesh was treated as a noisy scan (curvature from quadric fits).
+    """
+
+    def __init__(self, surface: Surface) -> None:
+        if not isinstance(surface, Surface):
+            raise RegionError(f"RegionSelector needs a tw.Surface, got {type(surface).__name__}")
+        self.surface = surface
+        self._m = len(surface.faces)
+        self._f = _features(surface)
+        self.noisy = self._f.noisy
+        self.curvature = self._f.kappa
+        self.curvature.flags.writeable = False
+        f = self._f
+        # the non-crease face graph, used by every query
+        self._smooth_entries = ~f.sharp[f.graph.pair]
+        self._smooth = f.graph.sub(self._smooth_entries)
+        self._components = csgraph.connected_components(
+            f.graph.matrix(np.ones(len(f.graph.cols))), directed=False
+        )[1]
+        self.labels = self._segment()
+        self.labels.flags.writeable = False
+
+    def __repr__(self) -> str:
+        n = int(self.labels.max()) + 1 if self._m else 0
+        return f"<RegionSelector: {self._m:,} faces, {n} segments>"
+
+    # ------------------------------------------------------------------ queries
+    def segment(self, face: int) -> Region:
+        """The precomputed candidate region (segment) containing ``face``."""
+        face = self._face(face)
+        return self._region(self.labels == self.labels[face])
+
+    def whole(self, face: int) -> Region:
+        """The connected component of the mesh containing ``face``."""
+        face = self._face(face)
+        return self._region(self._components == self._components[face])
+
+    def infer(self, seed: SurfacePoint | Any, method: str = DEFAULT_METHOD) -> Region:
+        """The region meant by a drop at ``seed``.
+
+        Parameters
+        ----------
+        seed : SurfacePoint or (3,) float
+          Where the element was dropped; a 3D point is snapped to the surface and must
+          be within a tenth of the model's size of it.
+        method : {"grow", "harmonic"}
+          See the module docstring; ``"grow"`` is the default.
+
+        Returns
+        -------
+        Region
+          Never empty: it holds at least the seed's face.
+        """
+        if method not in METHODS:
+            raise RegionError(f"unknown region method {method!r}; use one of {', '.join(METHODS)}")
+        face, bary = self._seed(seed)
+        if method == "harmonic":
+            mask = self._harmonic_mask(face, bary)
+        else:
+            mask = self._grow_mask(face)
+        return self._region(mask)
+
+    def grow(self, region: Region, rings: int = 1) -> Region:
+        """``region`` plus ``rings`` rings of faces around it (faces sharing a vertex)."""
+        mask = self._mask_of(region).copy()
+        faces = self.surface.faces
+        for _ in range(self._rings(rings)):
+            touched = np.zeros(len(self.surface.vertices), dtype=bool)
+            touched[faces[mask]] = True
+            grown = touched[faces].any(axis=1)
+            if np.array_equal(grown, mask):
+                break
+            mask = grown
+        return self._region(mask)
+
+    def shrink(self, region: Region, rings: int = 1) -> Region:
+        """``region`` less ``rings`` rings of faces along its border (may become empty)."""
+        mask = self._mask_of(region).copy()
+        faces = self.surface.faces
+        for _ in range(self._rings(rings)):
+            outside = np.zeros(len(self.surface.vertices), dtype=bool)
+            outside[faces[~mask]] = True
+            shrunk = mask & ~outside[faces].any(axis=1)
+            if np.array_equal(shrunk, mask):
+                break
+            mask = shrunk
+        return self._region(mask)
+
+    def add(self, region: Region, faces: Any) -> Region:
+        """``region`` with ``faces`` (indices or a Region) added: a brush stroke."""
+        mask = self._mask_of(region).copy()
+        mask[self._faces_arg(faces)] = True
+        return self._region(mask)
+
+    def remove(self, region: Region, faces: Any) -> Region:
+        """``region`` with ``faces`` (indices or a Region) removed: an eraser stroke."""
+        mask = self._mask_of(region).copy()
+        mask[self._faces_arg(faces)] = False
+        return self._region(mask)
+
+    # ------------------------------------------------------------------ argument checks
+    def _region(self, mask: np.ndarray) -> Region:
+        return Region._trusted(np.flatnonzero(mask), self._m, self.surface)
+
+    def _mask_of(self, region: Any) -> np.ndarray:
+        if not isinstance(region, Region):
+            raise RegionError(f"expected a tw.Region, got {type(region).__name__}")
+        if region.face_count != self._m:
+            raise RegionError(
+                f"this region is on a mesh of {region.face_count:,} faces, "
+                f"not this surface of {self._m:,}"
+            )
+        return region.mask
+
+    def _faces_arg(self, faces: Any) -> np.ndarray:
+        if isinstance(faces, Region):
+            self._mask_of(faces)
+            return faces.faces
+        idx = np.asarray(faces)
+        if idx.size == 0:
+            return np.zeros(0, dtype=np.int64)
+        if idx.dtype == bool or not np.issubdtype(idx.dtype, np.integer):
+            raise RegionError(f"faces must be integer face indices, got {idx.dtype} values")
+        idx = idx.reshape(-1).astype(np.int64)
+        if idx.min() < 0 or idx.max() >= self._m:
+            bad = idx.min() if idx.min() < 0 else idx.max()
+            raise RegionError(f"face {bad} is not on this surface (it has {self._m:,} faces)")
+        return idx
+
+    def _face(self, face: Any) -> int:
+        if isinstance(face, (bool, np.bool_)) or not isinstance(face, (int, np.integer)):
+            raise PlacementError(f"a face must be an integer index, got {face!r}")
+        if not 0 <= int(face) < self._m:
+            raise PlacementError(
+                f"face {int(face)} is not on this surface (it has {self._m:,} faces)"
+            )
+        return int(face)
+
+    @staticmethod
+    def _rings(rings: Any) -> int:
+        if isinstance(rings, (bool, np.bool_)) or not isinstance(rings, (int, np.integer)):
+            raise RegionError(f"rings must be an integer >= 0, got {rings!r}")
+        if rings < 0:
+            raise RegionError(f"rings must be an integer >= 0, got {int(rings)}")
+        return int(rings)
+
+    def _seed(self, seed: Any) -> tuple[int, np.ndarray]:
+        """(face, barycentric coordinates) of a drop."""
+        if isinstance(seed, SurfacePoint):
+            sp_ = self.surface.snap(seed)
+            return sp_.face, np.asarray(sp_.bary)
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_)):
+            return self._face(seed), np.full(3, 1.0 / 3.0)
+        sp_ = self.surface.snap(seed)  # PlacementError for NaN / malformed points
+        p = np.asarray(seed, dtype=np.float64)
+        gap = float(np.linalg.norm(self.surface.point(sp_) - p))
+        if gap > 0.1 * self.surface.scale:
+            raise PlacementError(
+                f"the point {tuple(round(float(x), 3) for x in p)} is {gap:.1f} mm from the "
+                f"surface; drop the element on the model"
+            )
+        return sp_.face, np.asarray(sp_.bary)
+
+    # ------------------------------------------------------------------ grow method
+    def _seed_curvature(self, face: int, available: np.ndarray | None) -> float:
+        """Area-weighted median curvature of the faces within a few rings of the seed."""
+        f = self._f
+        dist = csgraph.dijkstra(
+            self._smooth, directed=True, indices=face, unweighted=True, limit=_SEED_RINGS
+        )
+        near = np.isfinite(dist)
+        if available is not None:
+            near &= available
+        near[face] = True
+        return _weighted_median(f.kappa[near], self.surface.face_areas[near])
+
+    def _core(self, face: int, ks: float, available: np.ndarray | None) -> np.ndarray:
+        """Faces reached from ``face`` across non-crease edges with curvature like ``ks``."""
+        f = self._f
+        hi = CURVATURE_RATIO * max(ks, f.flat)
+        lo = ks / CURVATURE_RATIO if ks / CURVATURE_RATIO > f.flat else -np.inf
+        ok = (f.kappa <= hi) & (f.kappa >= lo)
+        if available is not None:
+            ok &= available
+        ok[face] = True
+        g = f.graph
+        keep = self._smooth_entries & ok[g.rows] & ok[g.cols]
+        return _flood(g.sub(keep), face, self._m)
+
+    def _refine(
+        self, mask: np.ndarray, face: int, ks: float, available: np.ndarray | None
+    ) -> np.ndarray:
+        """Walk the border out to where the surface really bends, then fill noise holes.
+
+        Curvature estimates blur over a few faces, so a grown core stops short of a
+        fillet or rim. Faces within :attr:`_Features.reach` of the core (a Dijkstra walk
+        from its border) are added while their normal stays within the seed's curvature
+        times the distance, plus a noise allowance, of the normal of the nearest core
+        face. The result is reflooded from the seed, and face sets enclosed within that
+        walk, smaller than :data:`HOLE_FRACTION` of the region and not bounded by a
+        crease, are filled (noise specks, not features).
+        """
+        f = self._f
+        g = f.graph
+        m = self._m
+        n = f.normals
+        allowed = ~mask if available is None else (~mask & available)
+        ent = self._smooth_entries & allowed[g.cols] & (mask[g.rows] | allowed[g.rows])
+        border = np.unique(g.rows[ent & mask[g.rows]])
+        if len(border) == 0:
+            return mask
+        # noise of the normals inside the core (a sample is enough)
+        e_in = np.flatnonzero(self._smooth_entries & mask[g.rows] & mask[g.cols])
+        e_in = e_in[:: max(1, len(e_in) // 4096)]
+        ri, ci = g.rows[e_in], g.cols[e_in]
+        ang = np.arccos(np.clip(np.einsum("ij,ij->i", n[ri], n[ci]), -1.0, 1.0))
+        resid = np.maximum(ang - ks * f.dist[g.pair[e_in]], 0.0)
+        noise = float(np.median(resid)) if len(resid) else 0.0
+        tol = max(math.radians(BORDER_ANGLE), 3.0 * noise)
+        dist, _, src = csgraph.dijkstra(
+            g.sub(ent, f.dist[g.pair]),
+            directed=True,
+            indices=border,
+            limit=f.reach,
+            min_only=True,
+            return_predecessors=True,
+        )
+        near = allowed & np.isfinite(dist)
+        cand = np.flatnonzero(near)
+        if len(cand) == 0:
+            return mask
+        dev = np.arccos(np.clip(np.einsum("ij,ij->i", n[cand], n[src[cand]]), -1.0, 1.0))
+        grown = mask.copy()
+        grown[cand[dev <= ks * dist[cand] + tol]] = True
+        keep = self._smooth_entries & grown[g.rows] & grown[g.cols]
+        mask = _flood(g.sub(keep), face, m)
+        # holes: components of the walked faces left out, enclosed by the region
+        rest = near & ~mask
+        if not rest.any():
+            return mask
+        n_comp, comp = csgraph.connected_components(
+            g.sub(rest[g.rows] & rest[g.cols]), directed=True, connection="weak"
+        )
+        area = self.surface.face_areas
+        ok = np.bincount(comp, weights=area * rest, minlength=n_comp) < HOLE_FRACTION * float(
+            area[mask].sum()
+        )
+        touch = rest[g.rows] & ~rest[g.cols]
+        r, c = g.rows[touch], g.cols[touch]
+        # enclosed: every neighbour outside the component is in the region, across no crease
+        bad = ~mask[c] | f.sharp[g.pair[touch]]
+        ok[comp[r[bad]]] = False
+        ok[comp[~rest]] = False
+        return mask | (rest & ok[comp])
+
+    def _grow_mask(self, face: int, available: np.ndarray | None = None) -> np.ndarray:
+        ks = self._seed_curvature(face, available)
+        core = self._core(face, ks, available)
+        return self._refine(core, face, ks, available)
+
+    # ------------------------------------------------------------------ harmonic method
+    @cached_property
+    def _harmonic(self) -> _Harmonic:
+        return _Harmonic(self)
+
+    def _harmonic_mask(self, face: int, bary: np.ndarray) -> np.ndarray:
+        h = self._harmonic
+        ks = self._seed_curvature(face, None)
+        lev = h.level(ks)
+        start = h.source(face, lev)
+        if start is None:
+            return self._grow_mask(face)  # the drop sits inside a barrier: nothing to solve
+        if start != face:
+            bary = np.full(3, 1.0 / 3.0)
+        u = h.field(start, bary, lev)
+        ok = u >= HARMONIC_THRESHOLD
+        ok[face] = ok[start] = True
+        g = self._f.graph
+        keep = self._smooth_entries & ok[g.rows] & ok[g.cols]
+        mask = _flood(g.sub(keep), start, self._m)
+        mask[face] = True
+        return self._refine(mask, face, ks, None)
+
+    # ------------------------------------------------------------------ segmentation
+    def _segment(self) -> np.ndarray:
+        """Greedy floods from the flattest unlabelled face; leftovers by connectivity."""
+        m = self._m
+        labels = np.full(m, -1, dtype=np.int64)
+        if m == 0:
+            return labels
+        area = self.surface.face_areas
+        total = float(area.sum())
+        available = np.ones(m, dtype=bool)
+        order = np.argsort(self._f.kappa, kind="stable")
+        done_area = 0.0
+        k = 0
+        ptr = 0
+        while done_area < _SEGMENT_AREA * total and k < _SEGMENT_FLOODS:
+            while ptr < m and not available[order[ptr]]:
+                ptr += 1
+            if ptr == m:
+                break
+            seed = int(order[ptr])
+            mask = self._grow_mask(seed, available) & available
+            labels[mask] = k
+            available &= ~mask
+            done_area += float(area[mask].sum())
+            k += 1
+        if available.any():
+            g = self._f.graph
+            keep = self._smooth_entries & available[g.rows] & available[g.cols]
+            _, comp = csgraph.connected_components(g.sub(keep), directed=True, connection="weak")
+            rest = np.flatnonzero(available)
+            _, rank = np.unique(comp[rest], return_inverse=True)
+            labels[rest] = k + rank
+        # renumber: largest area first
+        n_lab = int(labels.max()) + 1
+        seg_area = np.bincount(labels, weights=area, minlength=n_lab)
+        new = np.empty(n_lab, dtype=np.int64)
+        new[np.argsort(-seg_area, kind="stable")] = np.arange(n_lab)
+        return new[labels]
+
+
+class _Harmonic:
+    """The harmonic field of the paper, factored once per curvature level and block.
+
+    The field lives on the vertices of the mesh cut open along its creases, with
+    libigl's intrinsic-Delaunay cotangent Laplacian (non-negative weights, so the field
+    obeys the maximum principle even on skinny scan and CAD triangles) plus a tiny
+    screening term (``igl.massmatrix``) that keeps closed blocks (a whole sphere) well
+    posed. Cutting makes creases natural borders: a CAD cylinder side whose vertices all
+    lie on its rims keeps them as unknowns. Terminals, held at 0:
+
+    - vertices all of whose faces are *distorted*: curvature more than
+      :data:`CURVATURE_RATIO` times the drop's (or less than a third of it, on a clearly
+      curved drop); the drop's curvature is rounded to half-octave levels so that one
+      factorisation serves every drop of a level;
+    - vertices whose angle deficit (``igl.gaussian_curvature``) exceeds
+      :data:`DEFICIT_ANGLE`: cone tips and corners.
+
+    The source is a unit load at the drop (barycentric on its face) and the field is
+    normalised to 1 there; a terminal's pull on it falls off with its distance from the
+    drop. A face's value is the smallest of its corners' (cone tips aside).
+    """
+
+    _KEEP_LEVELS = 2  # factorised levels kept (each may be as large as the mesh)
+
+    def __init__(self, sel: RegionSelector) -> None:
+        f = sel._f
+        surface = sel.surface
+        v, faces = f.cut_vertices, f.cut_faces
+        lap = igl.intrinsic_delaunay_cotmatrix(v, faces)[0]
+        mass = igl.massmatrix(v, faces, igl.MASSMATRIX_TYPE_VORONOI)
+        self.k0 = (-lap + mass / (100.0 * surface.scale**2)).tocsr()
+        deficit = np.abs(igl.gaussian_curvature(surface.vertices, surface.faces))
+        self.tip = deficit[f.cut_index] > DEFICIT_ANGLE
+        n, m = len(v), len(faces)
+        self.incidence = sp.csr_matrix(
+            (np.ones(3 * m), (faces.reshape(-1), np.repeat(np.arange(m), 3))), shape=(n, m)
+        )
+        coo = sp.triu(self.k0, k=1).tocoo()
+        nonzero = coo.data != 0
+        self.edges = np.column_stack([coo.row[nonzero], coo.col[nonzero]])
+        self.faces = faces
+        self.n, self.m = n, m
+        self._sel = sel
+        self._levels: dict[int, dict[str, Any]] = {}
+
+    def level(self, ks: float) -> int:
+        """Half-octave curvature level of a drop whose curvature is ``ks``."""
+        flat = self._sel._f.flat
+        return max(0, round(2.0 * math.log2(max(ks, flat) / flat)))
+
+    def _level(self, lev: int) -> dict[str, Any]:
+        if lev not in self._levels:
+            while len(self._levels) >= self._KEEP_LEVELS:
+                self._levels.pop(next(iter(self._levels)))
+            f = self._sel._f
+            ref = f.flat * 2.0 ** (lev / 2.0)
+            hi = CURVATURE_RATIO * ref
+            lo = ref / CURVATURE_RATIO if ref / CURVATURE_RATIO > f.flat else -np.inf
+            calm = ((f.kappa <= hi) & (f.kappa >= lo)).astype(np.float64)
+            terminal = (self.incidence @ calm == 0) | self.tip
+            free = ~terminal
+            e = self.edges[free[self.edges[:, 0]] & free[self.edges[:, 1]]]
+            g = sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(self.n, self.n))
+            _, comp = csgraph.connected_components(g, directed=False)
+            self._levels[lev] = {
+                "terminal": terminal,
+                "block": np.where(free, comp, -1),
+                "solvers": {},
+            }
+        return self._levels[lev]
+
+    def source(self, face: int, lev: int) -> int | None:
+        """The drop's face, or the nearest face within a few rings with a free vertex."""
+        terminal = self._level(lev)["terminal"]
+        if not terminal[self.faces[face]].all():
+            return face
+        sel = self._sel
+        dist = csgraph.dijkstra(
+            sel._smooth, directed=True, indices=face, unweighted=True, limit=_SEED_RINGS
+        )
+        near = np.flatnonzero(np.isfinite(dist) & ~terminal[self.faces].all(axis=1))
+        if len(near) == 0:
+            return None
+        return int(near[np.argmin(dist[near])])
+
+    def _solver(self, lev: int, b: int) -> tuple[np.ndarray, Any]:
+        lv = self._level(lev)
+        if b not in lv["solvers"]:
+            idx = np.flatnonzero(lv["block"] == b)
+            a = self.k0[idx][:, idx].tocsc()
+            data = igl.min_quad_with_fixed_data()
+            igl.min_quad_with_fixed_precompute(
+                A=a, known=np.zeros(0, dtype=np.int64), pd=True, data=data
+            )
+            lv["solvers"][b] = (idx, data)
+        return lv["solvers"][b]
+
+    def field(self, face: int, bary: np.ndarray, lev: int) -> np.ndarray:
+        """(m,) per-face field of a unit load at ``bary`` in ``face``, 1 at the load."""
+        lv = self._level(lev)
+        corners = self.faces[face]
+        free = ~lv["terminal"][corners]
+        weights = np.where(free, np.maximum(bary, 1e-3), 0.0)
+        b = int(lv["block"][corners[free][np.argmax(weights[free])]])
+        idx, data = self._solver(lev, b)
+        local = np.searchsorted(idx, corners)
+        inside = free & (local < len(idx))
+        inside[inside] &= idx[local[inside]] == corners[inside]
+        rhs = np.zeros((len(idx), 1))
+        np.add.at(rhs[:, 0], local[inside], -weights[inside])  # libigl solves A z = -B
+        z = igl.min_quad_with_fixed_solve(data, rhs, np.zeros((0, 1)), np.zeros((0, 1)))[:, 0]
+        peak = float((z[local[inside]] * weights[inside]).sum() / weights[inside].sum())
+        u = np.zeros(self.n)
+        u[idx] = z / max(peak, 1e-300)
+        # a cone tip is a point sink: a face is judged by its other corners
+        per_corner = np.where(self.tip[self.faces], np.inf, u[self.faces])
+        value = per_corner.min(axis=1)
+        return np.where(np.isfinite(value), value, 0.0)
+
+
+def selector(surface: Surface) -> RegionSelector:
+    """The :class:`RegionSelector` of ``surface``, built on first use and cached on it."""
+    cached = surface.__dict__.get("_region_selector")
+    if cached is None:
+        cached = RegionSelector(surface)
+        surface.__dict__["_region_selector"] = cached
+    return cached
