@@ -6,8 +6,11 @@ Data flows one way::
         -> traits (mesh, shadows, placements, selection, error) -> the view draws them
 
 The view owns no design state. It sends *intents* (``pick`` a surface point, ``undo``,
-``redo``, ``remove`` or ``select`` a placement); :class:`TabbyWidget` validates each one,
-runs exactly one Design operation and answers ``{"type": "ack" | "error", "id", "message"}``.
+``redo``, ``remove`` or ``select`` a placement, ``region`` to make the segment at a point
+the design's region, ``accept`` or ``reject`` the suggested pattern); :class:`TabbyWidget`
+validates each one, runs exactly one Design operation and answers
+``{"type": "ack" | "error", "id", "message"}``. ``cycle`` is the one intent that is not a
+design operation: it changes which suggestion the view shows (:attr:`suggestion_index`).
 The widget subscribes to the design, so operations run from Python cells refresh the view
 just the same. A refused intent leaves the design as it was and puts a readable message in
 :attr:`TabbyWidget.error`; nothing raises out of the message handler.
@@ -52,6 +55,10 @@ INTENT_FIELDS: dict[str, frozenset[str]] = {
     "redo": frozenset({"type", "id"}),
     "remove": frozenset({"type", "id", "target"}),
     "select": frozenset({"type", "id", "target"}),
+    "accept": frozenset({"type", "id", "index"}),
+    "reject": frozenset({"type", "id"}),
+    "cycle": frozenset({"type", "id", "step"}),
+    "region": frozenset({"type", "id", "point", "face"}),
 }
 _REQUIRED: dict[str, frozenset[str]] = {
     "pick": frozenset({"type", "point", "face"}),
@@ -59,10 +66,16 @@ _REQUIRED: dict[str, frozenset[str]] = {
     "redo": frozenset({"type"}),
     "remove": frozenset({"type", "target"}),
     "select": frozenset({"type", "target"}),
+    "accept": frozenset({"type", "index"}),
+    "reject": frozenset({"type"}),
+    "cycle": frozenset({"type", "step"}),
+    "region": frozenset({"type", "point", "face"}),
 }
 _MAX_ID_LENGTH = 100
 
-IntentType = Literal["pick", "undo", "redo", "remove", "select"]
+IntentType = Literal[
+    "pick", "undo", "redo", "remove", "select", "accept", "reject", "cycle", "region"
+]
 
 
 @dataclass(frozen=True)
@@ -74,6 +87,10 @@ class Intent:
     point: tuple[float, float, float] | None = None
     face: int | None = None
     target: int | None = None
+    #: ``accept``: which suggestion (an index into :attr:`Design.suggestions`).
+    index: int | None = None
+    #: ``cycle``: -1 (previous suggestion) or 1 (next).
+    step: int | None = None
 
 
 def _describe(value: Any) -> str:
@@ -87,8 +104,31 @@ def _integer(name: str, value: Any) -> int:
     return value
 
 
-def parse_intent(content: Any, buffers: Sequence[Any] = (), *, face_count: int) -> Intent:
+def _point(kind: str, point: Any) -> tuple[float, float, float]:
+    if not isinstance(point, (list, tuple)) or len(point) != 3:
+        size = f"{len(point)} values" if isinstance(point, (list, tuple)) else _describe(point)
+        raise ProtocolError(f"{kind} point must be three numbers (x, y, z), got {size}")
+    coords: list[float] = []
+    for x in point:
+        if isinstance(x, bool) or not isinstance(x, (int, float)):
+            raise ProtocolError(f"{kind} point must be three numbers, got {_describe(point)}")
+        try:
+            value = float(x)
+        except OverflowError:  # an integer beyond float range
+            value = math.inf
+        if not math.isfinite(value):
+            raise ProtocolError(f"{kind} point must be finite, got {_describe(point)}")
+        coords.append(value)
+    return coords[0], coords[1], coords[2]
+
+
+def parse_intent(
+    content: Any, buffers: Sequence[Any] = (), *, face_count: int, suggestion_count: int = 0
+) -> Intent:
     """Check one message from the view and return it as an :class:`Intent`.
+
+    ``suggestion_count`` is how many pattern suggestions the design offers (an ``accept``
+    must name one of them).
 
     Raises
     ------
@@ -120,28 +160,14 @@ def parse_intent(content: Any, buffers: Sequence[Any] = (), *, face_count: int) 
     ):
         raise ProtocolError(f"message id must be a short string, got {_describe(request_id)}")
 
-    if kind == "pick":
-        point = content["point"]
-        if not isinstance(point, (list, tuple)) or len(point) != 3:
-            size = f"{len(point)} values" if isinstance(point, (list, tuple)) else _describe(point)
-            raise ProtocolError(f"pick point must be three numbers (x, y, z), got {size}")
-        coords: list[float] = []
-        for x in point:
-            if isinstance(x, bool) or not isinstance(x, (int, float)):
-                raise ProtocolError(f"pick point must be three numbers, got {_describe(point)}")
-            try:
-                value = float(x)
-            except OverflowError:  # an integer beyond float range
-                value = math.inf
-            if not math.isfinite(value):
-                raise ProtocolError(f"pick point must be finite, got {_describe(point)}")
-            coords.append(value)
-        face = _integer("pick face", content["face"])
+    if kind in ("pick", "region"):
+        coords = _point(kind, content["point"])
+        face = _integer(f"{kind} face", content["face"])
         if not 0 <= face < face_count:
             raise ProtocolError(
-                f"pick face {face} is not on this surface (it has {face_count} faces)"
+                f"{kind} face {face} is not on this surface (it has {face_count} faces)"
             )
-        return Intent(intent_type, request_id, (coords[0], coords[1], coords[2]), face)
+        return Intent(intent_type, request_id, coords, face)
     if kind in ("remove", "select"):
         target = content["target"]
         if target is not None or kind == "remove":
@@ -149,6 +175,20 @@ def parse_intent(content: Any, buffers: Sequence[Any] = (), *, face_count: int) 
             if target < 0:
                 raise ProtocolError(f"{kind} target must be a placement id, got {target}")
         return Intent(intent_type, request_id, target=target)
+    if kind == "accept":
+        index = _integer("accept index", content["index"])
+        if suggestion_count <= 0:
+            raise ProtocolError("there is no suggested pattern to accept")
+        if not 0 <= index < suggestion_count:
+            raise ProtocolError(
+                f"accept index {index} names no suggestion (there are {suggestion_count})"
+            )
+        return Intent(intent_type, request_id, index=index)
+    if kind == "cycle":
+        step = _integer("cycle step", content["step"])
+        if step not in (-1, 1):
+            raise ProtocolError(f"cycle step must be -1 or 1, got {step}")
+        return Intent(intent_type, request_id, step=step)
     return Intent(intent_type, request_id)
 
 
@@ -168,6 +208,39 @@ def _u32(a: np.ndarray) -> bytes:
     return np.ascontiguousarray(a, dtype="<u4").tobytes()
 
 
+def _i32(a: np.ndarray) -> bytes:
+    return np.ascontiguousarray(a, dtype="<i4").tobytes()
+
+
+def _u8(a: np.ndarray) -> bytes:
+    return np.ascontiguousarray(a, dtype="u1").tobytes()
+
+
+def _optional(design: Design, name: str) -> Any:
+    """``design.<name>``, or None if this design does not have it (or it failed)."""
+    try:
+        return getattr(design, name, None)
+    except TabbyError:
+        logger.debug("tabby_widget: design.%s is not available", name, exc_info=True)
+    except Exception:  # a view must not fail because an optional piece of the core did
+        logger.warning("tabby_widget: design.%s failed", name, exc_info=True)
+    return None
+
+
+def _summary(index: int, suggestion: Any) -> dict[str, Any]:
+    specs = getattr(suggestion, "specs", None)
+    try:
+        count = len(specs) if specs is not None else 0
+    except TypeError:
+        count = 0
+    return {
+        "index": index,
+        "label": str(getattr(suggestion, "label", f"suggestion {index + 1}")),
+        "kind": str(getattr(suggestion, "kind", "")),
+        "count": count,
+    }
+
+
 class TabbyWidget(anywidget.AnyWidget):
     """An interactive 3D view of a :class:`~tabby_widget.Design`.
 
@@ -175,6 +248,11 @@ class TabbyWidget(anywidget.AnyWidget):
     a copy of it with its rotation and scale); click a placement to select it. Ctrl/Cmd+Z
     undoes, Shift+Ctrl/Cmd+Z redoes, Delete removes the selected placement, Escape clears
     the selection. Drag to orbit, scroll to zoom, right-drag to pan.
+
+    Regions and patterns: hovering shows the candidate region under the cursor (a
+    segment of the surface); Alt+click (or the Region button, then a click) makes it the
+    design's region. The design's suggested patterns are drawn translucent; Tab accepts
+    the one shown, Escape rejects it, ``[`` and ``]`` show the previous / next one.
 
     Parameters
     ----------
@@ -201,6 +279,24 @@ class TabbyWidget(anywidget.AnyWidget):
     can_undo = traitlets.Bool(False).tag(sync=True)
     can_redo = traitlets.Bool(False).tag(sync=True)
     height = traitlets.Int(480, min=120, max=4000, help="view height, CSS pixels").tag(sync=True)
+    segment_labels = traitlets.Bytes(
+        b"", help="candidate region label per surface face, int32 (empty: none)"
+    ).tag(sync=True)
+    region_mask = traitlets.Bytes(
+        b"", help="1 per surface face in the design's region, uint8 (empty: no region)"
+    ).tag(sync=True)
+    suggestion_vertices = traitlets.Bytes(
+        b"", help="footprints of the suggestion shown, float32 xyz"
+    ).tag(sync=True)
+    suggestion_faces = traitlets.Bytes(
+        b"", help="footprints' triangles of the suggestion shown, uint32"
+    ).tag(sync=True)
+    suggestions = traitlets.List(
+        traitlets.Dict(), help="the design's suggested patterns: {index, label, kind, count}"
+    ).tag(sync=True)
+    suggestion_index = traitlets.Int(-1, help="which suggestion the view shows, -1 if none").tag(
+        sync=True
+    )
 
     #: Traits that only the kernel writes; updates of them from the browser are ignored.
     _KERNEL_OWNED = frozenset(
@@ -215,10 +311,17 @@ class TabbyWidget(anywidget.AnyWidget):
             "log_length",
             "can_undo",
             "can_redo",
+            "segment_labels",
+            "region_mask",
+            "suggestion_vertices",
+            "suggestion_faces",
+            "suggestions",
+            "suggestion_index",
         }
     )
     _KEYWORDS = ("element", "height")
     _unsubscribe: Callable[[], None] | None = None
+    _shown: tuple[int, Any] | None = None
 
     def __init__(
         self,
@@ -260,6 +363,7 @@ class TabbyWidget(anywidget.AnyWidget):
         self._fresh_element = element is not None
         self.mesh_vertices = _f32(surface.vertices)
         self.mesh_faces = _u32(surface.faces)
+        self._publishes = 0
         self._unsubscribe = design.subscribe(self._on_design_change)
         self.on_msg(self._on_msg)
         self._publish()
@@ -357,6 +461,12 @@ class TabbyWidget(anywidget.AnyWidget):
         vertices = np.concatenate(vertex_parts) if vertex_parts else np.empty((0, 3))
         faces = np.concatenate(face_parts) if face_parts else np.empty((0, 3), dtype=np.int64)
         selected = design.selected
+        found = self._suggestion_list()
+        suggestions = [_summary(i, x) for i, x in enumerate(found)]
+        index = self.suggestion_index
+        if suggestions != self.suggestions or not 0 <= index < len(suggestions):
+            index = 0 if suggestions else -1
+        self._publishes += 1
         with self.hold_sync():
             self.shadows_vertices = _f32(vertices)
             self.shadows_faces = _u32(faces)
@@ -365,7 +475,74 @@ class TabbyWidget(anywidget.AnyWidget):
             self.log_length = len(design.log)
             self.can_undo = design.can_undo
             self.can_redo = design.can_redo
+            if not self.segment_labels:
+                self.segment_labels = self._segment_labels()
+            self.region_mask = self._region_mask()
+            self.suggestions = suggestions
+            self._show_suggestion(index, found[index] if index >= 0 else None)
             self.error = ""
+
+    # The pieces below are optional parts of the core (regions and pattern suggestions):
+    # each is read with a guard, so that the view works, with less in it, without them.
+
+    def _segment_labels(self) -> bytes:
+        labels = _optional(self._design, "segment_labels")
+        if labels is None:
+            return b""
+        arr = np.asarray(labels).reshape(-1)
+        m = len(self._design.surface.faces)
+        if arr.shape != (m,) or not np.issubdtype(arr.dtype, np.integer):
+            logger.warning("tabby_widget: segment_labels is not one integer per face; not shown")
+            return b""
+        return _i32(arr)
+
+    def _region_mask(self) -> bytes:
+        region = _optional(self._design, "region")
+        mask = getattr(region, "mask", None) if region is not None else None
+        if mask is None:
+            return b""
+        arr = np.asarray(mask).reshape(-1)
+        if arr.shape != (len(self._design.surface.faces),):
+            logger.warning("tabby_widget: the region mask is not one value per face; not shown")
+            return b""
+        return _u8(arr.astype(bool))
+
+    def _suggestion_list(self) -> list[Any]:
+        found = _optional(self._design, "suggestions")
+        if found is None:
+            return []
+        try:
+            return list(found)
+        except TypeError:
+            return []
+
+    def _show_suggestion(self, index: int, suggestion: Any = None) -> None:
+        """Show suggestion ``index`` (-1: none): its footprints go to the view.
+
+        The footprints are computed again only when the suggestion object changed.
+        """
+        shown = self._shown
+        same = shown is not None and shown[0] == index and shown[1] is suggestion
+        if suggestion is not None and same:
+            return
+        self._shown = None if suggestion is None else (index, suggestion)
+        vertices: np.ndarray = np.empty((0, 3))
+        faces: np.ndarray = np.empty((0, 3), dtype=np.int64)
+        shadow = getattr(self._design, "suggestion_shadow", None)
+        if index >= 0 and callable(shadow):
+            try:
+                v, f = shadow(index)
+                v = np.asarray(v, dtype=np.float64).reshape(-1, 3)
+                f = np.asarray(f, dtype=np.int64).reshape(-1, 3)
+                if len(f) and (f.min() < 0 or f.max() >= len(v)):
+                    raise ValueError("suggestion shadow faces name missing vertices")
+                vertices, faces = v, f
+            except Exception:
+                logger.warning("tabby_widget: no shadow for suggestion %d", index, exc_info=True)
+        with self.hold_sync():
+            self.suggestion_index = index
+            self.suggestion_vertices = _f32(vertices)
+            self.suggestion_faces = _u32(faces)
 
     def set_state(self, sync_data: dict[str, Any]) -> None:
         """Apply trait updates from the browser, except to traits the kernel owns."""
@@ -383,7 +560,12 @@ class TabbyWidget(anywidget.AnyWidget):
             if isinstance(rid, str) and len(rid) <= _MAX_ID_LENGTH:
                 request_id = rid
         try:
-            intent = parse_intent(content, buffers, face_count=len(self._design.surface.faces))
+            intent = parse_intent(
+                content,
+                buffers,
+                face_count=len(self._design.surface.faces),
+                suggestion_count=len(self.suggestions),
+            )
             message = self._apply(intent)
         except TabbyError as exc:
             self._reply("error", request_id, str(exc))
@@ -423,6 +605,8 @@ class TabbyWidget(anywidget.AnyWidget):
                 return "selection unchanged"
             design.select(intent.target)
             return "selection cleared" if intent.target is None else f"selected #{intent.target}"
+        if intent.type in ("accept", "reject", "cycle", "region"):
+            return self._apply_pattern_intent(intent)
         if intent.point is None or intent.face is None:
             raise ProtocolError("pick needs a point and a face")
         point = np.array(intent.point)
@@ -441,6 +625,49 @@ class TabbyWidget(anywidget.AnyWidget):
             return f"placed #{p.id}"
         p = design.paste(at=at)
         return f"pasted a copy of #{source.id} as #{p.id}"
+
+    def _apply_pattern_intent(self, intent: Intent) -> str:
+        """``accept``, ``reject`` and ``region`` (design operations) and ``cycle`` (view state)."""
+        design = self._design
+        if intent.type == "cycle":
+            n = len(self.suggestions)
+            if n == 0:
+                raise ProtocolError("there are no suggested patterns to cycle through")
+            step = intent.step if intent.step is not None else 1
+            index = (max(self.suggestion_index, 0) + step) % n
+            found = self._suggestion_list()
+            self._show_suggestion(index, found[index] if index < len(found) else None)
+            return f"showing suggestion {index + 1} of {n}"
+        if intent.type == "reject" and not self.suggestions:
+            raise ProtocolError("there is no suggested pattern to reject")
+        name = {"accept": "accept", "reject": "reject", "region": "select_region"}[intent.type]
+        operation = getattr(design, name, None)
+        if not callable(operation):
+            raise ProtocolError(
+                f"this version of tabby_widget's Design has no {name}(): "
+                "regions and pattern suggestions are not available"
+            )
+        before = self._publishes
+        if intent.type == "accept":
+            index = intent.index if intent.index is not None else 0
+            label = (
+                self.suggestions[index].get("label", "") if index < len(self.suggestions) else ""
+            )
+            operation(index)
+            message = f"accepted {label}" if label else f"accepted suggestion {index + 1}"
+        elif intent.type == "reject":
+            operation(max(self.suggestion_index, 0))  # the one shown, not always the best
+            message = "rejected the suggestion"
+        else:
+            if intent.point is None or intent.face is None:
+                raise ProtocolError("region needs a point and a face")
+            operation(self._surface_point(np.array(intent.point), intent.face))
+            region = _optional(design, "region")
+            faces = getattr(region, "faces", None) if region is not None else None
+            message = "region selected" if faces is None else f"region of {len(faces)} faces"
+        if self._publishes == before:  # the design did not tell its listeners
+            self._publish()
+        return message
 
     def _surface_point(self, point: np.ndarray, face: int) -> SurfacePoint:
         """The surface point the view picked: ``point`` on triangle ``face`` of the mesh."""

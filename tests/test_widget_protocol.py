@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +49,11 @@ class Harness:
             w.placements,
             w.selected,
             w.log_length,
+            w.region_mask,
+            w.suggestions,
+            w.suggestion_index,
+            w.suggestion_vertices,
+            w.suggestion_faces,
         )
 
 
@@ -243,6 +249,26 @@ BAD_MESSAGES: list[tuple[Any, str]] = [
     ({"type": "select", "target": 42}, "no placement #42"),
     ({"type": "select"}, "needs target"),
     ({"type": "redo"}, "nothing to redo"),
+    ({"type": "accept"}, "needs index"),
+    ({"type": "accept", "index": "0"}, "accept index must be an integer"),
+    ({"type": "accept", "index": True}, "accept index must be an integer"),
+    ({"type": "accept", "index": 0.0}, "accept index must be an integer"),
+    ({"type": "accept", "index": 0}, "no suggested pattern to accept"),
+    ({"type": "accept", "index": 0, "step": 1}, "unexpected field(s) 'step'"),
+    ({"type": "reject"}, "no suggested pattern to reject"),
+    ({"type": "reject", "index": 0}, "unexpected field(s) 'index'"),
+    ({"type": "cycle"}, "needs step"),
+    ({"type": "cycle", "step": 0}, "cycle step must be -1 or 1, got 0"),
+    ({"type": "cycle", "step": 2}, "cycle step must be -1 or 1"),
+    ({"type": "cycle", "step": "1"}, "cycle step must be an integer"),
+    ({"type": "cycle", "step": 1.0}, "cycle step must be an integer"),
+    ({"type": "cycle", "step": 1}, "no suggested patterns to cycle through"),
+    ({"type": "region", "point": [15, 0, 0]}, "needs face"),
+    ({"type": "region", "face": 0}, "needs point"),
+    ({"type": "region", "point": [math.nan, 0.0, 0.0], "face": 0}, "region point must be finite"),
+    ({"type": "region", "point": [0.0, 0.0], "face": 0}, "region point must be three numbers"),
+    ({"type": "region", "point": [15, 0, 0], "face": -1}, "region face -1 is not on this surface"),
+    ({"type": "region", "point": [15, 0, 0], "face": "3"}, "region face must be an integer"),
 ]
 
 
@@ -309,6 +335,10 @@ def test_an_internal_failure_is_reported_not_raised(
 def test_the_browser_cannot_write_design_state(h: Harness) -> None:
     h.widget.set_state({"placements": [{"id": 7}], "selected": 7, "error": "hi", "height": 300})
     assert h.widget.placements == [] and h.widget.selected == -1 and h.widget.error == ""
+    h.widget.set_state(
+        {"suggestion_index": 3, "suggestions": [{"index": 0}], "region_mask": b"\x01"}
+    )
+    assert (h.widget.suggestion_index, h.widget.suggestions, h.widget.region_mask) == (-1, [], b"")
     assert h.widget.height == 300  # view settings are the view's
 
 
@@ -326,12 +356,29 @@ json_values = st.recursive(
 messages = st.one_of(
     json_values,
     st.fixed_dictionaries(
-        {"type": st.sampled_from(["pick", "undo", "redo", "remove", "select", "nope"])},
+        {
+            "type": st.sampled_from(
+                [
+                    "pick",
+                    "undo",
+                    "redo",
+                    "remove",
+                    "select",
+                    "accept",
+                    "reject",
+                    "cycle",
+                    "region",
+                    "nope",
+                ]
+            )
+        },
         optional={
             "id": json_values,
             "point": json_values,
             "face": json_values,
             "target": json_values,
+            "index": json_values,
+            "step": json_values,
         },
     ),
 )
@@ -413,3 +460,313 @@ def test_the_view_sends_only_intents_the_widget_knows() -> None:
     source = (Path(__file__).parent.parent / "js" / "src" / "protocol.ts").read_text()
     sent = set(re.findall(r'type: "(\w+)"', source))
     assert sent - {"ack", "error"} == set(widget_module.INTENT_FIELDS)
+
+
+# ---------------------------------------------------------------------- regions and patterns
+
+
+@dataclass(frozen=True)
+class FakeRegion:
+    faces: np.ndarray
+    mask: np.ndarray
+
+
+@dataclass(frozen=True)
+class FakeSpec:
+    at: tw.SurfacePoint
+    rotation: float = 0.0
+    scale: float = 1.0
+
+
+@dataclass(frozen=True)
+class FakeSuggestion:
+    label: str
+    kind: str
+    specs: tuple[FakeSpec, ...]
+
+
+def _ring(surface: tw.Surface, degrees: list[float], z: float) -> tuple[FakeSpec, ...]:
+    return tuple(
+        FakeSpec(surface.snap((15 * math.cos(math.radians(a)), 15 * math.sin(math.radians(a)), z)))
+        for a in degrees
+    )
+
+
+class FakePatternDesign(tw.Design):
+    """The region / suggestion contract of the core, reduced to something predictable.
+
+    Candidate regions are by face normal (0 top cap, 1 outer wall, 2 bottom cap, 3 inner
+    wall of the grip). Once two elements are placed it suggests a row of 3 and a grid of
+    2 x 2; accepting pastes the suggestion's specs, rejecting drops the suggestions.
+    ``select_region`` and ``reject`` do not notify listeners (the widget must publish
+    anyway).
+    """
+
+    def __init__(self, surface: tw.Surface) -> None:
+        super().__init__(surface)
+        n = surface.face_normals
+        centres = surface.vertices[surface.faces].mean(axis=1)
+        radial = np.einsum("ij,ij->i", n[:, :2], centres[:, :2]) / np.maximum(
+            np.linalg.norm(centres[:, :2], axis=1), 1e-9
+        )
+        labels = np.where(n[:, 2] > 0.5, 0, np.where(n[:, 2] < -0.5, 2, 1))
+        self._labels = np.where((labels == 1) & (radial < 0), 3, labels).astype(np.int64)
+        self._region: FakeRegion | None = None
+        self._rejected = False
+        self._offers = (
+            FakeSuggestion("row of 3, 5.0 mm", "row", _ring(surface, [-20, 0, 20], 0.0)),
+            FakeSuggestion("grid 2 x 2, 5.0 mm", "grid", _ring(surface, [-10, 10], 10.0) * 2),
+        )
+
+    @property
+    def segment_labels(self) -> np.ndarray:
+        return self._labels
+
+    @property
+    def region(self) -> FakeRegion | None:  # type: ignore[override]
+        return self._region
+
+    @property
+    def suggestions(self) -> list[FakeSuggestion]:  # type: ignore[override]
+        if self._rejected or len(self.placements) < 2:
+            return []
+        return list(self._offers)
+
+    def suggestion_shadow(self, index: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        pts = [self.surface.point(spec.at) for spec in self.suggestions[index].specs]
+        tri = np.array([[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+        vertices = np.concatenate([p + tri for p in pts])
+        faces = np.arange(len(vertices)).reshape(-1, 3)
+        return vertices, faces
+
+    def accept(self, index: int = 0) -> list[tw.Placement]:  # type: ignore[override]
+        found = self.suggestions
+        if not 0 <= index < len(found):
+            raise tw.TabbyError(f"there is no suggestion {index}")
+        return [self.paste(at=spec.at) for spec in found[index].specs]
+
+    def reject(self, index: int = 0) -> None:  # type: ignore[override]
+        if not self.suggestions:
+            raise tw.TabbyError("there is no suggestion to reject")
+        self._rejected = True
+
+    def select_region(self, at: Any, **_kw: Any) -> FakeRegion:  # type: ignore[override]
+        sp = self.surface.snap(at)
+        mask = self._labels == self._labels[sp.face]
+        self._region = FakeRegion(np.flatnonzero(mask), mask)
+        return self._region
+
+
+class FakeHarness(Harness):
+    def __init__(self, surface: tw.Surface) -> None:
+        self.design = FakePatternDesign(surface)
+        self.widget = TabbyWidget(self.design)
+        self.replies = []
+        self.widget.send = lambda content, buffers=None: self.replies.append(content)
+
+
+@pytest.fixture
+def fh(grip: tw.Surface) -> FakeHarness:
+    return FakeHarness(grip)
+
+
+def demonstrate(h: Harness) -> None:
+    """Two elements on the grip's outer wall: enough for the fake to suggest patterns."""
+    assert pick(h, (15.0, 0.0, 0.0), rid="d1")["type"] == "ack"
+    assert pick(h, (15 * math.cos(0.35), 15 * math.sin(0.35), 0.0), rid="d2")["type"] == "ack"
+
+
+def suggestion_arrays(w: TabbyWidget) -> tuple[np.ndarray, np.ndarray]:
+    assert len(w.suggestion_vertices) % 12 == 0 and len(w.suggestion_faces) % 12 == 0
+    v = np.frombuffer(w.suggestion_vertices, dtype="<f4").reshape(-1, 3)
+    f = np.frombuffer(w.suggestion_faces, dtype="<u4").reshape(-1, 3)
+    return v, f
+
+
+def test_segment_labels_are_int32_per_face(fh: FakeHarness) -> None:
+    w, m = fh.widget, len(fh.design.surface.faces)
+    assert isinstance(w.segment_labels, bytes) and len(w.segment_labels) == 4 * m
+    labels = np.frombuffer(w.segment_labels, dtype="<i4")
+    np.testing.assert_array_equal(labels, fh.design.segment_labels)
+    assert set(np.unique(labels)) == {0, 1, 2, 3}
+
+
+def test_region_message_selects_the_segment_there(fh: FakeHarness) -> None:
+    w, m = fh.widget, len(fh.design.surface.faces)
+    assert w.region_mask == b""
+    point, face = surface_point(fh.design.surface, (13.5, 0.0, 30.0))  # on the top cap
+    r = fh.send({"type": "region", "id": "g", "point": point, "face": face})
+    assert r["type"] == "ack" and r["id"] == "g", r
+    assert isinstance(w.region_mask, bytes) and len(w.region_mask) == m
+    mask = np.frombuffer(w.region_mask, dtype=np.uint8)
+    assert set(np.unique(mask)) == {0, 1}
+    np.testing.assert_array_equal(mask.astype(bool), fh.design.segment_labels == 0)
+    assert r["message"] == f"region of {int(mask.sum())} faces"
+
+
+def test_region_message_must_be_on_its_face(fh: FakeHarness) -> None:
+    point, face = surface_point(fh.design.surface, (13.5, 0.0, 30.0))
+    before = fh.snapshot()
+    far = [point[0] + 10.0, point[1], point[2]]
+    r = fh.send({"type": "region", "point": far, "face": face})
+    assert r["type"] == "error" and f"is not on face {face}" in r["message"]
+    assert fh.snapshot() == before and fh.design.region is None
+
+
+def test_suggestion_traits_follow_the_design(fh: FakeHarness) -> None:
+    w = fh.widget
+    assert (w.suggestions, w.suggestion_index, w.suggestion_faces) == ([], -1, b"")
+    demonstrate(fh)
+    assert w.suggestions == [
+        {"index": 0, "label": "row of 3, 5.0 mm", "kind": "row", "count": 3},
+        {"index": 1, "label": "grid 2 x 2, 5.0 mm", "kind": "grid", "count": 4},
+    ]
+    assert w.suggestion_index == 0
+    v, f = suggestion_arrays(w)
+    sv, sf = fh.design.suggestion_shadow(0)
+    assert len(v) == len(sv) and f.max() < len(v)
+    np.testing.assert_allclose(v[f], sv[sf], rtol=1e-5, atol=1e-4)
+
+
+def test_cycle_changes_the_suggestion_shown_not_the_design(fh: FakeHarness) -> None:
+    demonstrate(fh)
+    w = fh.widget
+    log = len(fh.design.log)
+    r = fh.send({"type": "cycle", "id": "c", "step": 1})
+    assert r == {"type": "ack", "id": "c", "message": "showing suggestion 2 of 2"}
+    assert w.suggestion_index == 1
+    assert len(suggestion_arrays(w)[1]) == 4  # the grid's four footprints
+    assert fh.send({"type": "cycle", "step": 1})["message"] == "showing suggestion 1 of 2"
+    assert fh.send({"type": "cycle", "step": -1})["message"] == "showing suggestion 2 of 2"
+    assert len(fh.design.log) == log and w.suggestion_index == 1
+    # A design change that leaves the suggestions as they were keeps the one shown.
+    fh.send({"type": "select", "target": None})
+    assert w.suggestion_index == 1
+
+
+def test_accept_adds_the_pattern_shown(fh: FakeHarness) -> None:
+    demonstrate(fh)
+    fh.send({"type": "cycle", "step": 1})
+    r = fh.send({"type": "accept", "id": "a", "index": 1})
+    assert r == {"type": "ack", "id": "a", "message": "accepted grid 2 x 2, 5.0 mm"}
+    assert len(fh.design.placements) == 2 + 4 and len(fh.widget.placements) == 6
+
+
+@pytest.mark.parametrize(
+    ("content", "expected"),
+    [
+        ({"type": "accept", "index": 2}, "accept index 2 names no suggestion (there are 2)"),
+        ({"type": "accept", "index": -1}, "accept index -1 names no suggestion"),
+        ({"type": "accept", "index": 10**30}, "names no suggestion"),
+        ({"type": "cycle", "step": -2}, "cycle step must be -1 or 1"),
+    ],
+)
+def test_bad_pattern_messages_change_nothing(
+    fh: FakeHarness, content: dict[str, Any], expected: str
+) -> None:
+    demonstrate(fh)
+    before = fh.snapshot()
+    reply = fh.send(content)
+    assert reply["type"] == "error" and expected in reply["message"], reply
+    assert fh.widget.error == reply["message"] and fh.snapshot() == before
+
+
+def test_reject_drops_the_suggestions_even_without_a_notification(fh: FakeHarness) -> None:
+    demonstrate(fh)
+    assert fh.send({"type": "reject", "id": "x"}) == {
+        "type": "ack",
+        "id": "x",
+        "message": "rejected the suggestion",
+    }
+    w = fh.widget
+    assert (w.suggestions, w.suggestion_index) == ([], -1)
+    assert (w.suggestion_vertices, w.suggestion_faces) == (b"", b"")
+    assert len(fh.design.placements) == 2
+
+
+def test_a_design_refusal_of_a_pattern_op_is_reported(
+    fh: FakeHarness, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    demonstrate(fh)
+
+    def refuse(_index: int = 0) -> None:
+        raise tw.TabbyError("the pattern does not fit the region")
+
+    monkeypatch.setattr(fh.design, "accept", refuse)
+    before = fh.snapshot()
+    reply = fh.send({"type": "accept", "id": "a", "index": 0})
+    assert reply == {"type": "error", "id": "a", "message": "the pattern does not fit the region"}
+    assert fh.snapshot() == before
+
+
+class BareDesign(tw.Design):
+    """A core without regions or suggestions (an older version of it)."""
+
+    segment_labels = None
+    region = None  # type: ignore[assignment]
+    suggestions = None  # type: ignore[assignment]
+    suggestion_shadow = None  # type: ignore[assignment]
+    accept = None  # type: ignore[assignment]
+    reject = None  # type: ignore[assignment]
+    select_region = None  # type: ignore[assignment]
+
+
+def test_a_design_without_regions_or_suggestions_still_works(grip: tw.Surface) -> None:
+    h = Harness(grip)
+    h.design = BareDesign(grip)
+    h.widget = TabbyWidget(h.design)
+    h.widget.send = lambda content, buffers=None: h.replies.append(content)
+    w = h.widget
+    assert (w.segment_labels, w.region_mask, w.suggestions, w.suggestion_index) == (
+        b"",
+        b"",
+        [],
+        -1,
+    )
+    demonstrate(h)
+    assert len(w.placements) == 2 and w.suggestions == []
+    point, face = surface_point(grip, (15.0, 0.0, 10.0))
+    r = h.send({"type": "region", "point": point, "face": face})
+    assert r["type"] == "error" and "has no select_region()" in r["message"]
+
+
+def test_failing_optional_pieces_are_logged_not_raised(
+    grip: tw.Surface, caplog: pytest.LogCaptureFixture
+) -> None:
+    class Broken(FakePatternDesign):
+        @property
+        def segment_labels(self) -> np.ndarray:
+            return np.zeros(3, dtype=np.int32)  # not one per face
+
+        @property
+        def suggestions(self) -> list[FakeSuggestion]:  # type: ignore[override]
+            raise RuntimeError("boom")
+
+    design = Broken(grip)
+    w = TabbyWidget(design)
+    assert w.segment_labels == b"" and "not one integer per face" in caplog.text
+    design.place(tw.Element.circle(radius=1.0), at=(15.0, 0.0, 0.0))
+    assert len(w.placements) == 1 and w.suggestions == [] and "suggestions failed" in caplog.text
+
+
+@pytest.mark.skipif(
+    not all(hasattr(tw.Design, n) for n in ("accept", "suggestions", "suggestion_shadow")),
+    reason="the core has no pattern suggestions yet",
+)
+def test_the_real_core_suggests_and_accepts_through_messages(h: Harness) -> None:
+    w = h.widget
+    m = len(h.design.surface.faces)
+    assert len(w.segment_labels) in (0, 4 * m)
+    for i, (a, z) in enumerate(((-72.0, 0.0), (-52.0, 0.0), (-72.0, 10.0))):
+        xyz = (15 * math.cos(math.radians(a)), 15 * math.sin(math.radians(a)), z)
+        assert pick(h, xyz, rid=f"p{i}")["type"] == "ack"
+    assert len(w.region_mask) == m  # the first placement gave the design a region
+    if not w.suggestions:
+        pytest.skip("the core suggested nothing for this demonstration")
+    assert w.suggestion_index == 0
+    assert all(set(x) == {"index", "label", "kind", "count"} for x in w.suggestions)
+    v, f = suggestion_arrays(w)
+    assert len(f) > 0 and f.max() < len(v)
+    r = h.send({"type": "accept", "id": "a", "index": 0})
+    assert r["type"] == "ack", r
+    assert len(h.design.placements) > 3

@@ -25,7 +25,7 @@ function asBytes(value: unknown, name: string): Uint8Array {
   throw new DecodeError(`${name}: expected binary data, got ${typeof value}`);
 }
 
-function view4<T extends Float32Array | Uint32Array>(
+function view4<T extends Float32Array | Uint32Array | Int32Array>(
   value: unknown,
   name: string,
   make: (buffer: ArrayBufferLike, byteOffset: number, length: number) => T,
@@ -61,6 +61,21 @@ export function toUint32(value: unknown, name = "value"): Uint32Array {
     (b, o, n) => new Uint32Array(b, o, n),
     (c) => new Uint32Array(c.buffer, 0, c.byteLength / 4),
   );
+}
+
+/** An Int32Array view of an int32 binary trait (null / undefined decode as empty). */
+export function toInt32(value: unknown, name = "value"): Int32Array {
+  return view4(
+    value,
+    name,
+    (b, o, n) => new Int32Array(b, o, n),
+    (c) => new Int32Array(c.buffer, 0, c.byteLength / 4),
+  );
+}
+
+/** A Uint8Array view of a uint8 binary trait (null / undefined decode as empty). */
+export function toUint8(value: unknown, name = "value"): Uint8Array {
+  return asBytes(value, name);
 }
 
 /**

@@ -23,4 +23,10 @@ export const TRAITS = {
   canUndo: "can_undo",
   canRedo: "can_redo",
   height: "height",
+  segmentLabels: "segment_labels",
+  regionMask: "region_mask",
+  suggestionVertices: "suggestion_vertices",
+  suggestionFaces: "suggestion_faces",
+  suggestions: "suggestions",
+  suggestionIndex: "suggestion_index",
 } as const;

@@ -1,9 +1,14 @@
 import { describe, expect, it } from "vitest";
 import {
+  acceptIntent,
+  cycleIntent,
   parsePlacements,
   parseReply,
+  parseSuggestions,
   pickIntent,
   redoIntent,
+  regionIntent,
+  rejectIntent,
   removeIntent,
   requestId,
   selectIntent,
@@ -81,5 +86,44 @@ describe("parsePlacements", () => {
       { id: 4, point: [0, 0, 0], rotation: 0, scale: 1, element: "", shadow: [0, 0] },
     ]);
     expect(parsePlacements("nope")).toEqual([]);
+  });
+});
+
+describe("pattern intents", () => {
+  it("builds accept, reject, cycle and region", () => {
+    expect(acceptIntent(2, "a")).toEqual({ type: "accept", id: "a", index: 2 });
+    expect(rejectIntent("r")).toEqual({ type: "reject", id: "r" });
+    expect(cycleIntent(-1, "c")).toEqual({ type: "cycle", id: "c", step: -1 });
+    expect(cycleIntent(1, "c")).toEqual({ type: "cycle", id: "c", step: 1 });
+    expect(regionIntent([1, 2, 3], 4, "g")).toEqual({
+      type: "region",
+      id: "g",
+      point: [1, 2, 3],
+      face: 4,
+    });
+  });
+
+  it("refuses what the kernel would refuse", () => {
+    expect(() => acceptIntent(-1)).toThrow(RangeError);
+    expect(() => acceptIntent(0.5)).toThrow(/suggestion index/);
+    expect(() => cycleIntent(2 as 1)).toThrow(/-1 or 1/);
+    expect(() => regionIntent([0, Number.NaN, 0], 0)).toThrow(/region point/);
+    expect(() => regionIntent([0, 0, 0], -2)).toThrow(/region face/);
+  });
+});
+
+describe("parseSuggestions", () => {
+  it("reads well-formed summaries and drops the rest", () => {
+    const out = parseSuggestions([
+      { index: 0, label: "grid 7 x 5, 4.0 mm", kind: "grid", count: 35 },
+      { index: "1", label: "x" },
+      null,
+      { index: 2, label: 5, count: -1 },
+    ]);
+    expect(out).toEqual([
+      { index: 0, label: "grid 7 x 5, 4.0 mm", kind: "grid", count: 35 },
+      { index: 2, label: "", kind: "", count: 0 },
+    ]);
+    expect(parseSuggestions("nope")).toEqual([]);
   });
 });

@@ -12,7 +12,11 @@ export type Intent =
   | { readonly type: "undo"; readonly id: string }
   | { readonly type: "redo"; readonly id: string }
   | { readonly type: "remove"; readonly id: string; readonly target: number }
-  | { readonly type: "select"; readonly id: string; readonly target: number | null };
+  | { readonly type: "select"; readonly id: string; readonly target: number | null }
+  | { readonly type: "accept"; readonly id: string; readonly index: number }
+  | { readonly type: "reject"; readonly id: string }
+  | { readonly type: "cycle"; readonly id: string; readonly step: -1 | 1 }
+  | { readonly type: "region"; readonly id: string; readonly point: Vec3; readonly face: number };
 
 export type IntentType = Intent["type"];
 
@@ -30,13 +34,40 @@ function isIndex(n: number): boolean {
   return Number.isSafeInteger(n) && n >= 0;
 }
 
+function checkedHit(kind: string, point: Vec3, face: number): Vec3 {
+  if (point.length !== 3 || !point.every(Number.isFinite)) {
+    throw new RangeError(`${kind} point must be three finite numbers, got ${String(point)}`);
+  }
+  if (!isIndex(face)) throw new RangeError(`${kind} face must be a face index, got ${face}`);
+  return [point[0], point[1], point[2]];
+}
+
 /** A click on the surface at `point`, on triangle `face` of the kernel's mesh. */
 export function pickIntent(point: Vec3, face: number, id = requestId()): Intent {
-  if (point.length !== 3 || !point.every(Number.isFinite)) {
-    throw new RangeError(`pick point must be three finite numbers, got ${String(point)}`);
-  }
-  if (!isIndex(face)) throw new RangeError(`pick face must be a face index, got ${face}`);
-  return { type: "pick", id, point: [point[0], point[1], point[2]], face };
+  return { type: "pick", id, point: checkedHit("pick", point, face), face };
+}
+
+/** Make the candidate region (segment) at this surface point the design's region. */
+export function regionIntent(point: Vec3, face: number, id = requestId()): Intent {
+  return { type: "region", id, point: checkedHit("region", point, face), face };
+}
+
+/** Accept suggestion `index` (of the `suggestions` trait): its placements join the design. */
+export function acceptIntent(index: number, id = requestId()): Intent {
+  if (!isIndex(index))
+    throw new RangeError(`accept index must be a suggestion index, got ${index}`);
+  return { type: "accept", id, index };
+}
+
+/** Reject the suggestions shown. */
+export function rejectIntent(id = requestId()): Intent {
+  return { type: "reject", id };
+}
+
+/** Show the previous (-1) or next (1) suggestion: view state, kept by the kernel. */
+export function cycleIntent(step: -1 | 1, id = requestId()): Intent {
+  if (step !== -1 && step !== 1) throw new RangeError(`cycle step must be -1 or 1, got ${step}`);
+  return { type: "cycle", id, step };
 }
 
 export function undoIntent(id = requestId()): Intent {
@@ -120,6 +151,33 @@ export function parsePlacements(value: unknown): PlacementSummary[] {
       scale: typeof scale === "number" ? scale : 1,
       element: typeof element === "string" ? element : "",
       shadow: isRange(shadow) ? shadow : [0, 0],
+    });
+  }
+  return out;
+}
+
+/** What the view knows of one suggested pattern (the `suggestions` trait). */
+export interface SuggestionSummary {
+  readonly index: number;
+  readonly label: string;
+  readonly kind: string;
+  /** How many placements accepting it adds. */
+  readonly count: number;
+}
+
+/** Reads the `suggestions` trait, dropping any entry that is not well formed. */
+export function parseSuggestions(value: unknown): SuggestionSummary[] {
+  if (!Array.isArray(value)) return [];
+  const out: SuggestionSummary[] = [];
+  for (const item of value) {
+    if (!isRecord(item)) continue;
+    const { index, label, kind, count } = item;
+    if (typeof index !== "number" || !isIndex(index)) continue;
+    out.push({
+      index,
+      label: typeof label === "string" ? label : "",
+      kind: typeof kind === "string" ? kind : "",
+      count: typeof count === "number" && isIndex(count) ? count : 0,
     });
   }
   return out;

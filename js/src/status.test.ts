@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { statusText } from "./status";
+import { statusText, suggestionText } from "./status";
 
 describe("statusText", () => {
   it("counts placements and operations with the right plurals", () => {
@@ -18,5 +18,30 @@ describe("statusText", () => {
     expect(statusText({ placements: 0, selected: -1, operations: 0, pending: 2 })).toContain(
       "working…",
     );
+  });
+});
+
+describe("suggestionText", () => {
+  const grid = { label: "grid 7 x 5, 4.0 mm", kind: "grid", count: 35 };
+  const row = { label: "row of 12, 3.0 mm", kind: "row", count: 12 };
+
+  it("names the suggestion shown, which of how many, and the keys", () => {
+    expect(suggestionText([grid, row, row], 0)).toBe(
+      "grid 7 x 5, 4.0 mm  (1/3)  Tab accept · Esc reject · [ ] cycle",
+    );
+    expect(suggestionText([grid, row], 1)).toBe(
+      "row of 12, 3.0 mm  (2/2)  Tab accept · Esc reject · [ ] cycle",
+    );
+  });
+
+  it("leaves out cycling when there is one suggestion, and labels unnamed ones", () => {
+    expect(suggestionText([grid], 0)).toBe("grid 7 x 5, 4.0 mm  (1/1)  Tab accept · Esc reject");
+    expect(suggestionText([{ label: "", kind: "row", count: 1 }], 0)).toContain("row of 1 element");
+  });
+
+  it("says when there is nothing to show", () => {
+    expect(suggestionText([], -1)).toContain("no suggested pattern");
+    expect(suggestionText([grid, row], -1)).toBe("2 suggested patterns");
+    expect(suggestionText([grid], 5)).toBe("1 suggested pattern");
   });
 });

@@ -22,3 +22,27 @@ export function statusText(s: StatusInput): string {
   else if (s.placements === 0) parts.push("click the surface to place an element");
   return parts.join(" · ");
 }
+
+/** What the suggestion line needs of one suggested pattern. */
+export interface SuggestionLine {
+  readonly label: string;
+  readonly kind: string;
+  readonly count: number;
+}
+
+/**
+ * The suggestion line: the pattern shown, which of how many, and the keys, e.g.
+ * `grid 7 x 5, 4.0 mm  (1/3)  Tab accept · Esc reject · [ ] cycle`.
+ */
+export function suggestionText(suggestions: readonly SuggestionLine[], index: number): string {
+  const shown = Number.isInteger(index) && index >= 0 ? suggestions[index] : undefined;
+  if (shown === undefined) {
+    return suggestions.length > 0
+      ? plural(suggestions.length, "suggested pattern")
+      : "no suggested pattern: place two or three elements to demonstrate one";
+  }
+  const name = shown.label || `${shown.kind || "pattern"} of ${plural(shown.count, "element")}`;
+  const keys = ["Tab accept", "Esc reject"];
+  if (suggestions.length > 1) keys.push("[ ] cycle");
+  return `${name}  (${index + 1}/${suggestions.length})  ${keys.join(" · ")}`;
+}

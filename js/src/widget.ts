@@ -4,8 +4,10 @@
 // placements' shadows and summaries, the selection, the last error); the view draws them.
 // A gesture (click, key, button) becomes one intent message to the kernel, which turns it
 // into one Design operation and publishes the new state. The view never changes the
-// design itself; hovering is the only thing it does on its own (a cursor dot, no kernel
-// round trip).
+// design itself; hovering is the only thing it does on its own (a cursor dot and the
+// candidate region under it, no kernel round trip). Which suggested pattern is shown is
+// view state, but the kernel keeps it too (`cycle` intents), so that every view of one
+// widget, and Python, agree on what Tab accepts.
 
 import {
   BufferAttribute,
@@ -42,17 +44,33 @@ import { keyAction } from "./keys";
 import { type AnyModel, type Handler, TRAITS } from "./model";
 import { isClick, type PointerDown, toNdc } from "./pointer";
 import {
+  acceptIntent,
+  cycleIntent,
   type Intent,
   type PlacementSummary,
   parsePlacements,
   parseReply,
+  parseSuggestions,
   pickIntent,
   redoIntent,
+  regionIntent,
+  rejectIntent,
   removeIntent,
+  type SuggestionSummary,
   selectIntent,
   undoIntent,
 } from "./protocol";
-import { statusText } from "./status";
+import {
+  decodeLabels,
+  decodeMask,
+  type FacePalette,
+  type FaceState,
+  facesByLabel,
+  labelAt,
+  paintFaces,
+  type Rgb,
+} from "./regions";
+import { statusText, suggestionText } from "./status";
 
 // three-mesh-bvh's documented extension of BufferGeometry. three.js is bundled into this
 // module, so this touches only the view's own copy of it.
@@ -65,10 +83,27 @@ const COLORS = {
   surface: 0xc9ced6,
   shadow: 0x2b7bd6,
   selected: 0xf08c00,
+  suggestion: 0x2bb673,
+  region: 0xa6cff2,
+  hover: 0xdcedfc,
+  hoverRegion: 0xc4e1f8,
   cursor: 0xe03a3e,
   sky: 0xffffff,
   ground: 0x5a5f66,
 } as const;
+
+function rgb(hex: number): Rgb {
+  // Color converts from sRGB to the linear space vertex colours are blended in.
+  const c = new Color(hex);
+  return [c.r, c.g, c.b];
+}
+
+const PALETTE: FacePalette = {
+  base: rgb(COLORS.surface),
+  region: rgb(COLORS.region),
+  hover: rgb(COLORS.hover),
+  hoverRegion: rgb(COLORS.hoverRegion),
+};
 
 const STYLE = `
 .tabby { position: relative; outline: none; font-family: var(--jp-ui-font-family, system-ui, sans-serif);
@@ -81,6 +116,11 @@ const STYLE = `
   color: var(--jp-ui-font-color1, #222); background: var(--jp-layout-color2, #eee);
   border: 1px solid var(--jp-border-color1, #bbb); }
 .tabby-toolbar button:disabled { opacity: 0.45; cursor: default; }
+.tabby-toolbar button[aria-pressed="true"] { background: var(--jp-brand-color3, #bbdefb);
+  border-color: var(--jp-brand-color1, #1976d2); }
+.tabby-suggest { border-bottom: 1px solid var(--jp-border-color2, #ddd); }
+.tabby-suggestion { flex: 1; min-width: 0; overflow: hidden; text-overflow: ellipsis; white-space: pre; }
+.tabby-stage.tabby-region-mode canvas { cursor: crosshair; }
 .tabby-status { flex: 1; min-width: 0; display: flex; gap: 12px; overflow: hidden; white-space: nowrap; }
 .tabby-counts { color: var(--jp-ui-font-color2, #555); }
 .tabby-error { color: var(--jp-error-color1, #d32f2f); overflow: hidden; text-overflow: ellipsis; }
@@ -118,6 +158,12 @@ class TabbyView {
   private readonly undoButton: HTMLButtonElement;
   private readonly redoButton: HTMLButtonElement;
   private readonly deleteButton: HTMLButtonElement;
+  private readonly regionButton: HTMLButtonElement;
+  private readonly acceptButton: HTMLButtonElement;
+  private readonly rejectButton: HTMLButtonElement;
+  private readonly previousButton: HTMLButtonElement;
+  private readonly nextButton: HTMLButtonElement;
+  private readonly suggestionLine: HTMLSpanElement;
 
   private readonly events = new AbortController();
   private readonly modelHandlers: Array<[string, Handler]> = [];
@@ -132,15 +178,22 @@ class TabbyView {
   private readonly surface: Mesh<BufferGeometry, MeshStandardMaterial>;
   private readonly shadows: Mesh<BufferGeometry, MeshStandardMaterial[]>;
   private readonly cursor: Mesh<SphereGeometry, MeshBasicMaterial>;
+  private readonly suggestion: Mesh<BufferGeometry, MeshStandardMaterial>;
 
   private bounds: Bounds | null = null;
   private triangles = 0;
   private placements: PlacementSummary[] = [];
+  private suggestions: SuggestionSummary[] = [];
+  /** Per-face colouring: the region, the candidate labels and the one under the cursor. */
+  private faces: FaceState = { mask: null, labels: null, hover: null };
+  private labelFaces = new Map<number, Uint32Array>();
+  private colors: BufferAttribute | null = null;
+  private regionMode = false;
   private localError = "";
   private frame = 0;
   private hover: { x: number; y: number } | null = null;
   private down: PointerDown | null = null;
-  private dirty = { mesh: true, shadows: true, status: true };
+  private dirty = { mesh: true, shadows: true, colors: true, suggestion: true, status: true };
   private syncQueued = false;
   private needsFraming = false;
   private disposed = false;
@@ -191,14 +244,81 @@ class TabbyView {
       "data-testid": "tabby-error",
     });
     status.append(this.counts, this.errorLine);
-    toolbar.append(this.undoButton, this.redoButton, this.deleteButton, status);
+    this.regionButton = element(
+      "button",
+      {
+        type: "button",
+        "data-testid": "tabby-region",
+        "aria-pressed": "false",
+        title:
+          "Then click the surface: the candidate region there becomes the region (or Alt+click)",
+      },
+      "Region",
+    );
+    toolbar.append(this.undoButton, this.redoButton, this.deleteButton, this.regionButton, status);
+
+    // The suggestion line: always there (so the canvas does not move when suggestions
+    // come and go), with buttons for hosts that keep Tab, Escape or brackets for themselves.
+    const suggest = element("div", {
+      class: "tabby-toolbar tabby-suggest",
+      role: "toolbar",
+      "aria-label": "suggested pattern",
+    });
+    this.acceptButton = element(
+      "button",
+      { type: "button", "data-testid": "tabby-accept", title: "Accept the pattern shown (Tab)" },
+      "Accept",
+    );
+    this.rejectButton = element(
+      "button",
+      { type: "button", "data-testid": "tabby-reject", title: "Reject the suggestions (Esc)" },
+      "Reject",
+    );
+    this.previousButton = element(
+      "button",
+      {
+        type: "button",
+        "data-testid": "tabby-previous",
+        title: "Previous suggestion ([)",
+        "aria-label": "previous suggestion",
+      },
+      "◀",
+    );
+    this.nextButton = element(
+      "button",
+      {
+        type: "button",
+        "data-testid": "tabby-next",
+        title: "Next suggestion (])",
+        "aria-label": "next suggestion",
+      },
+      "▶",
+    );
+    this.suggestionLine = element("span", {
+      class: "tabby-suggestion",
+      role: "status",
+      "data-testid": "tabby-suggestion",
+    });
+    suggest.append(
+      this.acceptButton,
+      this.rejectButton,
+      this.previousButton,
+      this.nextButton,
+      this.suggestionLine,
+    );
     this.stage = element("div", { class: "tabby-stage" });
-    this.root.append(style, toolbar, this.stage);
+    this.root.append(style, toolbar, suggest, this.stage);
     host.append(this.root);
 
     this.surface = new Mesh(
       new BufferGeometry(),
-      new MeshStandardMaterial({ color: COLORS.surface, roughness: 0.65, metalness: 0.05 }),
+      // White times the per-face colour attribute (the region, the hovered candidate).
+      new MeshStandardMaterial({
+        color: 0xffffff,
+        vertexColors: true,
+        roughness: 0.65,
+        metalness: 0.05,
+      }),
     );
     this.surface.raycast = acceleratedRaycast;
     const shadowMaterials: MeshStandardMaterial[] = [];
@@ -224,7 +344,23 @@ class TabbyView {
       new MeshBasicMaterial({ color: COLORS.cursor }),
     );
     this.cursor.visible = false;
-    this.cursor.renderOrder = 2;
+    this.cursor.renderOrder = 3;
+    // The suggestion shown: translucent, and a colour of its own, over the placed shadows.
+    this.suggestion = new Mesh(
+      new BufferGeometry(),
+      new MeshStandardMaterial({
+        color: COLORS.suggestion,
+        emissive: new Color(COLORS.suggestion).multiplyScalar(0.25),
+        roughness: 0.5,
+        transparent: true,
+        opacity: 0.55,
+        depthWrite: false,
+        polygonOffset: true,
+        polygonOffsetFactor: -4,
+        polygonOffsetUnits: -4,
+      }),
+    );
+    this.suggestion.renderOrder = 2;
     this.raycaster.firstHitOnly = true;
 
     this.camera.up.set(0, 0, 1);
@@ -240,7 +376,7 @@ class TabbyView {
     }
     const sky = new HemisphereLight(COLORS.sky, COLORS.ground, 1.0);
     sky.position.set(0, 0, 1);
-    this.scene.add(sky, this.camera, this.surface, this.shadows, this.cursor);
+    this.scene.add(sky, this.camera, this.surface, this.shadows, this.suggestion, this.cursor);
 
     this.listenToModel();
     this.listenToToolbar();
@@ -330,6 +466,14 @@ class TabbyView {
       this.dirty.status = true;
       this.scheduleSync();
     };
+    const colors = (): void => {
+      this.dirty.colors = true;
+      this.scheduleSync();
+    };
+    const suggestion = (): void => {
+      this.dirty.suggestion = true;
+      this.scheduleSync();
+    };
     on(`change:${TRAITS.meshVertices}`, mesh);
     on(`change:${TRAITS.meshFaces}`, mesh);
     on(`change:${TRAITS.shadowsVertices}`, shadows);
@@ -340,6 +484,12 @@ class TabbyView {
     on(`change:${TRAITS.logLength}`, status);
     on(`change:${TRAITS.canUndo}`, status);
     on(`change:${TRAITS.canRedo}`, status);
+    on(`change:${TRAITS.segmentLabels}`, colors);
+    on(`change:${TRAITS.regionMask}`, colors);
+    on(`change:${TRAITS.suggestionVertices}`, suggestion);
+    on(`change:${TRAITS.suggestionFaces}`, suggestion);
+    on(`change:${TRAITS.suggestions}`, suggestion);
+    on(`change:${TRAITS.suggestionIndex}`, suggestion);
     on(`change:${TRAITS.height}`, () => this.resize());
     on("msg:custom", (msg) => this.onReply(msg));
   }
@@ -349,6 +499,13 @@ class TabbyView {
     this.undoButton.addEventListener("click", () => this.send(undoIntent()), { signal });
     this.redoButton.addEventListener("click", () => this.send(redoIntent()), { signal });
     this.deleteButton.addEventListener("click", () => this.removeSelected(), { signal });
+    this.regionButton.addEventListener("click", () => this.setRegionMode(!this.regionMode), {
+      signal,
+    });
+    this.acceptButton.addEventListener("click", () => this.acceptShown(), { signal });
+    this.rejectButton.addEventListener("click", () => this.rejectShown(), { signal });
+    this.previousButton.addEventListener("click", () => this.cycle(-1), { signal });
+    this.nextButton.addEventListener("click", () => this.cycle(1), { signal });
     this.root.addEventListener("keydown", (e) => this.onKeyDown(e), { signal });
   }
 
@@ -368,6 +525,17 @@ class TabbyView {
     if (this.dirty.mesh) {
       this.dirty.mesh = false;
       this.updateSurface();
+      this.dirty.colors = true;
+      this.dirty.status = true;
+    }
+    if (this.dirty.colors) {
+      this.dirty.colors = false;
+      this.updateColors();
+      this.dirty.status = true;
+    }
+    if (this.dirty.suggestion) {
+      this.dirty.suggestion = false;
+      this.updateSuggestion();
       this.dirty.status = true;
     }
     if (this.dirty.shadows) {
@@ -389,6 +557,7 @@ class TabbyView {
     const next = new BufferGeometry();
     this.surface.geometry = next;
     this.triangles = 0;
+    this.colors = null;
     this.cursor.visible = false;
     try {
       const mesh = decodeTriangles(
@@ -400,6 +569,8 @@ class TabbyView {
       next.setAttribute("position", new BufferAttribute(shaded.positions, 3));
       next.setAttribute("normal", new BufferAttribute(shaded.normals, 3));
       this.triangles = mesh.indices.length / 3;
+      this.colors = new BufferAttribute(new Float32Array(this.triangles * 9), 3);
+      next.setAttribute("color", this.colors);
       if (this.triangles > 0) next.computeBoundsTree();
       this.bounds = boundingSphere(mesh.positions);
       this.cursor.scale.setScalar(this.bounds.radius * 0.012);
@@ -441,6 +612,80 @@ class TabbyView {
     }
   }
 
+  /** Decodes the region and candidate labels and repaints every face. */
+  private updateColors(): void {
+    const faceCount = this.triangles;
+    let mask: Uint8Array | null = null;
+    let labels: Int32Array | null = null;
+    try {
+      labels = decodeLabels(this.model.get(TRAITS.segmentLabels), faceCount);
+      mask = decodeMask(this.model.get(TRAITS.regionMask), faceCount);
+      if (this.localError.startsWith("segment") || this.localError.startsWith("region")) {
+        this.localError = "";
+      }
+    } catch (err) {
+      if (!(err instanceof DecodeError)) throw err;
+      this.localError = err.message;
+    }
+    if (labels !== this.faces.labels) {
+      this.labelFaces = labels ? facesByLabel(labels) : new Map();
+    }
+    const hover = labels === null ? null : this.faces.hover;
+    this.faces = { mask, labels, hover };
+    let inRegion = 0;
+    if (mask) for (const m of mask) if (m !== 0) inRegion++;
+    this.root.dataset.regionFaces = String(inRegion);
+    const colors = this.colors;
+    if (colors) {
+      paintFaces(colors.array as Float32Array, this.faces, PALETTE);
+      colors.needsUpdate = true;
+    }
+  }
+
+  /** Highlights the candidate region with this label (null: none); only its faces are repainted. */
+  private setHover(label: number | null): void {
+    const previous = this.faces.hover;
+    if (label === previous) return;
+    this.faces = { ...this.faces, hover: label };
+    this.root.dataset.hoverLabel = label === null ? "" : String(label);
+    const colors = this.colors;
+    if (!colors) return;
+    const array = colors.array as Float32Array;
+    if (previous !== null) paintFaces(array, this.faces, PALETTE, this.labelFaces.get(previous));
+    if (label !== null) paintFaces(array, this.faces, PALETTE, this.labelFaces.get(label));
+    colors.needsUpdate = true;
+  }
+
+  private updateSuggestion(): void {
+    this.suggestions = parseSuggestions(this.model.get(TRAITS.suggestions));
+    const old = this.suggestion.geometry;
+    old.dispose();
+    const next = new BufferGeometry();
+    this.suggestion.geometry = next;
+    try {
+      const mesh = decodeTriangles(
+        this.model.get(TRAITS.suggestionVertices),
+        this.model.get(TRAITS.suggestionFaces),
+        "suggestion",
+      );
+      next.setAttribute("position", new BufferAttribute(mesh.positions, 3));
+      next.setIndex(new BufferAttribute(mesh.indices, 1));
+      next.computeVertexNormals();
+      this.root.dataset.suggestionFaces = String(mesh.indices.length / 3);
+      if (this.localError.startsWith("suggestion")) this.localError = "";
+    } catch (err) {
+      if (!(err instanceof DecodeError)) throw err;
+      this.localError = err.message;
+      this.root.dataset.suggestionFaces = "0";
+    }
+  }
+
+  /** The index of the suggestion shown, or -1 when none is. */
+  private shownSuggestion(): number {
+    const index = numberTrait(this.model, TRAITS.suggestionIndex, -1);
+    return Number.isInteger(index) && index >= 0 && index < this.suggestions.length ? index : -1;
+  }
+
   private updateStatus(): void {
     const selected = numberTrait(this.model, TRAITS.selected, -1);
     this.counts.textContent = statusText({
@@ -456,6 +701,15 @@ class TabbyView {
     this.redoButton.disabled = this.model.get(TRAITS.canRedo) !== true;
     this.root.dataset.placements = String(this.placements.length);
     this.root.dataset.selected = String(selected);
+    const shown = this.shownSuggestion();
+    this.suggestionLine.textContent = suggestionText(this.suggestions, shown);
+    this.suggestionLine.title = this.suggestionLine.textContent;
+    this.acceptButton.disabled = shown < 0;
+    this.rejectButton.disabled = shown < 0;
+    this.previousButton.disabled = this.suggestions.length < 2;
+    this.nextButton.disabled = this.suggestions.length < 2;
+    this.root.dataset.suggestions = String(this.suggestions.length);
+    this.root.dataset.suggestion = String(shown);
   }
 
   private frameCamera(): void {
@@ -541,6 +795,8 @@ class TabbyView {
     const hit = this.hitAt(clientX, clientY);
     this.cursor.visible = hit !== null;
     this.root.dataset.hover = hit ? "1" : "0";
+    const face = hit?.face ? triangleOfVertex(hit.face.a) : -1;
+    this.setHover(labelAt(this.faces.labels, face));
     if (hit) {
       this.cursor.position.copy(hit.point);
       const n = hit.face?.normal;
@@ -561,7 +817,20 @@ class TabbyView {
     const hit = this.hitAt(e.clientX, e.clientY);
     if (!hit?.face) return;
     const p = hit.point;
-    this.send(pickIntent([p.x, p.y, p.z], triangleOfVertex(hit.face.a)));
+    const point = [p.x, p.y, p.z] as const;
+    const face = triangleOfVertex(hit.face.a);
+    if (e.altKey || this.regionMode) {
+      this.setRegionMode(false);
+      this.send(regionIntent(point, face));
+    } else {
+      this.send(pickIntent(point, face));
+    }
+  }
+
+  private setRegionMode(on: boolean): void {
+    this.regionMode = on;
+    this.regionButton.setAttribute("aria-pressed", on ? "true" : "false");
+    this.stage.classList.toggle("tabby-region-mode", on);
   }
 
   private onPointerMove(e: PointerEvent): void {
@@ -573,20 +842,45 @@ class TabbyView {
     this.hover = null;
     this.cursor.visible = false;
     this.root.dataset.hover = "0";
+    this.setHover(null);
     this.requestRender();
   }
 
   private onKeyDown(e: KeyboardEvent): void {
     const selected = numberTrait(this.model, TRAITS.selected, -1);
-    const action = keyAction(e, selected >= 0);
-    if (action === null) return;
+    const action = keyAction(e, {
+      selection: selected >= 0,
+      suggestion: this.shownSuggestion() >= 0,
+    });
+    if (action === null) {
+      if (e.key === "Escape" && this.regionMode) this.setRegionMode(false);
+      return;
+    }
     e.preventDefault();
     e.stopPropagation();
-    if (e.repeat && action !== "undo" && action !== "redo") return;
+    // Holding a key repeats undo, redo and cycling, never a one-off action.
+    const repeats = ["undo", "redo", "previous", "next"].includes(action);
+    if (e.repeat && !repeats) return;
     if (action === "undo") this.send(undoIntent());
     else if (action === "redo") this.send(redoIntent());
     else if (action === "remove") this.removeSelected();
-    else this.send(selectIntent(null));
+    else if (action === "deselect") this.send(selectIntent(null));
+    else if (action === "accept") this.acceptShown();
+    else if (action === "reject") this.rejectShown();
+    else this.cycle(action === "previous" ? -1 : 1);
+  }
+
+  private acceptShown(): void {
+    const shown = this.shownSuggestion();
+    if (shown >= 0) this.send(acceptIntent(shown));
+  }
+
+  private rejectShown(): void {
+    if (this.shownSuggestion() >= 0) this.send(rejectIntent());
+  }
+
+  private cycle(step: -1 | 1): void {
+    if (this.suggestions.length > 1) this.send(cycleIntent(step));
   }
 
   private removeSelected(): void {
@@ -625,6 +919,8 @@ class TabbyView {
     for (const m of this.shadows.material) m.dispose();
     this.cursor.geometry.dispose();
     this.cursor.material.dispose();
+    this.suggestion.geometry.dispose();
+    this.suggestion.material.dispose();
     if (this.renderer) {
       this.renderer.dispose();
       this.renderer.forceContextLoss();

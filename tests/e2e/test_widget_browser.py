@@ -6,6 +6,7 @@ Set ``TABBY_SCREENSHOT=1`` to also save the view to ``docs/screenshot.png`` (for
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import time
 import uuid
@@ -30,6 +31,27 @@ w.design.place(tw.Element.circle(radius=2.5), at=points[0])
 for p in points[1:]:
     w.design.paste(at=p)
 print(f"placements={len(w.design.placements)}")"""
+# A demonstration of a grid: an element, a copy beside it and one above it, on the outer wall
+# facing the camera (what clicking there would place; clicking precisely is flaky).
+DEMO_CODE = """import numpy as np
+angles = np.radians([-62.0, -46.0])
+w.design.place(tw.Element.circle(radius=1.5), at=(15 * np.cos(angles[0]), 15 * np.sin(angles[0]), 0.0))
+w.design.paste(at=(15 * np.cos(angles[1]), 15 * np.sin(angles[1]), 0.0))
+w.design.paste(at=(15 * np.cos(angles[0]), 15 * np.sin(angles[0]), 4.2))
+print(f"placements={len(w.design.placements)}")"""
+ACCEPTED_CODE = 'print(f"accepted={len(w.design.placements) > 3}")'
+LAST_OP_CODE = "print(f\"last={w.design.log[-1]['op']}\")"
+
+
+def _core_has(*names: str) -> bool:
+    """Whether the core the kernel imports offers these Design members (checked here, in the
+    test process, from the same source tree)."""
+    try:
+        import tabby_widget as tw
+    except Exception:  # the core is being edited and does not import: its test fails elsewhere
+        return False
+    return all(hasattr(tw.Design, n) for n in names)
+
 
 # Samples the canvas through a 2D canvas: how many distinct colours, how much is drawn on.
 PIXEL_STATS = """
@@ -178,6 +200,67 @@ def test_click_places_and_ctrl_z_undoes(lab: Lab, page: Page, tmp_path: Path) ->
         docs = REPO / "docs"
         docs.mkdir(exist_ok=True)
         shutil.copy(shot, docs / "screenshot.png")
+
+    errors = [line for line in lab.console if line.startswith("[pageerror]")]
+    assert not errors, "\n".join(errors)
+
+
+def test_suggestions_tab_accepts_and_alt_click_selects_a_region(lab: Lab, page: Page) -> None:
+    if not _core_has("accept", "suggestions", "suggestion_shadow", "select_region"):
+        pytest.skip("the core has no pattern suggestions yet (Design.accept and friends)")
+    open_notebook(lab, page, NOTEBOOK.name)
+    run_all_cells(page)
+    root = page.locator(ROOT)
+    expect(root, "the widget never drew its first frame").to_have_attribute(
+        "data-ready", "1", timeout=READY_TIMEOUT_MS
+    )
+    canvas = root.locator('[data-testid="tabby-canvas"]')
+    line = root.locator('[data-testid="tabby-suggestion"]')
+    expect(line).to_contain_text("no suggested pattern")
+    expect(root.locator('[data-testid="tabby-accept"]')).to_be_disabled()
+
+    # Hovering highlights the candidate region under the cursor (no kernel round trip).
+    x, y = point_on_surface(page, root, canvas)
+    if root.get_attribute("data-hover") == "1" and _core_has("segment_labels"):
+        expect(root, "hovering did not pick a candidate region").to_have_attribute(
+            "data-hover-label", re.compile(r"^\d+$"), timeout=STATE_TIMEOUT_MS
+        )
+
+    # A demonstration from Python; the view shows the suggestion the core makes of it.
+    run_cell(page, 2, "placements=3", code=DEMO_CODE)
+    expect(root).to_have_attribute("data-placements", "3", timeout=STATE_TIMEOUT_MS)
+    expect(root, "no suggestion reached the view").to_have_attribute(
+        "data-suggestion", "0", timeout=STATE_TIMEOUT_MS
+    )
+    expect(line).to_contain_text("Tab accept")
+    expect(line).to_contain_text("(1/")
+    assert int(root.get_attribute("data-suggestion-faces") or "0") > 0, "no suggestion drawn"
+
+    root.locator('[data-testid="tabby-status"]').click()  # focus the view, not the part
+    if int(root.get_attribute("data-suggestions") or "0") > 1:
+        page.keyboard.press("]")
+        expect(root, "] did not show the next suggestion").to_have_attribute(
+            "data-suggestion", "1", timeout=STATE_TIMEOUT_MS
+        )
+        page.keyboard.press("[")
+        expect(root).to_have_attribute("data-suggestion", "0", timeout=STATE_TIMEOUT_MS)
+
+    # Tab accepts the suggestion shown: checked kernel-side.
+    page.keyboard.press("Tab")
+    expect(root, "Tab did not accept the pattern").not_to_have_attribute(
+        "data-placements", "3", timeout=STATE_TIMEOUT_MS
+    )
+    expect(root.locator('[data-testid="tabby-error"]')).to_have_text("")
+    run_cell(page, 2, "accepted=True", code=ACCEPTED_CODE)
+
+    # Alt+click makes the candidate region there the design's region.
+    x, y = point_on_surface(page, root, canvas)
+    page.keyboard.down("Alt")
+    page.mouse.click(x, y)
+    page.keyboard.up("Alt")
+    expect(root.locator('[data-testid="tabby-error"]')).to_have_text("")
+    run_cell(page, 2, "last=select_region", code=LAST_OP_CODE)
+    assert int(root.get_attribute("data-region-faces") or "0") > 0, "no region drawn"
 
     errors = [line for line in lab.console if line.startswith("[pageerror]")]
     assert not errors, "\n".join(errors)
