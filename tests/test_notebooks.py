@@ -21,7 +21,8 @@ TIMEOUT = 120  # per cell, seconds
 #: Text that must appear in the outputs of a notebook, by name.
 EXPECTED: dict[str, list[str]] = {
     "01_quickstart.ipynb": [
-        "9 placements",
+        "suggested: grid",
+        "placements in a grid",
         "watertight: True",
         "wrote out/quickstart.3mf",
     ],
