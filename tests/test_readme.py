@@ -19,7 +19,9 @@ def test_readme_quickstart_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch)
     ns: dict = {}
     exec(compile(blocks[0], "README.md", "exec"), ns)
     design = ns["design"]
-    assert len(design.placements) == 9
+    assert design.pattern is not None and design.pattern.kind == "grid"
+    assert len(design.placements) > 9  # the accepted grid fills the grip's side
+    assert all(design.region.mask[p.at.face] for p in design.placements)
     back = trimesh.load(tmp_path / "grip.3mf", force="mesh")
     back.merge_vertices()
     assert back.is_watertight
