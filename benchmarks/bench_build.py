@@ -2,7 +2,8 @@
 
 For each N it times, in the same process:
 
-- ``map``: bending every element onto the surface (exp-map patches, fresh caches);
+- ``map``: bending every element onto the surface (exp-map patches, fresh caches) as
+  ``place``/``paste`` do (in the view this happens while placing, for the shadows);
 - ``build``: footprints + prisms + the one batch boolean (``Design.build``);
 - ``floor``: a bare ``Manifold.batch_boolean`` of the very same prebuilt prisms;
 - ``naive``: what a user would write, one ``body = body + prism`` union at a time.
@@ -90,12 +91,15 @@ def main() -> None:
         args.quick, args.faces = True, 20_000
     t0 = time.perf_counter()
     surface = sphere_surface(args.faces)
-    surface.tracer  # noqa: B018 - build the cached operators outside the timings
+    # per-mesh operators are built once when a part is loaded, outside the timings
+    surface.tracer  # noqa: B018
     surface.corner_normals  # noqa: B018
+    surface.closest(surface.vertices[:1])
+    surface_manifold(surface)
     t_setup = time.perf_counter() - t0
     counts = [9, 30] if args.smoke else [9, 100] if args.quick else [9, 100, 1000]
     print(f"sphere r=50, {len(surface.faces)} faces (surface setup {t_setup:.2f} s)")
-    header = f"{'bumps':>6} {'map s':>7} {'build s':>8} {'total s':>8} {'floor s':>8} {'total/floor':>11} {'naive s':>8} {'naive/total':>11}"
+    header = f"{'bumps':>6} {'map s':>7} {'build s':>8} {'total s':>8} {'floor s':>8} {'build/floor':>11} {'total/floor':>11} {'naive s':>8} {'naive/total':>11}"
     print(header)
     print("-" * len(header))
     for n in counts:
@@ -103,7 +107,8 @@ def main() -> None:
         total = r["map"] + r["build"]
         print(
             f"{n:>6} {r['map']:>7.3f} {r['build']:>8.3f} {total:>8.3f} {r['floor']:>8.3f} "
-            f"{total / r['floor']:>11.2f} {r['naive']:>8.2f} {r['naive'] / total:>11.1f}"
+            f"{r['build'] / r['floor']:>11.2f} {total / r['floor']:>11.2f} {r['naive']:>8.2f} "
+            f"{r['naive'] / total:>11.1f}"
         )
 
 

@@ -37,6 +37,9 @@ from .surface import Surface, SurfacePoint
 
 Listener = Callable[[dict[str, Any]], None]
 
+#: Footprint patches kept in memory beyond those of the current placements.
+_PATCH_CACHE = 20_000
+
 
 @dataclass(frozen=True)
 class Placement:
@@ -219,6 +222,9 @@ class Design:
             if placement.scale != 1.0:
                 geom = shapely.affinity.scale(geom, placement.scale, placement.scale, origin=(0, 0))
             patch = map_patch(self.surface, placement.at, x, y, geom)
+            if len(self._patches) > _PATCH_CACHE:  # suggestions come and go: stay bounded
+                keep = {(p.element, p.at, p.rotation, p.scale) for p in self._state.placements}
+                self._patches = {k: v for k, v in self._patches.items() if k in keep}
             self._patches[key] = patch
         return patch
 

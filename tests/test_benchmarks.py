@@ -20,4 +20,18 @@ def test_bench_build_smoke() -> None:
     assert res.returncode == 0, res.stderr
     rows = [line.split() for line in res.stdout.splitlines() if line.strip()[:1].isdigit()]
     assert [r[0] for r in rows] == ["9", "30"]
-    assert all(len(r) == 8 and float(r[5]) > 0 for r in rows)  # total/floor ratio printed
+    assert all(len(r) == 9 and float(r[5]) > 0 for r in rows)  # build/floor ratio printed
+
+
+def test_bench_suggest_smoke() -> None:
+    res = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "bench_suggest.py"), "--smoke"],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=600,
+    )
+    assert res.returncode == 0, res.stderr
+    cases = [line for line in res.stdout.splitlines() if line.startswith(("infer", "fill"))]
+    assert len(cases) >= 6
+    assert all(float(line.split()[-2]) >= 0 for line in cases)  # ms column printed

@@ -1,0 +1,189 @@
+"""Region selection benchmark: precompute and query times, peak memory, at 100k and 1M faces.
+
+Each row runs in a fresh child process (so its peak RSS is its own) on a sample mesh:
+
+- ``grip``: ``samples.cylinder_grip``, regions bounded by crease edges;
+- ``phone``: ``samples.phone_case``, regions bounded by fillets (border refinement runs);
+- ``scan``: the grip with 0.02 mm normal noise (curvature from ``igl.principal_curvature``).
+
+Columns, all measured in the same child:
+
+``floor s``
+    the bare baseline: trimesh ``face_adjacency`` + ``face_adjacency_angles`` on a fresh
+    copy and a CSR graph of the non-crease edges;
+``pre s``
+    ``RegionSelector(surface)`` on a fresh Surface (adjacency, filtered normals, crease
+    edges, curvature, segmentation); ``pre/floor`` is the ratio;
+``grow ms``
+    median of ``infer(seed)`` (default method) over 20 random drops (SurfacePoints, so no
+    closest-point query), with ``flood ms`` the median of a bare breadth-first flood over
+    the non-crease graph from the same faces (the floor) and their ratio;
+``harm 1st s``, ``harm ms``
+    the harmonic method: total time of the first pass over the 20 drops (Laplacian,
+    one factorisation per curvature level and block met), then the median per drop once
+    factored;
+``RSS GB``
+    the child's peak resident memory (``resource.getrusage``), mesh generation included.
+
+Targets: precompute < 2 s and a query < 30 ms at 100k faces; precompute < 20 s and
+< 4 GB at 1M faces.
+
+    python benchmarks/bench_regions.py [--smoke] [--sizes 100k,1M] [--no-harmonic]
+
+``--smoke`` (what CI runs, never as a pass/fail timing) takes a few seconds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+import trimesh
+from scipy.sparse import csgraph
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+import tabby_widget as tw  # noqa: E402
+from tabby_widget.regions import SHARP_ANGLE, RegionSelector  # noqa: E402
+from tabby_widget.surface import SurfacePoint  # noqa: E402
+
+SIZES = {"20k": 20_000, "100k": 100_000, "1M": 1_000_000}
+
+
+def make_mesh(kind: str, faces: int) -> trimesh.Trimesh:
+    """A sample with about ``faces`` faces."""
+    if kind == "phone":
+        return tw.samples.phone_case(resolution=1.5 * math.sqrt(21_888 / faces))
+    mesh = tw.samples.cylinder_grip(resolution=0.5 * math.sqrt(98_992 / faces))
+    if kind == "scan":
+        rng = np.random.default_rng(0)
+        v = np.asarray(mesh.vertices) + rng.normal(0.0, 0.02, (len(mesh.vertices), 1)) * np.asarray(
+            mesh.vertex_normals
+        )
+        mesh = trimesh.Trimesh(v, mesh.faces, process=False)
+    return mesh
+
+
+def floor_precompute(mesh: trimesh.Trimesh) -> tuple[float, sp.csr_matrix]:
+    """Seconds for trimesh adjacency + angles + the non-crease CSR graph (the baseline)."""
+    t0 = time.perf_counter()
+    fresh = trimesh.Trimesh(np.array(mesh.vertices), np.array(mesh.faces), process=False)
+    adj = fresh.face_adjacency
+    smooth = adj[fresh.face_adjacency_angles < math.radians(SHARP_ANGLE)]
+    m = len(fresh.faces)
+    g = sp.coo_matrix(
+        (
+            np.ones(2 * len(smooth)),
+            (np.r_[smooth[:, 0], smooth[:, 1]], np.r_[smooth[:, 1], smooth[:, 0]]),
+        ),
+        shape=(m, m),
+    ).tocsr()
+    return time.perf_counter() - t0, g
+
+
+def child(kind: str, size: str, n_queries: int, harmonic: bool) -> dict[str, float]:
+    mesh = make_mesh(kind, SIZES[size])
+    surface = tw.Surface(mesh)
+    t_floor, graph = floor_precompute(surface.mesh)
+    t0 = time.perf_counter()
+    sel = RegionSelector(surface)
+    t_pre = time.perf_counter() - t0
+    rng = np.random.default_rng(1)
+    faces = rng.integers(0, len(surface.faces), n_queries)
+    seeds = [SurfacePoint(int(f), (1 / 3, 1 / 3, 1 / 3)) for f in faces]
+    t_grow, t_flood = [], []
+    for f, sp_ in zip(faces, seeds, strict=True):
+        t0 = time.perf_counter()
+        sel.infer(sp_)
+        t_grow.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        csgraph.breadth_first_order(graph, int(f), directed=True, return_predecessors=False)
+        t_flood.append(time.perf_counter() - t0)
+    out = {
+        "faces": len(surface.faces),
+        "floor": t_floor,
+        "pre": t_pre,
+        "grow": float(np.median(t_grow)),
+        "grow_max": float(np.max(t_grow)),
+        "flood": float(np.median(t_flood)),
+        "segments": int(sel.labels.max()) + 1,
+        "noisy": sel.noisy,
+        "harm_first": float("nan"),
+        "harm": float("nan"),
+    }
+    if harmonic:
+        t0 = time.perf_counter()
+        for sp_ in seeds:
+            sel.infer(sp_, method="harmonic")
+        out["harm_first"] = time.perf_counter() - t0
+        t_h = []
+        for sp_ in seeds:
+            t0 = time.perf_counter()
+            sel.infer(sp_, method="harmonic")
+            t_h.append(time.perf_counter() - t0)
+        out["harm"] = float(np.median(t_h))
+    out["rss"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / 1e9
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--smoke", action="store_true", help="seconds-long run for CI (20k faces)")
+    ap.add_argument("--sizes", default="100k,1M", help="comma list of 100k, 1M (default both)")
+    ap.add_argument("--no-harmonic", action="store_true", help="skip the harmonic method")
+    ap.add_argument("--child", nargs=2, metavar=("KIND", "SIZE"), help=argparse.SUPPRESS)
+    ap.add_argument("--queries", type=int, default=20)
+    args = ap.parse_args()
+    if args.child:
+        res = child(args.child[0], args.child[1], args.queries, not args.no_harmonic)
+        print(json.dumps(res))
+        return
+    if args.smoke:
+        runs = [("grip", "20k"), ("phone", "20k")]
+        args.queries = 5
+    else:
+        sizes = [s.strip() for s in args.sizes.split(",") if s.strip()]
+        runs = [
+            (k, s)
+            for s in sizes
+            for k in ("grip", "phone", "scan")
+            if not (k == "scan" and s == "1M")
+        ]
+    header = (
+        f"{'size':>5} {'mesh':>6} {'faces':>9} {'floor s':>8} {'pre s':>7} {'pre/floor':>9} "
+        f"{'grow ms':>8} {'flood ms':>8} {'grow/flood':>10} {'harm 1st s':>10} {'harm ms':>8} "
+        f"{'RSS GB':>7} {'segs':>5}"
+    )
+    print(header)
+    for kind, size in runs:
+        cmd = [sys.executable, __file__, "--child", kind, size, "--queries", str(args.queries)]
+        if args.no_harmonic:
+            cmd.append("--no-harmonic")
+        res = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        if res.returncode != 0:
+            print(f"{size:>5} {kind:>6} failed: {res.stderr.strip().splitlines()[-1:]}")
+            continue
+        r = json.loads(res.stdout.strip().splitlines()[-1])
+        print(
+            f"{size:>5} {kind + ('*' if r['noisy'] else ''):>6} {r['faces']:>9,} {r['floor']:>8.2f} "
+            f"{r['pre']:>7.2f} {r['pre'] / r['floor']:>9.1f} {r['grow'] * 1e3:>8.1f} "
+            f"{r['flood'] * 1e3:>8.1f} {r['grow'] / r['flood']:>10.1f} {r['harm_first']:>10.2f} "
+            f"{r['harm'] * 1e3:>8.1f} {r['rss']:>7.2f} {r['segments']:>5}",
+            flush=True,
+        )
+    print("* noisy: curvature from igl.principal_curvature quadric fits")
+    print("targets: 100k pre < 2 s, grow < 30 ms; 1M pre < 20 s, RSS < 4 GB")
+
+
+if __name__ == "__main__":
+    main()
