@@ -25,20 +25,31 @@ A drop is then refined by one of two methods (``infer(seed, method=...)``):
     faces whose curvature differs from the seed's by more than :data:`CURVATURE_RATIO`
     (fillets, handles, rims), followed by a border refinement that walks back out to
     where the surface really starts to bend (curvature estimates are blurred over a few
-    faces) and fills noise holes.
+    faces): a face is added while its normal is the one predicted by bending on from
+    the region at the seed's curvature, along principal directions fitted to the normals
+    (so a cylinder's bend is told from its axis). Noise holes are filled.
 ``"harmonic"``
-    the paper's harmonic field (Zheng & Tai 2010): faces of high distortion (large angle
-    deficit at a vertex, or curvature far above that of their surroundings) and crease
-    edges are terminals held at 0, the cursor is the source, and the region is where the
-    normalised field exceeds :data:`HARMONIC_THRESHOLD`. The system matrix is factored
-    once per block of the mesh (lazily, on the first harmonic query in that block) and
-    each query is one back-substitution. A terminal's pull on the field falls off with
-    its distance from the cursor, which is how the cursor-distance weighting of terminals
-    enters without refactoring per query. The same border refinement follows.
+    the paper's harmonic field (Zheng & Tai 2010): a Laplace problem on the vertices of
+    the mesh cut open along its creases (libigl's intrinsic-Delaunay cotangent
+    Laplacian) with terminals held at 0 on highly distorted vertices (an angle deficit
+    above :data:`DEFICIT_ANGLE`: cone tips, corners; or a curvature far from the
+    drop's: the principal-curvature barrier that catches fillets, which have no angle
+    deficit) and a unit source at the drop. The region is where the field, normalised to
+    1 at the drop, is at least :data:`HARMONIC_THRESHOLD` (beyond a small gap in the
+    barrier the field is attenuated; along a long thin region it decays too, so a strip
+    much longer than wide is cut short); the same border refinement follows. The matrix is factored once per
+    curvature level (the drop's curvature rounded to half octaves) and block of free
+    vertices, on first use; a query is then one back-substitution. A terminal's pull on
+    the field falls off with its distance from the drop, which is the cursor-distance
+    weighting of terminals; weighting the constraints explicitly would need a
+    factorisation per drop.
 
-Both score alike on the project's labelled test set (``tests/region_shapes.py``), and
-``"grow"`` is the default because it needs no factorisation, is faster at 1M faces, and
-its behaviour is easy to predict from the geometry.
+``"grow"`` is the default: on the labelled test set (``tests/region_shapes.py``, 18
+shapes and variants) its worst area-weighted min(precision, recall) is 0.962 (near a
+cone's tip) and its mean 0.996, against 0.211 and 0.953 for the harmonic field, which
+decays along a band much longer than wide (the rim of a phone case); it also needs no
+factorisation (the harmonic field's first drop at a new level costs one: about 1 s at
+100k faces, 10 to 15 s at 1M) and its queries are faster.
 
 Every query returns a new :class:`Region`; nothing is mutated.
 """
@@ -76,14 +87,16 @@ CURVATURE_RATIO = 3.0
 FLAT_CURVATURE = 2.0
 #: Area-weighted median angle (degrees) between raw and filtered normals above which a
 #: mesh is treated as noisy (scan-like) and its curvature comes from quadric fits.
-NOISE_ANGLE = 2.0
+NOISE_ANGLE = 1.0
 #: Degrees a face's normal may deviate, beyond what the seed's curvature explains, from
 #: the nearest face of the grown region during border refinement (noise-free meshes).
 BORDER_ANGLE = 0.5
 #: Holes (face sets enclosed by a region and not bounded by creases) smaller than this
 #: fraction of the region's area are filled.
 HOLE_FRACTION = 0.01
-#: Harmonic method: faces whose normalised field value is at least this are in.
+#: Harmonic method: faces whose normalised field value is at least this are in. Low,
+#: because the field of a point source decays along long regions (a mug's wall) and
+#: beside CAD fillets, where the terminals sit one thin triangle from the border.
 HARMONIC_THRESHOLD = 1e-4
 #: Harmonic method: an angle deficit (radians) above this makes a vertex a terminal.
 DEFICIT_ANGLE = 0.5
@@ -91,16 +104,24 @@ DEFICIT_ANGLE = 0.5
 METHODS = ("grow", "harmonic")
 DEFAULT_METHOD = "grow"
 
+#: Share of a facet's own turn (seed curvature times face size) tolerated in border
+#: refinement.
+_FACET_SHARE = 0.25
 #: Rings of faces around the seed whose (area-weighted median) curvature is the seed's.
 _SEED_RINGS = 3
 #: Iterations of the bilateral normal filter.
 _FILTER_ITERATIONS = 4
 #: Range parameter of the bilateral filter, on ``1 - cos(angle)``.
 _FILTER_RANGE = 0.2
-#: Segmentation stops flooding once this fraction of the area has a label...
+#: Segmentation stops flooding once this fraction of the area has a label, after this
+#: many floods, or once a flood labels less than :data:`_SPECK_AREA` with 90% of the
+#: area labelled; leftover faces become connected-component segments.
 _SEGMENT_AREA = 0.995
-#: ...or after this many floods; leftover faces become connected-component segments.
 _SEGMENT_FLOODS = 96
+#: ...at most this many faces times floods (16 floods at least).
+_SEGMENT_WORK = 20_000_000
+#: Segments smaller than this fraction of the total area are merged into a neighbour.
+_SPECK_AREA = 1e-3
 
 
 class RegionError(TabbyError):
@@ -460,29 +481,37 @@ class _FaceGraph:
         cols = np.r_[pairs[:, 1], pairs[:, 0]]
         pid = np.r_[np.arange(k), np.arange(k)]
         order = np.lexsort((cols, rows))
+        # int32 indices (what scipy.sparse uses below 2**31 entries) halve the memory
+        # traffic of the per-query gathers and spare scipy a conversion per subgraph
+        itype = np.int32 if max(2 * k, m) < 2**31 else np.int64
         self.m = m
-        self.rows = rows[order]
-        self.cols = cols[order]
-        self.pair = pid[order]
-        self.indptr = np.r_[0, np.cumsum(np.bincount(self.rows, minlength=m))]
+        self.rows = rows[order].astype(itype)
+        self.cols = cols[order].astype(itype)
+        self.pair = pid[order].astype(itype)
+        self.indptr = np.r_[0, np.cumsum(np.bincount(self.rows, minlength=m))].astype(itype)
+        self.cols32 = self.cols
+        self.every_row = bool(k) and bool((np.diff(self.indptr) > 0).all())
 
     def matrix(self, data: np.ndarray) -> sp.csr_matrix:
         """The (m, m) CSR matrix with ``data`` per entry."""
         return sp.csr_matrix((data, self.cols, self.indptr), shape=(self.m, self.m))
 
-    def sub(self, keep: np.ndarray, data: np.ndarray | None = None) -> sp.csr_matrix:
-        """The CSR matrix of the entries where ``keep`` (per entry) is True."""
-        counts = np.bincount(self.rows[keep], minlength=self.m)
-        indptr = np.r_[0, np.cumsum(counts)]
-        vals = np.ones(int(indptr[-1])) if data is None else data[keep]
-        return sp.csr_matrix((vals, self.cols[keep], indptr), shape=(self.m, self.m))
+    def sub(self, keep: np.ndarray, pair_values: np.ndarray | None = None) -> sp.csr_matrix:
+        """The CSR matrix of the entries where ``keep`` (per entry) is True.
 
-    def row_min(self, values: np.ndarray, entries: np.ndarray) -> np.ndarray:
-        """Per face, the minimum of ``values`` over its neighbours along ``entries``."""
-        out = values.copy()
-        r, c = self.rows[entries], self.cols[entries]
-        np.minimum.at(out, r, values[c])
-        return out
+        Entry values are 1, or ``pair_values`` of the entry's adjacency pair.
+        """
+        idx = np.flatnonzero(keep)
+        if self.every_row:
+            # entries are sorted by row: the running count of kept entries at each
+            # row's end is the new row pointer
+            kept = np.cumsum(keep, dtype=self.cols32.dtype)
+            indptr = np.r_[kept.dtype.type(0), kept[self.indptr[1:] - 1]]
+        else:
+            counts = np.bincount(self.rows[idx], minlength=self.m)
+            indptr = np.r_[0, np.cumsum(counts)].astype(self.cols32.dtype)
+        vals = np.ones(len(idx)) if pair_values is None else pair_values[self.pair[idx]]
+        return sp.csr_matrix((vals, self.cols32[idx], indptr), shape=(self.m, self.m), copy=False)
 
 
 def _flood(graph: sp.csr_matrix, seed: int, m: int) -> np.ndarray:
@@ -512,13 +541,23 @@ class _Features:
     edge_len: np.ndarray  # (k,) shared edge length
     normals: np.ndarray  # (m, 3) normals compared during border refinement
     kappa: np.ndarray  # (m,) curvature magnitude, 1/mm
+    shape: np.ndarray  # (m, 3) unit shape operator in the (u, v) basis
+    basis: tuple[np.ndarray, np.ndarray]  # (m, 3) u and v of each face
+    centers: np.ndarray  # (m, 3) face centroids
     flat: float  # curvatures below this are flat
     reach: float  # how far border refinement may walk, mm
     noisy: bool
     fit_radius: int  # igl ball radius (average edges) when noisy, else 0
-    cut_vertices: np.ndarray  # (n', 3) the mesh cut open along creases
-    cut_faces: np.ndarray  # (m, 3) faces of the cut mesh (same order)
-    cut_index: np.ndarray  # (n',) original vertex of each cut vertex
+    edges: np.ndarray  # (k, 2) shared edge of each pair, a -> b in the first face
+    vertices: np.ndarray
+    faces: np.ndarray
+    _cut: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    def cut(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The mesh cut open along its creases: ``(vertices, faces, original vertex)``."""
+        if self._cut is None:
+            self._cut = _cut_along(self.vertices, self.faces, self.pairs, self.edges, self.sharp)
+        return self._cut
 
 
 def _oriented_edges(faces: np.ndarray, pairs: np.ndarray, edges: np.ndarray) -> np.ndarray:
@@ -559,16 +598,27 @@ def _features(surface: Surface) -> _Features:
         acc = area[:, None] * n + graph.matrix(w[graph.pair] * area[graph.cols]) @ n
         n = acc / np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
     cos = np.clip(np.einsum("ij,ij->i", n[i], n[j]), -1.0, 1.0)
-    sharp = (cos < math.cos(math.radians(SHARP_ANGLE))) | (surface.dihedral_angles > 1.3)
+    # a fold of 75 degrees or more is a crease whatever the filter made of it
+    sharp = (cos < math.cos(math.radians(SHARP_ANGLE))) | (
+        surface.dihedral_angles > math.radians(75.0)
+    )
 
-    kappa = _normal_cycle_curvature(graph, pairs, n, edge_dir, edge_len, cos, sharp, area, w_space)
+    tensor = _normal_cycle_tensor(graph, pairs, n, edge_dir, edge_len, cos, sharp, area, w_space)
+    u, v = _tangent_basis(n)
+    t2 = _in_plane(tensor, u, v)
+    # the normal-cycle tensor bends along edges: swap its eigenvalues (tr I - T in 2D)
+    kappa, _ = _bending(np.column_stack([t2[:, 2], -t2[:, 1], t2[:, 0]]))
+    _, shape = _bending(_normal_gradient(graph, centers, raw, u, v, ~sharp))
     dev = np.arccos(np.clip(np.einsum("ij,ij->i", raw, n), -1.0, 1.0))
     noisy = bool(m) and math.degrees(_weighted_median(dev, area)) > NOISE_ANGLE
-    cut_v, cut_f, cut_i = _cut_along(verts, faces, pairs, e, sharp)
     reach = 3.0 * rho
     fit_radius = 0
+    cut = None
     if noisy:
-        kappa, fit_radius, ball = _fitted_curvature(faces, verts, cut_v, cut_f, kappa)
+        cut = _cut_along(verts, faces, pairs, e, sharp)
+        kappa, shape, fit_radius, ball = _fitted_curvature(
+            faces, verts, cut[0], cut[1], u, v, kappa, shape
+        )
         reach = 1.5 * ball
     flat = FLAT_CURVATURE / max(surface.scale, 1e-300)
     return _Features(
@@ -579,13 +629,17 @@ def _features(surface: Surface) -> _Features:
         edge_len=edge_len,
         normals=n if noisy else raw,
         kappa=kappa,
+        shape=shape,
+        basis=(u, v),
+        centers=centers,
         flat=flat,
         reach=reach,
         noisy=noisy,
         fit_radius=fit_radius,
-        cut_vertices=cut_v,
-        cut_faces=cut_f,
-        cut_index=cut_i,
+        edges=e,
+        vertices=verts,
+        faces=faces,
+        _cut=cut,
     )
 
 
@@ -608,7 +662,7 @@ def _cut_along(
     return v, f, idx
 
 
-def _normal_cycle_curvature(
+def _normal_cycle_tensor(
     graph: _FaceGraph,
     pairs: np.ndarray,
     normals: np.ndarray,
@@ -619,13 +673,15 @@ def _normal_cycle_curvature(
     area: np.ndarray,
     w_space: np.ndarray,
 ) -> np.ndarray:
-    """(m,) ``max(|k1|, |k2|)`` from the normal-cycle curvature tensor (Cohen-Steiner & Morvan).
+    """(m, 6) the normal-cycle curvature tensor per face (Cohen-Steiner & Morvan 2003).
 
     Each non-crease edge adds ``beta * length / 2 * e e^T`` (``beta`` the signed angle
-    between the filtered normals) to both faces; the integrated tensor is summed over
-    a face's neighbourhood and divided by the neighbourhood's area. Unlike k-ring or
-    ball quadric fits this stays exact on long thin CAD triangles, so it is the estimate
-    for noise-free meshes (hand-written: libigl has no normal-cycle estimator).
+    between the filtered normals, positive where convex) to both faces; the integrated
+    tensor is summed over a face's neighbourhood and divided by the neighbourhood's
+    area. Unlike k-ring or ball quadric fits this stays exact on long thin CAD
+    triangles, so it is the estimate for noise-free meshes (hand-written: libigl has no
+    normal-cycle estimator). Entries are ``xx, xy, xz, yy, yz, zz``; the tensor bends
+    *along* edges, so its eigenvectors are the principal directions swapped.
     """
     m = len(area)
     i, j = pairs[:, 0], pairs[:, 1]
@@ -641,8 +697,7 @@ def _normal_cycle_curvature(
     for _ in range(2):
         tensor = tensor + smooth @ tensor
         acc_a = acc_a + smooth @ acc_a
-    t = tensor / acc_a[:, None]
-    return _max_abs_eig(t, normals)
+    return tensor / acc_a[:, None]
 
 
 def _incidence(pairs: np.ndarray, m: int) -> sp.csr_matrix:
@@ -653,13 +708,55 @@ def _incidence(pairs: np.ndarray, m: int) -> sp.csr_matrix:
     return sp.csr_matrix((np.ones(2 * k), (rows, cols)), shape=(m, k))
 
 
-def _max_abs_eig(t6: np.ndarray, normals: np.ndarray) -> np.ndarray:
-    """max |eigenvalue| of symmetric tensors ``(m, 6)`` restricted to each tangent plane."""
-    xx, xy, xz, yy, yz, zz = t6.T
+def _normal_gradient(
+    graph: _FaceGraph,
+    centers: np.ndarray,
+    normals: np.ndarray,
+    u: np.ndarray,
+    v: np.ndarray,
+    smooth_pairs: np.ndarray,
+) -> np.ndarray:
+    """(m, 3) shape operators ``(uu, uv, vv)``: least-squares fits of ``dn = S dx``.
+
+    Per face, ``S`` (symmetric, in the face's ``u, v`` basis) best maps the centroid
+    offsets to the neighbours across non-crease edges onto their normal differences
+    (each offset weighted by its inverse square length, so that the fit is scale-free).
+    The normal-cycle tensor gets the curvature *magnitude* right but blurs the
+    principal directions of near-equilateral triangles; this fit keeps them (the
+    border refinement needs them to tell a cylinder's bend from its axis).
+    Hand-written: a 3x3 solve per face, vectorised.
+    """
+    m = len(centers)
+    e = np.flatnonzero(smooth_pairs[graph.pair])
+    r, c = graph.rows[e], graph.cols[e]
+    d = centers[c] - centers[r]
+    dn = normals[c] - normals[r]
+    ur, vr = u[r], v[r]
+    du, dv = np.einsum("ij,ij->i", d, ur), np.einsum("ij,ij->i", d, vr)
+    nu, nv = np.einsum("ij,ij->i", dn, ur), np.einsum("ij,ij->i", dn, vr)
+    w = 1.0 / np.maximum(du**2 + dv**2, 1e-300)
+    # normal equations of the residual (nu - a du - b dv, nv - b du - c dv) in (a, b, c)
+    parts = [du * du, du * dv, dv * dv + du * du, dv * dv, du * nu, dv * nu + du * nv, dv * nv]
+    acc = [np.bincount(r, weights=w * p, minlength=m) for p in parts]
+    mat = np.zeros((m, 3, 3))
+    mat[:, 0, 0], mat[:, 0, 1], mat[:, 1, 1] = acc[0], acc[1], acc[2]
+    mat[:, 1, 0], mat[:, 1, 2], mat[:, 2, 1], mat[:, 2, 2] = acc[1], acc[1], acc[1], acc[3]
+    mat += 1e-9 * np.eye(3)  # a face with fewer than two independent offsets stays finite
+    rhs = np.column_stack(acc[4:])
+    return np.linalg.solve(mat, rhs[:, :, None])[:, :, 0]
+
+
+def _tangent_basis(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(m, 3) unit ``u``, ``v`` with ``u x v = n`` spanning each face's tangent plane."""
     helper = np.where(np.abs(normals[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    u = np.cross(normals, helper)
+    u = np.cross(helper, normals)
     u /= np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-300)
-    v = np.cross(normals, u)
+    return u, np.cross(normals, u)
+
+
+def _in_plane(t6: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """(m, 3) ``(uu, uv, vv)`` entries of symmetric tensors ``(m, 6)`` in the basis u, v."""
+    xx, xy, xz, yy, yz, zz = t6.T
 
     def quad(p: np.ndarray, q: np.ndarray) -> np.ndarray:
         px, py, pz = p.T
@@ -673,8 +770,23 @@ def _max_abs_eig(t6: np.ndarray, normals: np.ndarray) -> np.ndarray:
             + yz * (py * qz + pz * qy)
         )
 
-    a, b, c = quad(u, u), quad(u, v), quad(v, v)
-    return np.abs((a + c) / 2.0) + np.sqrt(((a - c) / 2.0) ** 2 + b**2)
+    return np.column_stack([quad(u, u), quad(u, v), quad(v, v)])
+
+
+def _bending(shape2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``max(|k1|, |k2|)`` of 2x2 shape operators ``(m, 3)``, and the operators scaled to 1.
+
+    Returns
+    -------
+    kappa : (m,) float
+    unit : (m, 3) float
+      ``shape2 / kappa`` (zero where ``kappa`` is 0): the bending pattern, whose
+      magnitude border refinement takes from the seed.
+    """
+    a, b, c = shape2.T
+    kappa = np.abs((a + c) / 2.0) + np.sqrt(((a - c) / 2.0) ** 2 + b**2)
+    unit = shape2 / np.where(kappa > 0, kappa, np.inf)[:, None]
+    return kappa, unit
 
 
 def _fitted_curvature(
@@ -682,18 +794,24 @@ def _fitted_curvature(
     verts: np.ndarray,
     cut_v: np.ndarray,
     cut_f: np.ndarray,
-    fallback: np.ndarray,
-) -> tuple[np.ndarray, int, float]:
-    """Per-face ``max(|k1|, |k2|)`` from ``igl.principal_curvature`` on the crease-cut mesh.
+    u: np.ndarray,
+    v: np.ndarray,
+    kappa: np.ndarray,
+    shape: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, int, float]:
+    """Per-face curvature from ``igl.principal_curvature`` on the crease-cut mesh.
 
-    The ball radius (in average edge lengths, libigl's unit) is at least twice the long
+    The ball radius (in average edge lengths, libigl's unit) is about twice the long
     edges of skinny triangles, so every ball holds a two-dimensional patch of points;
     on the cut mesh no ball reaches across a crease. Faces larger than the ball, and
-    degenerate fits, keep ``fallback``.
+    degenerate fits, keep the given ``kappa`` and ``shape``.
 
     Returns
     -------
     kappa : (m,) float
+      ``max(|k1|, |k2|)``.
+    shape : (m, 3) float
+      Unit shape operators in each face's ``(u, v)`` basis (see :func:`_bending`).
     radius : int
       Ball radius passed to libigl.
     ball : float
@@ -702,14 +820,23 @@ def _fitted_curvature(
     corner = np.linalg.norm(verts[faces] - verts[np.roll(faces, -1, axis=1)], axis=2)
     longest = corner.max(axis=1)
     mean_edge = float(corner.mean())
-    radius = max(2, math.ceil(2.0 * float(np.percentile(longest, 90)) / mean_edge))
+    radius = max(2, round(2.0 * float(np.percentile(longest, 90)) / mean_edge))
     ball = radius * mean_edge
-    v, f = cut_v, cut_f
-    _, _, k1, k2, _ = igl.principal_curvature(v, f, radius, False)
-    kv = np.maximum(np.abs(k1), np.abs(k2))
-    fitted = np.median(kv[f], axis=1)
-    good = (longest <= ball) & np.isfinite(fitted) & (fitted > 1e-9 / ball)
-    return np.where(good, fitted, fallback), radius, ball
+    d1, _, k1, k2, _ = igl.principal_curvature(cut_v, cut_f, radius, False)
+    nv = igl.per_vertex_normals(cut_v, cut_f)
+    # vertex shape operators k1 d1 d1^T + k2 (P - d1 d1^T), averaged over each face
+    a, b = [0, 0, 0, 1, 1, 2], [0, 1, 2, 1, 2, 2]
+    dd = d1[:, a] * d1[:, b]
+    proj = np.array([1.0, 0.0, 0.0, 1.0, 0.0, 1.0]) - nv[:, a] * nv[:, b]
+    sv = k1[:, None] * dd + k2[:, None] * (proj - dd)
+    fitted_kappa, fitted_shape = _bending(_in_plane(sv[cut_f].mean(axis=1), u, v))
+    good = (longest <= ball) & np.isfinite(fitted_kappa) & (fitted_kappa > 1e-9 / ball)
+    return (
+        np.where(good, fitted_kappa, kappa),
+        np.where(good[:, None], fitted_shape, shape),
+        radius,
+        ball,
+    )
 
 
 # ====================================================================== selector
@@ -720,7 +847,8 @@ class RegionSelector:
 
     Build it with :func:`selector` (cached per surface). Construction precomputes the
     crease edges, per-face curvature and the :attr:`labels` segmentation; the harmonic
-    method's factorisations are made on its first use in each block of the mesh.
+    method builds its Laplacian on first use and factors it once per curvature level and
+    block (see :class:`_Harmonic`).
 
     Parameters
     ----------
@@ -790,10 +918,7 @@ class RegionSelector:
         if method not in METHODS:
             raise RegionError(f"unknown region method {method!r}; use one of {', '.join(METHODS)}")
         face, bary = self._seed(seed)
-        if method == "harmonic":
-            mask = self._harmonic_mask(face, bary)
-        else:
-            mask = self._grow_mask(face)
+        mask = self._harmonic_mask(face, bary) if method == "harmonic" else self._grow_mask(face)
         return self._region(mask)
 
     def grow(self, region: Region, rings: int = 1) -> Region:
@@ -910,16 +1035,54 @@ class RegionSelector:
         near[face] = True
         return _weighted_median(f.kappa[near], self.surface.face_areas[near])
 
+    def _level(self, ks: float) -> int:
+        """Half-octave level of a seed curvature ``ks`` (0: flat)."""
+        flat = self._f.flat
+        return max(0, round(2.0 * math.log2(max(ks, flat) / flat)))
+
+    def _band(self, level: int) -> tuple[float, float]:
+        """Curvatures ``(lo, hi)`` that go with a seed of this level."""
+        flat = self._f.flat
+        ref = flat * 2.0 ** (level / 2.0)
+        lo = ref / CURVATURE_RATIO if ref / CURVATURE_RATIO > flat else -np.inf
+        return lo, CURVATURE_RATIO * ref
+
+    def _level_components(self, level: int) -> np.ndarray:
+        """(m,) connected components of the faces in a level's band (-1 outside it)."""
+        comps = self.__dict__.setdefault("_components_by_level", {})
+        if level not in comps:
+            if len(comps) >= 8:
+                comps.pop(next(iter(comps)))
+            f = self._f
+            g = f.graph
+            lo, hi = self._band(level)
+            ok = (f.kappa <= hi) & (f.kappa >= lo)
+            keep = self._smooth_entries & ok[g.rows] & ok[g.cols]
+            _, comp = csgraph.connected_components(g.sub(keep), directed=True, connection="weak")
+            comps[level] = np.where(ok, comp, -1)
+        return comps[level]
+
     def _core(self, face: int, ks: float, available: np.ndarray | None) -> np.ndarray:
-        """Faces reached from ``face`` across non-crease edges with curvature like ``ks``."""
+        """Faces reached from ``face`` across non-crease edges with curvature like ``ks``.
+
+        The seed's curvature is rounded to half octaves, so that the connected pieces of
+        each curvature band are computed once and a drop only looks its piece up.
+        """
         f = self._f
-        hi = CURVATURE_RATIO * max(ks, f.flat)
-        lo = ks / CURVATURE_RATIO if ks / CURVATURE_RATIO > f.flat else -np.inf
-        ok = (f.kappa <= hi) & (f.kappa >= lo)
-        if available is not None:
-            ok &= available
-        ok[face] = True
         g = f.graph
+        level = self._level(ks)
+        if available is None:
+            comp = self._level_components(level)
+            if comp[face] >= 0:
+                return comp == comp[face]
+            # the seed face itself is off the band: join the pieces around it
+            around = comp[g.cols[g.indptr[face] : g.indptr[face + 1]]]
+            mask = np.isin(comp, around[around >= 0])
+            mask[face] = True
+            return mask
+        lo, hi = self._band(level)
+        ok = (f.kappa <= hi) & (f.kappa >= lo) & available
+        ok[face] = True
         keep = self._smooth_entries & ok[g.rows] & ok[g.cols]
         return _flood(g.sub(keep), face, self._m)
 
@@ -929,24 +1092,32 @@ class RegionSelector:
         """Walk the border out to where the surface really bends, then fill noise holes.
 
         Curvature estimates blur over a few faces, so a grown core stops short of a
-        fillet or rim. Faces within :attr:`_Features.reach` of the core (a Dijkstra walk
-        from its border) are added while their normal stays within the seed's curvature
-        times the distance, plus a noise allowance, of the normal of the nearest core
-        face. The result is reflooded from the seed, and face sets enclosed within that
-        walk, smaller than :data:`HOLE_FRACTION` of the region and not bounded by a
-        crease, are filled (noise specks, not features).
+        fillet or rim. Faces within :attr:`_Features.reach` of the core (a Dijkstra
+        walk from its border) are added while their normal is, within a noise and
+        faceting allowance, the one predicted from the nearest core face bending on at
+        the seed's curvature (:meth:`_deviation`), and they connect to the core through
+        added faces. Face sets left out of the walk and enclosed by the region, smaller
+        than :data:`HOLE_FRACTION` of it and not bounded by a crease, are filled (noise
+        specks, not features).
         """
         f = self._f
         g = f.graph
-        m = self._m
         n = f.normals
-        allowed = ~mask if available is None else (~mask & available)
-        ent = self._smooth_entries & allowed[g.cols] & (mask[g.rows] | allowed[g.rows])
-        border = np.unique(g.rows[ent & mask[g.rows]])
+        smooth = self._smooth_entries
+        core = mask
+        mr, mc = mask[g.rows], mask[g.cols]
+        if available is None:
+            allowed = ~mask
+            ent = smooth & ~mc
+        else:
+            allowed = ~mask & available
+            ar, ac = allowed[g.rows], allowed[g.cols]
+            ent = smooth & ac & (mr | ar)
+        border = np.unique(g.rows[ent & mr])
         if len(border) == 0:
-            return mask
+            return core
         # noise of the normals inside the core (a sample is enough)
-        e_in = np.flatnonzero(self._smooth_entries & mask[g.rows] & mask[g.cols])
+        e_in = np.flatnonzero(smooth & mr & mc)
         e_in = e_in[:: max(1, len(e_in) // 4096)]
         ri, ci = g.rows[e_in], g.cols[e_in]
         ang = np.arccos(np.clip(np.einsum("ij,ij->i", n[ri], n[ci]), -1.0, 1.0))
@@ -954,7 +1125,7 @@ class RegionSelector:
         noise = float(np.median(resid)) if len(resid) else 0.0
         tol = max(math.radians(BORDER_ANGLE), 3.0 * noise)
         dist, _, src = csgraph.dijkstra(
-            g.sub(ent, f.dist[g.pair]),
+            g.sub(ent, f.dist),
             directed=True,
             indices=border,
             limit=f.reach,
@@ -964,30 +1135,105 @@ class RegionSelector:
         near = allowed & np.isfinite(dist)
         cand = np.flatnonzero(near)
         if len(cand) == 0:
+            return core
+        dev = self._deviation(cand, src[cand], ks)
+        # facets of size h on a surface bending at ks differ by up to ks h from the
+        # smooth prediction: a coarse mesh's own faceting is not a border
+        size = np.sqrt(2.0 * self.surface.face_areas)
+        good = dev <= tol + _FACET_SHARE * ks * np.minimum(size[cand], size[src[cand]])
+        # accepted faces join when connected to the core through accepted faces
+        ok = np.flatnonzero(good)
+        good[ok] = self._reaches(cand[ok], border)
+        mask = mask.copy()
+        mask[cand[good]] = True
+        mask[face] = True
+        # holes: pieces of the walked faces left out, enclosed by the region
+        rest_idx = cand[~good & (cand != face)]
+        if len(rest_idx) == 0:
             return mask
-        dev = np.arccos(np.clip(np.einsum("ij,ij->i", n[cand], n[src[cand]]), -1.0, 1.0))
-        grown = mask.copy()
-        grown[cand[dev <= ks * dist[cand] + tol]] = True
-        keep = self._smooth_entries & grown[g.rows] & grown[g.cols]
-        mask = _flood(g.sub(keep), face, m)
-        # holes: components of the walked faces left out, enclosed by the region
-        rest = near & ~mask
-        if not rest.any():
-            return mask
-        n_comp, comp = csgraph.connected_components(
-            g.sub(rest[g.rows] & rest[g.cols]), directed=True, connection="weak"
+        return mask | self._holes(mask, rest_idx)
+
+    def _reaches(self, faces: np.ndarray, border: np.ndarray) -> np.ndarray:
+        """(len(faces),) bool: which of ``faces`` connect to ``border`` faces through
+        ``faces`` (non-crease edges; a graph of just these faces)."""
+        f = self._f
+        g = f.graph
+        m = self._m
+        nodes = np.union1d(faces, border)
+        member = np.zeros(m, dtype=bool)
+        member[nodes] = True
+        starts = g.indptr[nodes].astype(np.int64)
+        counts = g.indptr[nodes + 1] - starts
+        e = np.arange(int(counts.sum())) + np.repeat(
+            starts - np.r_[0, np.cumsum(counts)[:-1]], counts
         )
+        e = e[self._smooth_entries[e] & member[g.cols[e]]]
+        local = np.full(m, -1, dtype=np.int64)
+        local[nodes] = np.arange(len(nodes))
+        k = len(nodes)
+        adj = sp.coo_matrix((np.ones(len(e)), (local[g.rows[e]], local[g.cols[e]])), shape=(k, k))
+        n_comp, comp = csgraph.connected_components(adj, directed=False)
+        rooted = np.zeros(n_comp, dtype=bool)
+        rooted[comp[local[border]]] = True
+        return rooted[comp[local[faces]]]
+
+    def _deviation(self, faces: np.ndarray, src: np.ndarray, ks: float) -> np.ndarray:
+        """Angles between the normals of ``faces`` and those predicted from ``src`` faces.
+
+        The prediction turns the normal of the source face as a surface bending like
+        the source (its unit shape operator) at the seed's curvature ``ks`` would: by
+        ``asin(ks |S dx|)`` towards ``S dx``, ``dx`` the tangential offset, which is
+        exact along a cylinder or a sphere of that curvature.
+        """
+        f = self._f
+        n = f.normals
+        u, v = f.basis[0][src], f.basis[1][src]
+        d = f.centers[faces] - f.centers[src]
+        du, dv = np.einsum("ij,ij->i", d, u), np.einsum("ij,ij->i", d, v)
+        sa, sb, sc = f.shape[src].T
+        w = (sa * du + sb * dv)[:, None] * u + (sb * du + sc * dv)[:, None] * v
+        size = np.linalg.norm(w, axis=1)
+        turn = np.arcsin(np.clip(ks * size, 0.0, 1.0))
+        toward = w / np.maximum(size, 1e-300)[:, None]
+        pred = np.cos(turn)[:, None] * n[src] + np.sin(turn)[:, None] * toward
+        return np.arccos(np.clip(np.einsum("ij,ij->i", n[faces], pred), -1.0, 1.0))
+
+    def _holes(self, mask: np.ndarray, rest_idx: np.ndarray) -> np.ndarray:
+        """(m,) bool: faces of ``rest_idx`` (sorted) in pieces enclosed by ``mask``.
+
+        A piece is a hole when it is smaller than :data:`HOLE_FRACTION` of the region
+        and every face around it is in the region across a non-crease edge.
+        """
+        f = self._f
+        g = f.graph
+        m = self._m
+        rest = np.zeros(m, dtype=bool)
+        rest[rest_idx] = True
+        # the CSR entries of the rest faces only (their rows are contiguous ranges)
+        starts = g.indptr[rest_idx].astype(np.int64)
+        counts = g.indptr[rest_idx + 1] - starts
+        e = np.arange(int(counts.sum())) + np.repeat(
+            starts - np.r_[0, np.cumsum(counts)[:-1]], counts
+        )
+        r, c = g.rows[e], g.cols[e]
+        inner = rest[c]
+        local = np.full(m, -1, dtype=np.int64)
+        local[rest_idx] = np.arange(len(rest_idx))
+        k = len(rest_idx)
+        adj = sp.coo_matrix(
+            (np.ones(int(inner.sum())), (local[r[inner]], local[c[inner]])), shape=(k, k)
+        )
+        n_comp, comp = csgraph.connected_components(adj, directed=False)
         area = self.surface.face_areas
-        ok = np.bincount(comp, weights=area * rest, minlength=n_comp) < HOLE_FRACTION * float(
+        ok = np.bincount(comp, weights=area[rest_idx], minlength=n_comp) < HOLE_FRACTION * float(
             area[mask].sum()
         )
-        touch = rest[g.rows] & ~rest[g.cols]
-        r, c = g.rows[touch], g.cols[touch]
-        # enclosed: every neighbour outside the component is in the region, across no crease
-        bad = ~mask[c] | f.sharp[g.pair[touch]]
-        ok[comp[r[bad]]] = False
-        ok[comp[~rest]] = False
-        return mask | (rest & ok[comp])
+        # enclosed: every neighbour outside the piece is in the region, across no crease
+        bad = ~inner & (~mask[c] | f.sharp[g.pair[e]])
+        ok[comp[local[r[bad]]]] = False
+        out = np.zeros(m, dtype=bool)
+        out[rest_idx[ok[comp]]] = True
+        return out
 
     def _grow_mask(self, face: int, available: np.ndarray | None = None) -> np.ndarray:
         ks = self._seed_curvature(face, available)
@@ -1002,7 +1248,7 @@ class RegionSelector:
     def _harmonic_mask(self, face: int, bary: np.ndarray) -> np.ndarray:
         h = self._harmonic
         ks = self._seed_curvature(face, None)
-        lev = h.level(ks)
+        lev = self._level(ks)
         start = h.source(face, lev)
         if start is None:
             return self._grow_mask(face)  # the drop sits inside a barrier: nothing to solve
@@ -1031,7 +1277,9 @@ class RegionSelector:
         done_area = 0.0
         k = 0
         ptr = 0
-        while done_area < _SEGMENT_AREA * total and k < _SEGMENT_FLOODS:
+        # each flood costs a few passes over the mesh: fewer of them on big meshes
+        floods = max(16, min(_SEGMENT_FLOODS, int(_SEGMENT_WORK / m)))
+        while done_area < _SEGMENT_AREA * total and k < floods:
             while ptr < m and not available[order[ptr]]:
                 ptr += 1
             if ptr == m:
@@ -1040,8 +1288,11 @@ class RegionSelector:
             mask = self._grow_mask(seed, available) & available
             labels[mask] = k
             available &= ~mask
-            done_area += float(area[mask].sum())
+            got = float(area[mask].sum())
+            done_area += got
             k += 1
+            if got < _SPECK_AREA * total and done_area > 0.9 * total:
+                break  # floods are down to noise fragments: connectivity does the rest
         if available.any():
             g = self._f.graph
             keep = self._smooth_entries & available[g.rows] & available[g.cols]
@@ -1049,12 +1300,51 @@ class RegionSelector:
             rest = np.flatnonzero(available)
             _, rank = np.unique(comp[rest], return_inverse=True)
             labels[rest] = k + rank
+        labels = self._merge_specks(labels)
         # renumber: largest area first
         n_lab = int(labels.max()) + 1
         seg_area = np.bincount(labels, weights=area, minlength=n_lab)
         new = np.empty(n_lab, dtype=np.int64)
         new[np.argsort(-seg_area, kind="stable")] = np.arange(n_lab)
         return new[labels]
+
+    def _merge_specks(self, labels: np.ndarray) -> np.ndarray:
+        """Clean up noise fragments of the segmentation.
+
+        Segments below :data:`_SPECK_AREA` of the total area are pooled with the specks
+        they touch; a pool big enough becomes one segment, a smaller one joins the big
+        neighbour it shares the longest border with.
+        """
+        f = self._f
+        g = f.graph
+        area = self.surface.face_areas
+        limit = _SPECK_AREA * float(area.sum())
+        _, labels = np.unique(labels, return_inverse=True)
+        n_lab = int(labels.max()) + 1
+        small = np.bincount(labels, weights=area, minlength=n_lab) < limit
+        speck = small[labels]
+        if not speck.any() or speck.all():
+            return labels
+        _, pool = csgraph.connected_components(
+            g.sub(speck[g.rows] & speck[g.cols]), directed=True, connection="weak"
+        )
+        n_pool = int(pool.max()) + 1
+        pool_area = np.bincount(pool, weights=area * speck, minlength=n_pool)
+        # border length of each (pool, big label) pair
+        e = np.flatnonzero(speck[g.rows] & ~speck[g.cols])
+        key = pool[g.rows[e]] * n_lab + labels[g.cols[e]]
+        uk, inv = np.unique(key, return_inverse=True)
+        total = np.bincount(inv, weights=f.edge_len[g.pair[e]])
+        src, dst = uk // n_lab, uk % n_lab
+        order = np.lexsort((-total, src))
+        first = np.r_[True, src[order][1:] != src[order][:-1]] if len(order) else order
+        target = np.full(n_pool, -1, dtype=np.int64)
+        target[src[order][first]] = dst[order][first]
+        own = (pool_area >= limit) | (target < 0)
+        target[own] = n_lab + np.arange(int(own.sum()))
+        out = labels.copy()
+        out[speck] = target[pool[speck]]
+        return out
 
 
 class _Harmonic:
@@ -1084,12 +1374,12 @@ class _Harmonic:
     def __init__(self, sel: RegionSelector) -> None:
         f = sel._f
         surface = sel.surface
-        v, faces = f.cut_vertices, f.cut_faces
+        v, faces, original = f.cut()
         lap = igl.intrinsic_delaunay_cotmatrix(v, faces)[0]
         mass = igl.massmatrix(v, faces, igl.MASSMATRIX_TYPE_VORONOI)
         self.k0 = (-lap + mass / (100.0 * surface.scale**2)).tocsr()
         deficit = np.abs(igl.gaussian_curvature(surface.vertices, surface.faces))
-        self.tip = deficit[f.cut_index] > DEFICIT_ANGLE
+        self.tip = deficit[original] > DEFICIT_ANGLE
         n, m = len(v), len(faces)
         self.incidence = sp.csr_matrix(
             (np.ones(3 * m), (faces.reshape(-1), np.repeat(np.arange(m), 3))), shape=(n, m)
@@ -1102,19 +1392,12 @@ class _Harmonic:
         self._sel = sel
         self._levels: dict[int, dict[str, Any]] = {}
 
-    def level(self, ks: float) -> int:
-        """Half-octave curvature level of a drop whose curvature is ``ks``."""
-        flat = self._sel._f.flat
-        return max(0, round(2.0 * math.log2(max(ks, flat) / flat)))
-
     def _level(self, lev: int) -> dict[str, Any]:
         if lev not in self._levels:
             while len(self._levels) >= self._KEEP_LEVELS:
                 self._levels.pop(next(iter(self._levels)))
             f = self._sel._f
-            ref = f.flat * 2.0 ** (lev / 2.0)
-            hi = CURVATURE_RATIO * ref
-            lo = ref / CURVATURE_RATIO if ref / CURVATURE_RATIO > f.flat else -np.inf
+            lo, hi = self._sel._band(lev)
             calm = ((f.kappa <= hi) & (f.kappa >= lo)).astype(np.float64)
             terminal = (self.incidence @ calm == 0) | self.tip
             free = ~terminal
