@@ -35,3 +35,17 @@ def test_bench_suggest_smoke() -> None:
     cases = [line for line in res.stdout.splitlines() if line.startswith(("infer", "fill"))]
     assert len(cases) >= 6
     assert all(float(line.split()[-2]) >= 0 for line in cases)  # ms column printed
+
+
+def test_bench_regions_smoke() -> None:
+    res = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "bench_regions.py"), "--smoke"],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=600,
+    )
+    assert res.returncode == 0, res.stderr
+    rows = [line.split() for line in res.stdout.splitlines() if line.strip().startswith("20k")]
+    assert len(rows) >= 2
+    assert all(float(r[4]) > 0 for r in rows)  # precompute seconds printed
