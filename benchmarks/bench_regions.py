@@ -153,12 +153,7 @@ def main() -> None:
         args.queries = 5
     else:
         sizes = [s.strip() for s in args.sizes.split(",") if s.strip()]
-        runs = [
-            (k, s)
-            for s in sizes
-            for k in ("grip", "phone", "scan")
-            if not (k == "scan" and s == "1M")
-        ]
+        runs = [(k, s) for s in sizes for k in ("grip", "phone", "scan")]
     header = (
         f"{'size':>5} {'mesh':>6} {'faces':>9} {'floor s':>8} {'pre s':>7} {'pre/floor':>9} "
         f"{'grow ms':>8} {'flood ms':>8} {'grow/flood':>10} {'harm 1st s':>10} {'harm ms':>8} "

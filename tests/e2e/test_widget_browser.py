@@ -235,6 +235,8 @@ def test_suggestions_tab_accepts_and_alt_click_selects_a_region(lab: Lab, page: 
     expect(line).to_contain_text("Tab accept")
     expect(line).to_contain_text("(1/")
     assert int(root.get_attribute("data-suggestion-faces") or "0") > 0, "no suggestion drawn"
+    if os.environ.get("TABBY_SCREENSHOT") == "1":  # the region and the suggestion, for the README
+        root.screenshot(path=str(REPO / "docs" / "suggestion.png"))
 
     root.locator('[data-testid="tabby-status"]').click()  # focus the view, not the part
     if int(root.get_attribute("data-suggestions") or "0") > 1:
