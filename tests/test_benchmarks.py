@@ -9,43 +9,32 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_bench_build_smoke() -> None:
+def smoke(script: str) -> list[str]:
+    """Run ``benchmarks/<script> --smoke``; returns its output lines."""
     res = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks" / "bench_build.py"), "--smoke"],
+        [sys.executable, str(ROOT / "benchmarks" / script), "--smoke"],
         capture_output=True,
         text=True,
         check=False,
         timeout=600,
     )
     assert res.returncode == 0, res.stderr
-    rows = [line.split() for line in res.stdout.splitlines() if line.strip()[:1].isdigit()]
+    return res.stdout.splitlines()
+
+
+def test_bench_build_smoke() -> None:
+    rows = [line.split() for line in smoke("bench_build.py") if line.strip()[:1].isdigit()]
     assert [r[0] for r in rows] == ["9", "30"]
     assert all(len(r) == 9 and float(r[5]) > 0 for r in rows)  # build/floor ratio printed
 
 
 def test_bench_suggest_smoke() -> None:
-    res = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks" / "bench_suggest.py"), "--smoke"],
-        capture_output=True,
-        text=True,
-        check=False,
-        timeout=600,
-    )
-    assert res.returncode == 0, res.stderr
-    cases = [line for line in res.stdout.splitlines() if line.startswith(("infer", "fill"))]
+    cases = [line for line in smoke("bench_suggest.py") if line.startswith(("infer", "fill"))]
     assert len(cases) >= 6
     assert all(float(line.split()[-2]) >= 0 for line in cases)  # ms column printed
 
 
 def test_bench_regions_smoke() -> None:
-    res = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks" / "bench_regions.py"), "--smoke"],
-        capture_output=True,
-        text=True,
-        check=False,
-        timeout=600,
-    )
-    assert res.returncode == 0, res.stderr
-    rows = [line.split() for line in res.stdout.splitlines() if line.strip().startswith("20k")]
+    rows = [line.split() for line in smoke("bench_regions.py") if line.strip().startswith("20k")]
     assert len(rows) >= 2
     assert all(float(r[4]) > 0 for r in rows)  # precompute seconds printed
