@@ -265,7 +265,10 @@ class Design:
         p = self._make(s.next_id, element, at, rotation, scale)
         region = s.region
         if region is None or not region.mask[p.at.face]:
-            region = self._infer_region(p.at)
+            try:
+                region = self._infer_region(p.at)
+            except TabbyError:  # placing must not fail on inference: take the whole part
+                region = selector(self.surface).whole(p.at.face)
         self._commit(
             {
                 "op": "place",
