@@ -13,8 +13,11 @@ JS_SRC := $(filter-out %.test.ts,$(wildcard js/src/*.ts)) js/package.json js/pac
 
 .PHONY: lab test setup system lint check-js bench clean
 
+# jupyter refuses to run as root unless told; containers and CI machines often are root
+ROOT_FLAG := $(if $(filter 0,$(shell id -u)),--allow-root)
+
 lab: setup
-	$(BIN)/jupyter lab notebooks/01_quickstart.ipynb
+	$(BIN)/jupyter lab $(ROOT_FLAG) notebooks/01_quickstart.ipynb
 
 test: setup lint check-js
 	$(BIN)/python -m pytest -ra
