@@ -749,20 +749,15 @@ def test_failing_optional_pieces_are_logged_not_raised(
     assert len(w.placements) == 1 and w.suggestions == [] and "suggestions failed" in caplog.text
 
 
-@pytest.mark.skipif(
-    not all(hasattr(tw.Design, n) for n in ("accept", "suggestions", "suggestion_shadow")),
-    reason="the core has no pattern suggestions yet",
-)
 def test_the_real_core_suggests_and_accepts_through_messages(h: Harness) -> None:
     w = h.widget
     m = len(h.design.surface.faces)
-    assert len(w.segment_labels) in (0, 4 * m)
+    assert len(w.segment_labels) == 4 * m  # int32 per face
     for i, (a, z) in enumerate(((-72.0, 0.0), (-52.0, 0.0), (-72.0, 10.0))):
         xyz = (15 * math.cos(math.radians(a)), 15 * math.sin(math.radians(a)), z)
         assert pick(h, xyz, rid=f"p{i}")["type"] == "ack"
     assert len(w.region_mask) == m  # the first placement gave the design a region
-    if not w.suggestions:
-        pytest.skip("the core suggested nothing for this demonstration")
+    assert w.suggestions, "the core suggested nothing for a three-element demonstration"
     assert w.suggestion_index == 0
     assert all(set(x) == {"index", "label", "kind", "count"} for x in w.suggestions)
     v, f = suggestion_arrays(w)

@@ -43,16 +43,6 @@ ACCEPTED_CODE = 'print(f"accepted={len(w.design.placements) > 3}")'
 LAST_OP_CODE = "print(f\"last={w.design.log[-1]['op']}\")"
 
 
-def _core_has(*names: str) -> bool:
-    """Whether the core the kernel imports offers these Design members (checked here, in the
-    test process, from the same source tree)."""
-    try:
-        import tabby_widget as tw
-    except Exception:  # the core is being edited and does not import: its test fails elsewhere
-        return False
-    return all(hasattr(tw.Design, n) for n in names)
-
-
 # Samples the canvas through a 2D canvas: how many distinct colours, how much is drawn on.
 PIXEL_STATS = """
 (canvas) => {
@@ -206,8 +196,6 @@ def test_click_places_and_ctrl_z_undoes(lab: Lab, page: Page, tmp_path: Path) ->
 
 
 def test_suggestions_tab_accepts_and_alt_click_selects_a_region(lab: Lab, page: Page) -> None:
-    if not _core_has("accept", "suggestions", "suggestion_shadow", "select_region"):
-        pytest.skip("the core has no pattern suggestions yet (Design.accept and friends)")
     open_notebook(lab, page, NOTEBOOK.name)
     run_all_cells(page)
     root = page.locator(ROOT)
@@ -221,7 +209,7 @@ def test_suggestions_tab_accepts_and_alt_click_selects_a_region(lab: Lab, page: 
 
     # Hovering highlights the candidate region under the cursor (no kernel round trip).
     x, y = point_on_surface(page, root, canvas)
-    if root.get_attribute("data-hover") == "1" and _core_has("segment_labels"):
+    if root.get_attribute("data-hover") == "1":
         expect(root, "hovering did not pick a candidate region").to_have_attribute(
             "data-hover-label", re.compile(r"^\d+$"), timeout=STATE_TIMEOUT_MS
         )
