@@ -246,12 +246,25 @@ class Design:
             raise PlacementError(f"place needs a tw.Element, got {type(element).__name__}")
         rot = number(rotation, "rotation", PlacementError, positive=False)
         sc = number(scale, "scale", PlacementError)
-        sp = self.surface.snap(at)
-        xyz = self.surface.point(sp)
-        n = self.surface.normal(sp)
-        p = Placement(pid, element, sp, rot, sc, tuple(xyz.tolist()), tuple(n.tolist()))  # type: ignore[arg-type]
+        p = self._placement(pid, element, self.surface.snap(at), rot, sc)
         self.patch(p)
         return p
+
+    def _placement(
+        self, pid: int, element: Element, sp: SurfacePoint, rotation: float, scale: float
+    ) -> Placement:
+        """A Placement with its position and normal filled in (no validation, no mapping)."""
+        xyz = self.surface.point(sp)
+        n = self.surface.normal(sp)
+        return Placement(
+            pid,
+            element,
+            sp,
+            float(rotation),
+            float(scale),
+            tuple(xyz.tolist()),
+            tuple(n.tolist()),  # type: ignore[arg-type]
+        )
 
     # ------------------------------------------------------------------ operations
     def place(
@@ -473,7 +486,9 @@ class Design:
         parts_v, parts_f, count = [], [], 0
         for spec in sug.specs:
             try:
-                patch = self.patch(self._spec_placement(0, sug.pattern.element, spec))
+                patch = self.patch(
+                    self._placement(0, sug.pattern.element, spec.at, spec.rotation, spec.scale)
+                )
             except TabbyError:
                 continue
             lift = 2e-3 * self.surface.scale
@@ -484,19 +499,6 @@ class Design:
             return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
         return np.concatenate(parts_v), np.concatenate(parts_f)
 
-    def _spec_placement(self, pid: int, element: Element, spec: Spec) -> Placement:
-        xyz = self.surface.point(spec.at)
-        n = self.surface.normal(spec.at)
-        return Placement(
-            pid,
-            element,
-            spec.at,
-            float(spec.rotation),
-            float(spec.scale),
-            tuple(xyz.tolist()),
-            tuple(n.tolist()),  # type: ignore[arg-type]
-        )
-
     def _realise(
         self, pattern: Pattern, specs: list[Spec], first_id: int
     ) -> tuple[list[Placement], int]:
@@ -504,7 +506,7 @@ class Design:
         out: list[Placement] = []
         pid = first_id
         for spec in specs:
-            p = self._spec_placement(pid, pattern.element, spec)
+            p = self._placement(pid, pattern.element, spec.at, spec.rotation, spec.scale)
             try:
                 self.patch(p)
             except TabbyError:  # an element that does not fit there is dropped, not an error
