@@ -29,6 +29,7 @@ from .errors import (
     ProtocolError,
     TabbyError,
 )
+from .limits import Limits, limits
 from .patterns import Pattern, PatternError, Spec
 from .regions import Region, RegionError, RegionSelector
 from .suggest import Suggestion
@@ -47,6 +48,7 @@ __all__ = [
     "Element",
     "ElementError",
     "ExportError",
+    "Limits",
     "LogError",
     "MeshError",
     "Pattern",
@@ -65,6 +67,7 @@ __all__ = [
     "TabbyError",
     "TabbyWidget",
     "Texture",
+    "limits",
     "samples",
 ]
 
