@@ -38,3 +38,10 @@ def test_bench_regions_smoke() -> None:
     rows = [line.split() for line in smoke("bench_regions.py") if line.strip().startswith("20k")]
     assert len(rows) >= 2
     assert all(float(r[4]) > 0 for r in rows)  # precompute seconds printed
+
+
+def test_bench_task_smoke() -> None:
+    rows = [line.split() for line in smoke("bench_task.py") if line.startswith("grip")]
+    assert len(rows) == 1
+    assert int(rows[0][4]) > 9  # the accepted grid has more elements than the demonstration
+    assert float(rows[0][-1]) > 0  # total / floor printed
