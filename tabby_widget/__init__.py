@@ -13,6 +13,8 @@ The notebook view is :class:`TabbyWidget` (imported on first use).
 
 from __future__ import annotations
 
+from importlib.metadata import PackageNotFoundError
+from importlib.metadata import version as _dist_version
 from typing import TYPE_CHECKING, Any
 
 from . import samples
@@ -38,7 +40,11 @@ from .surface import Surface, SurfacePoint
 if TYPE_CHECKING:
     from .widget import TabbyWidget
 
-__version__ = "0.1.0"
+# The version is written once, in pyproject.toml; the installed metadata carries it here.
+try:
+    __version__: str = _dist_version("tabby-widget")
+except PackageNotFoundError:  # a source checkout on sys.path that was never installed
+    __version__ = "0+unknown"
 
 __all__ = [
     "AcceptedPattern",
