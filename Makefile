@@ -1,7 +1,12 @@
 # tabby_widget: the two commands a user needs.
 #   make lab   set everything up, open JupyterLab on the quickstart notebook
 #   make test  set everything up, run lint, type checks and every test
-# Everything else here is what those two depend on.
+# For development (each sets up first, too):
+#   make lint   ruff (lint + format check) and mypy (the package's type hints)
+#   make docs   the API reference from the docstrings -> build/docs/index.html
+#   make fuzz   the long fuzz run (hypothesis profiles and the hostile-file corpus)
+#   make bench  every benchmark in benchmarks/, full size
+# Everything else here is what those depend on.
 
 PYTHON ?= python3
 VENV   ?= .venv
@@ -10,8 +15,9 @@ STAMP  := $(VENV)/.installed
 BUNDLE := tabby_widget/static/widget.js
 JS_SRC := $(filter-out %.test.ts,$(wildcard js/src/*.ts)) js/package.json js/package-lock.json \
           js/build.mjs js/tsconfig.json
+BENCH  := $(sort $(wildcard benchmarks/bench_*.py))
 
-.PHONY: lab test setup system lint check-js bench clean
+.PHONY: lab test setup system lint check-js docs fuzz bench clean
 
 # jupyter refuses to run as root unless told; containers and CI machines often are root
 ROOT_FLAG := $(if $(filter 0,$(shell id -u)),--allow-root)
@@ -27,6 +33,8 @@ setup: system $(STAMP) $(BUNDLE)
 system:
 	@bash scripts/setup-system.sh
 
+# Reinstalls whenever pyproject.toml changes, so a new dependency (or a changed version
+# or licence field, which the installed metadata carries) reaches the venv.
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
@@ -43,12 +51,20 @@ $(BUNDLE): $(JS_SRC) js/node_modules/.package-lock.json
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/mypy tabby_widget
 
 check-js: js/node_modules/.package-lock.json
 	cd js && npm run check
 
+docs: $(STAMP)
+	$(BIN)/python -m mkdocs build --strict
+	@echo "open build/docs/index.html"
+
+fuzz: setup
+	TABBY_FUZZ=long $(BIN)/python -m pytest -ra tests/test_fuzz_design.py tests/test_hostile_files.py
+
 bench: setup
-	$(BIN)/python benchmarks/bench_build.py
+	@set -e; for script in $(BENCH); do echo "== $$script"; $(BIN)/python $$script; done
 
 clean:
-	rm -rf $(VENV) js/node_modules tabby_widget/static
+	rm -rf $(VENV) js/node_modules tabby_widget/static build/docs
