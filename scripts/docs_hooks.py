@@ -41,6 +41,7 @@ def cli_output(args: list[str]) -> str:
     from tabby_widget import cli
 
     out = io.StringIO()
+    status: int | str | None
     columns = os.environ.get("COLUMNS")
     os.environ["COLUMNS"] = "88"  # argparse wraps to the terminal width: fix it for the page
     try:
