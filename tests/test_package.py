@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import ast
 import importlib.metadata as md
+import platform
 import re
 import subprocess
 import sys
@@ -184,13 +185,11 @@ def test_every_runtime_dependency_is_used(pyproject: dict[str, Any]) -> None:
             imported |= distributions_of(module)
     unused = runtime - imported - set(INDIRECT)
     assert not unused, f"declared but never imported (make it an extra, or drop it): {unused}"
-    # the allow-list only names real runtime dependencies, each present in this environment
+    # the allow-list only names real runtime dependencies, each installed here
     assert set(INDIRECT) <= runtime
     for dist in INDIRECT:
-        if dist == "embreex" and not any(
-            "x86_64" in r for r in pyproject["project"]["dependencies"] if dist_name(r) == dist
-        ):
-            continue
+        if dist == "embreex" and platform.machine() != "x86_64":
+            continue  # declared for x86_64 only
         md.distribution(dist)
 
 
