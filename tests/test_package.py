@@ -326,4 +326,6 @@ def test_api_reference_builds_strictly(tmp_path: Path) -> None:
         assert f'id="tabby_widget.{name}"' in api, f"the API reference lacks tabby_widget.{name}"
     assert ":class:`" not in api and ":meth:`" not in api  # Sphinx roles rendered as code
     assert "usage: tabby-widget build" in (tmp_path / "cli.html").read_text()
+    index = (tmp_path / "index.html").read_text()
+    assert "readme-quickstart" not in index and "surface.exp_map" in index  # README's block
     assert seconds < 30, f"the docs build took {seconds:.1f} s"
