@@ -7,6 +7,7 @@ the installed metadata, so a change that breaks packaging fails the ordinary tes
 from __future__ import annotations
 
 import ast
+import functools
 import importlib.metadata as md
 import platform
 import re
@@ -68,9 +69,15 @@ def imported_modules() -> dict[str, set[str]]:
     return found
 
 
+@functools.cache
+def providers() -> dict[str, list[str]]:
+    """Installed top-level module -> the distributions providing it (a slow scan: once)."""
+    return dict(md.packages_distributions())
+
+
 def distributions_of(module: str) -> set[str]:
     """Normalised distributions that provide top-level ``module`` (its own name if unknown)."""
-    dists = md.packages_distributions().get(module) or [module]
+    dists = providers().get(module) or [module]
     return {dist_name(d) for d in dists}
 
 
@@ -238,7 +245,7 @@ def test_import_works_without_any_extra(pyproject: dict[str, Any]) -> None:
     only_extras = optional - required_closure({dist_name(r) for r in project["dependencies"]})
     blocked = sorted(
         module
-        for module, dists in md.packages_distributions().items()
+        for module, dists in providers().items()
         if {dist_name(d) for d in dists} <= only_extras
         and module.isidentifier()
         and module not in sys.stdlib_module_names
