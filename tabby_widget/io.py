@@ -19,6 +19,7 @@ import numpy as np
 import trimesh
 
 from .errors import ExportError, MeshError
+from .files import read_mesh_file
 
 #: File types :func:`read_mesh` accepts, by suffix.
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf")
@@ -40,24 +41,14 @@ def read_mesh(path: str | os.PathLike[str]) -> tuple[trimesh.Trimesh, list[str]]
       What was noticed while reading.
     """
     p = Path(path)
-    name = p.name
+    name = p.name or str(p)
     suffix = p.suffix.lower()
     if suffix not in MESH_SUFFIXES:
         raise MeshError(
             f"{name}: unknown mesh type {suffix or '(no suffix)'!r}; "
             f"use one of {', '.join(MESH_SUFFIXES)}"
         )
-    if not p.is_file():
-        raise MeshError(f"{name}: no such file ({p})")
-    if p.stat().st_size == 0:
-        raise MeshError(f"{name} is empty (0 bytes)")
-    try:
-        loaded = trimesh.load(p, file_type=suffix[1:], process=False, force="mesh")
-    except Exception as exc:  # trimesh raises many types for corrupt input
-        raise MeshError(f"{name} could not be read as {suffix[1:].upper()}: {exc}") from exc
-    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
-        raise MeshError(f"{name} holds no triangles")
-    return loaded, []
+    return read_mesh_file(p, suffix, name), []
 
 
 def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh, list[str]]:

@@ -40,9 +40,18 @@ def test_stl_triangle_soup_is_merged(tmp_path: Path) -> None:
         (b"", "is empty"),
         (
             b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n",
-            "could not be read|no triangles",
+            r"the ASCII STL is truncated or malformed: 0 complete facets were read from 1 "
+            r"'vertex' lines",
         ),
-        (b"\x00" * 84 + b"\x01\x02", "could not be read|no triangles"),
+        (
+            b"\x00" * 84 + b"\x01\x02",
+            r"header says 0 triangles \(84 bytes\) but the file has 86 bytes",
+        ),
+        (
+            b"\x00" * 80 + b"\xe8\x03\x00\x00" + b"\x00" * (20_000 - 84),
+            r"the binary STL is truncated: its header promises 1,000 triangles \(50,084 bytes\) "
+            r"but the file has 20,000 bytes",
+        ),
     ],
 )
 def test_corrupt_files_raise_mesh_errors(tmp_path: Path, data: bytes, message: str) -> None:
@@ -55,6 +64,9 @@ def test_corrupt_files_raise_mesh_errors(tmp_path: Path, data: bytes, message: s
 def test_missing_and_unknown_files(tmp_path: Path) -> None:
     with pytest.raises(tw.MeshError, match="no such file"):
         tw.Surface.load(tmp_path / "nope.stl")
+    (tmp_path / "folder.stl").mkdir()
+    with pytest.raises(tw.MeshError, match=r"folder\.stl is a directory, not a file"):
+        tw.Surface.load(tmp_path / "folder.stl")
     (tmp_path / "x.step").write_text("ISO-10303-21;")
     with pytest.raises(tw.MeshError, match=r"unknown mesh type '\.step'"):
         tw.Surface.load(tmp_path / "x.step")
