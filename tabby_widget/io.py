@@ -20,6 +20,7 @@ import trimesh
 
 from .errors import ExportError, MeshError
 from .files import read_mesh_file
+from .touching import nonmanifold_edges, separate_touching, split_touching
 
 #: File types :func:`read_mesh` accepts, by suffix.
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf")
@@ -56,8 +57,10 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
 
     Safe repairs, each reported: merge duplicate vertices, drop degenerate and duplicate
     faces, fill small holes, fix winding and orientation, drop sliver bodies, and unite
-    overlapping bodies (manifold3d). Anything else (an open shell that cannot be closed,
-    non-manifold edges) is refused with a message naming the problem.
+    overlapping bodies (manifold3d); bodies that touch along an edge or at a vertex are
+    split there, united, and their touching copies moved a hair apart (see
+    :mod:`tabby_widget.touching`). Anything else (an open shell that cannot be closed, a
+    fin or dangling sheet) is refused with a message naming the problem and where it is.
 
     Returns
     -------
@@ -74,7 +77,11 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
         bad = int((~np.isfinite(v).all(axis=1)).sum())
         raise MeshError(f"{name} has {bad} vertices with NaN or infinite coordinates")
     if f.min() < 0 or f.max() >= len(v):
-        raise MeshError(f"{name} has faces that refer to missing vertices")
+        bad = int(f.min()) if f.min() < 0 else int(f.max())
+        raise MeshError(
+            f"{name} has a face that refers to vertex {bad}, but the mesh has only "
+            f"{len(v):,} vertices (numbered 0 to {len(v) - 1:,})"
+        )
     m = trimesh.Trimesh(v, f, process=False)
     n_before = len(m.vertices)
     m.merge_vertices(merge_tex=True, merge_norm=True)
@@ -89,37 +96,29 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     if len(m.faces) == 0:
         raise MeshError(f"{name} has only degenerate (zero-area) triangles")
 
-    edges_sorted = np.sort(m.edges, axis=1)
-    _, edge_counts = np.unique(edges_sorted, axis=0, return_counts=True)
-    nonmanifold = int((edge_counts > 2).sum())
+    nonmanifold = nonmanifold_edges(m.faces)
     if not m.is_watertight and nonmanifold == 0:
-        open_edges = int((edge_counts == 1).sum())
+        open_edges = int((trimesh.grouping.group_rows(m.edges_sorted, require_count=1)).size)
         trimesh.repair.fill_holes(m)
         if m.is_watertight:
             report.append(f"closed small holes ({open_edges} open edges)")
         else:
-            left = int(
-                (np.unique(np.sort(m.edges, axis=1), axis=0, return_counts=True)[1] == 1).sum()
-            )
+            left = int(trimesh.grouping.group_rows(m.edges_sorted, require_count=1).size)
             raise MeshError(
                 f"{name} is not closed: {left} edges border a hole that could not be filled "
                 f"safely. Close the mesh (make it a solid) in your modelling tool and load it again."
             )
 
-    if nonmanifold:
-        raise MeshError(
-            f"{name} is not a manifold solid: {nonmanifold} edges are shared by more "
-            f"than two triangles. Fix or remesh it in your modelling tool."
-        )
-    bodies = m.split(only_watertight=False)
-    if len(bodies) == 1:
+    touching = nonmanifold > 0
+    bodies = split_touching(m, name, report) if touching else m.split(only_watertight=False)
+    if len(bodies) == 1 and not touching:
         if not m.is_winding_consistent or m.volume < 0:
             trimesh.repair.fix_normals(m, multibody=False)
             report.append("fixed the triangle winding")
         _check_manifold(m, name)
         out = m
     else:
-        out = _merge_bodies(bodies, name, report)
+        out = separate_touching(_merge_bodies(bodies, name, report), name, report)
     if not (out.is_watertight and out.is_winding_consistent and out.volume > 0):
         raise MeshError(f"{name} could not be made a closed solid")
     return out, report
@@ -163,7 +162,7 @@ def _merge_bodies(bodies: list[trimesh.Trimesh], name: str, report: list[str]) -
         solid = solid - m3d.Manifold.batch_boolean(voids, m3d.OpType.Add)
         report.append(f"{len(voids)} enclosed shells kept as inner cavities")
     if len(outer) > 1:
-        report.append(f"{len(outer)} bodies: united into one solid")
+        report.append(f"{len(outer)} bodies: united (manifold3d)")
     return from_manifold(solid)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -95,15 +96,17 @@ def test_inverted_winding_is_fixed() -> None:
     assert tw.Surface(inverted).mesh.volume == pytest.approx(sphere.volume)
 
 
-def test_non_manifold_mesh_is_refused() -> None:
+def test_fin_is_refused_with_its_place() -> None:
     a = trimesh.creation.box((2, 2, 2))
-    b = a.copy()
     fin = trimesh.Trimesh(
         np.r_[a.vertices, [[5.0, 5.0, 5.0]]], np.r_[a.faces, [[0, 1, len(a.vertices)]]]
     )
-    with pytest.raises(tw.MeshError, match=r"manifold|not closed"):
+    edge = a.vertices[[0, 1]].mean(axis=0)
+    with pytest.raises(tw.MeshError, match=r"1 triangle with no volume on either side") as info:
         tw.Surface(fin)
-    del b
+    where = re.search(r"at \(([-\d.]+), ([-\d.]+), ([-\d.]+)\)", str(info.value))
+    assert where is not None
+    assert np.allclose([float(c) for c in where.groups()], edge, atol=1e-2)
 
 
 def test_overlapping_bodies_are_united_and_slivers_dropped() -> None:

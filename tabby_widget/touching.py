@@ -1,0 +1,205 @@
+"""Bodies that touch: split where they meet, then keep the copies a hair apart.
+
+CAD exports (OpenSCAD, Tinkercad, many others) write solids whose bodies share an edge
+(an edge used by four triangles) or a single vertex. Every slicer prints them, but they
+are not 2-manifold, so nothing downstream can work on them as they are.
+
+:func:`split_touching` cuts such a mesh into closed bodies with ``igl.split_nonmanifold``
+(or refuses, naming the place, when what hangs on a non-manifold edge encloses no volume:
+a fin or a dangling sheet). The bodies are then united with manifold3d by the caller;
+where the union still touches itself it keeps two coincident copies of the contact,
+which any file format would merge again. :func:`separate_touching` moves each copy a
+tiny distance into its own body (:data:`SEPARATION` of the part's size, far below a
+printer's resolution), so that the solid is a true 2-manifold that survives a float32
+STL round trip.
+"""
+
+from __future__ import annotations
+
+import igl
+import numpy as np
+import trimesh
+
+from .errors import MeshError
+
+#: How far (as a fraction of the part's bounding-box diagonal) each touching copy moves.
+SEPARATION = 1e-4
+#: ... but at most this, in mesh units (10 um when the mesh is in mm).
+MAX_SEPARATION = 0.01
+#: The separation is at least this many float32 steps at the part's largest coordinate
+#: (measured: 1e-7 of the size, about one step, is the least a float32 STL keeps apart).
+MIN_FLOAT32_STEPS = 64
+
+
+def nonmanifold_edges(faces: np.ndarray) -> int:
+    """How many edges of ``faces (m, 3) int`` are used by more than two triangles."""
+    f = np.asarray(faces, dtype=np.int64)
+    edges = np.sort(f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    keys = np.sort(edges[:, 0] * (int(f.max()) + 1) + edges[:, 1])
+    starts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1], True])
+    return int((np.diff(starts) > 2).sum())
+
+
+def pinched_vertices(faces: np.ndarray) -> int:
+    """How many vertices of ``faces (m, 3) int`` join separate fans of triangles."""
+    f = np.ascontiguousarray(faces, dtype=np.int64)
+    used = np.zeros(int(f.max()) + 1, dtype=bool)
+    used[f.ravel()] = True
+    return int((~igl.is_vertex_manifold(f) & used).sum())
+
+
+def split_touching(mesh: trimesh.Trimesh, name: str, report: list[str]) -> list[trimesh.Trimesh]:
+    """The closed bodies of a mesh whose bodies touch at edges or vertices.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+      Vertices merged, with some edges used by more than two triangles.
+
+    Raises
+    ------
+    MeshError
+      When a piece is open after the split (a fin or a dangling sheet: triangles with no
+      volume on either side), naming a coordinate where it is.
+    """
+    v = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
+    f = np.ascontiguousarray(mesh.faces, dtype=np.int64)
+    edges, vertices = nonmanifold_edges(f), pinched_vertices(f)
+    sv, sf, _ = igl.split_nonmanifold(v, f)
+    pieces = trimesh.Trimesh(sv, sf, process=False).split(only_watertight=False)
+    scale = float(mesh.scale)
+    for piece in pieces:
+        if not piece.is_watertight:
+            _refuse_fin(piece, name, scale)
+    flat = [p for p in pieces if abs(p.volume) <= 1e-9 * scale**3]
+    if flat:
+        _refuse_fin(flat[0], name, scale)
+    parts = []
+    if edges:
+        parts.append(f"{edges} edge{'s' * (edges != 1)} shared by more than two triangles")
+    if vertices:
+        parts.append(f"{vertices} vertex{'es' * (vertices != 1)} where bodies meet at a point")
+    report.append(f"split {' and '.join(parts)}: {len(pieces)} bodies that touch")
+    return list(pieces)
+
+
+def _refuse_fin(piece: trimesh.Trimesh, name: str, scale: float) -> None:
+    where = piece.triangles_center[0]
+    if piece.is_watertight:
+        problem = f"{len(piece.faces)} triangles that enclose no volume"
+    else:
+        open_edges = trimesh.grouping.group_rows(np.sort(piece.edges, axis=1), require_count=1)
+        where = piece.vertices[piece.edges[open_edges[0]]].mean(axis=0)
+        problem = (
+            f"{len(piece.faces)} triangle{'s' * (len(piece.faces) != 1)} with no volume on "
+            f"either side (a fin or a dangling sheet)"
+        )
+    digits = max(0, 3 - int(np.floor(np.log10(max(scale, 1e-300)))))
+    at = ", ".join(f"{c:.{digits}f}" for c in where)
+    raise MeshError(
+        f"{name} is not a solid: it has {problem} at ({at}). Delete them in your modelling "
+        f"tool and load it again."
+    )
+
+
+def separate_touching(mesh: trimesh.Trimesh, name: str, report: list[str]) -> trimesh.Trimesh:
+    """``mesh`` with coincident copies of vertices moved apart, each into its own body.
+
+    A vertex whose float32 position equals another's is moved by ``d`` towards the mean
+    of its own neighbours (its fan of triangles is a wedge; the other copy's wedge lies
+    on the other side, so the copies move apart whichever way the union paired the
+    triangles: bodies kept apart shrink by ``d`` at the contact, bodies the union joined
+    get a neck ``2 d`` thick), where ``d`` is :data:`SEPARATION` of the bounding-box
+    diagonal (at most :data:`MAX_SEPARATION`), and at least :data:`MIN_FLOAT32_STEPS`
+    float32 steps at the largest coordinate.
+
+    Returns
+    -------
+    mesh : trimesh.Trimesh
+      ``mesh`` itself when nothing touches, else a new mesh.
+
+    Raises
+    ------
+    MeshError
+      If the moved solid would still not read back as a closed 2-manifold from float32.
+    """
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    shared, places = coincident(v)
+    if not places:
+        return mesh
+    scale = float(mesh.scale)
+    step = float(np.spacing(np.float32(np.abs(v).max())))
+    distance = max(min(SEPARATION * scale, MAX_SEPARATION), MIN_FLOAT32_STEPS * step)
+    moved = v.copy()
+    moved[shared] += distance * _apart(mesh, np.flatnonzero(shared))
+    out = trimesh.Trimesh(moved, np.asarray(mesh.faces), process=False)
+    if not float32_round_trip_ok(out):
+        raise MeshError(
+            f"{name}: its bodies touch at {places} places and could not be "
+            f"separated safely (features near the contact are smaller than {distance:.2g})"
+        )
+    report.append(
+        f"separated touching bodies at {places} place{'s' * (places != 1)}: moved "
+        f"{int(shared.sum())} vertices {distance:.2g} apart "
+        f"({distance / scale:.0e} of the part's size)"
+    )
+    return out
+
+
+def coincident(v: np.ndarray) -> tuple[np.ndarray, int]:
+    """Vertices of ``v (n, 3)`` whose float32 position another vertex shares.
+
+    Returns
+    -------
+    shared : (n,) bool
+    places : int
+      How many distinct positions are shared.
+    """
+    bits = np.ascontiguousarray(v, dtype=np.float32).view(np.uint32).reshape(-1, 3)
+    order = np.lexsort(bits.T[::-1])
+    same = np.all(bits[order[1:]] == bits[order[:-1]], axis=1)
+    shared = np.zeros(len(v), dtype=bool)
+    shared[order[1:][same]] = True
+    shared[order[:-1][same]] = True
+    starts = same & ~np.r_[False, same[:-1]]
+    return shared, int(starts.sum())
+
+
+def _apart(mesh: trimesh.Trimesh, which: np.ndarray) -> np.ndarray:
+    """Unit directions ``(len(which), 3)`` from vertices ``which`` to their neighbours' mean.
+
+    Falls back to the inward vertex normal where the neighbours' mean is the vertex
+    itself (a flat fan).
+    """
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    edges = np.asarray(mesh.edges_unique)
+    pick = np.zeros(len(v), dtype=bool)
+    pick[which] = True
+    total = np.zeros_like(v)
+    count = np.zeros(len(v))
+    for a, b in ((0, 1), (1, 0)):
+        rows = pick[edges[:, a]]
+        np.add.at(total, edges[rows, a], v[edges[rows, b]])
+        np.add.at(count, edges[rows, a], 1.0)
+    direction = total[which] / np.maximum(count[which], 1.0)[:, None] - v[which]
+    length = np.linalg.norm(direction, axis=1)
+    flat = length <= 1e-9 * float(mesh.scale)
+    direction[flat] = -np.asarray(mesh.vertex_normals)[which[flat]]
+    length[flat] = 1.0
+    return direction / length[:, None]
+
+
+def float32_round_trip_ok(mesh: trimesh.Trimesh) -> bool:
+    """Whether ``mesh`` stays a closed, consistently wound volume with float32 vertices.
+
+    This is what a binary STL or a slicer sees: positions rounded to float32 and equal
+    positions merged.
+    """
+    v32 = np.asarray(mesh.vertices, dtype=np.float32).astype(np.float64)
+    back = trimesh.Trimesh(v32, np.asarray(mesh.faces), process=False)
+    back.merge_vertices()
+    if len(back.vertices) != len(mesh.vertices):
+        return False
+    if not (back.is_watertight and back.is_winding_consistent and back.volume > 0):
+        return False
+    return not (~igl.is_vertex_manifold(np.asarray(back.faces, dtype=np.int64))).any()

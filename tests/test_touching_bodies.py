@@ -1,0 +1,106 @@
+"""Bodies that touch along an edge or at a vertex (OpenSCAD, Tinkercad) load as solids."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from real_parts import TOUCHING, as_stl, with_dangling_sheet, with_fin
+
+import tabby_widget as tw
+from tabby_widget.touching import MAX_SEPARATION, SEPARATION
+
+
+def _edge_counts(mesh: trimesh.Trimesh) -> np.ndarray:
+    return np.unique(np.sort(mesh.edges, axis=1), axis=0, return_counts=True)[1]
+
+
+@pytest.mark.parametrize("name", list(TOUCHING))
+def test_input_really_touches(tmp_path: Path, name: str) -> None:
+    """The generated files are what CAD tools emit: not 2-manifold once read."""
+    raw = trimesh.load(as_stl(TOUCHING[name]().mesh, tmp_path / "p.stl"))
+    counts = _edge_counts(raw)
+    if name == "vertex":
+        assert counts.max() == 2  # manifold edges, one vertex shared by two fans
+        assert len(raw.split(only_watertight=False)) == 2
+    else:
+        assert counts.max() == 4
+
+
+@pytest.mark.parametrize("name", list(TOUCHING))
+def test_touching_bodies_load_as_a_true_solid(tmp_path: Path, name: str) -> None:
+    part = TOUCHING[name]()
+    s = tw.Surface.load(as_stl(part.mesh, tmp_path / f"{name}.stl"))
+    assert s.mesh.is_watertight and s.mesh.is_volume
+    assert s.mesh.volume == pytest.approx(part.volume, rel=1e-3)
+    assert s.mesh.euler_number == part.euler
+    # an STL of the loaded solid reads back as a closed 2-manifold volume
+    out = tmp_path / "out.stl"
+    out.write_bytes(trimesh.exchange.stl.export_stl(s.mesh))
+    back = trimesh.load(out)
+    assert back.is_watertight and back.is_volume
+    assert len(back.vertices) == len(s.mesh.vertices)  # nothing merged again
+    assert _edge_counts(back).max() == 2
+    assert back.volume == pytest.approx(part.volume, rel=1e-3)
+
+
+@pytest.mark.parametrize("name", list(TOUCHING))
+def test_the_report_names_the_repair_and_the_distance(tmp_path: Path, name: str) -> None:
+    part = TOUCHING[name]()
+    s = tw.Surface.load(as_stl(part.mesh, tmp_path / f"{name}.stl"))
+    text = "\n".join(s.report)
+    if name != "vertex":
+        assert re.search(r"split \d+ edges? shared by more than two triangles", text)
+    found = re.search(
+        r"separated touching bodies at (\d+) places?: moved (\d+) vertices ([\d.e-]+) apart", text
+    )
+    assert found, text
+    moved = float(found[3])
+    assert moved == pytest.approx(min(SEPARATION * s.mesh.scale, MAX_SEPARATION), rel=0.05)
+    assert int(found[2]) >= 2 * int(found[1])
+
+
+def test_edge_contact_moves_only_the_contact(tmp_path: Path) -> None:
+    part = TOUCHING["edge"]()
+    s = tw.Surface.load(as_stl(part.mesh, tmp_path / "edge.stl"))
+    v = s.mesh.vertices
+    corners = np.vstack([b.vertices for b in part.bodies])
+    nearest = np.linalg.norm(v[:, None, :] - corners[None, :, :], axis=2).min(axis=1)
+    moved = nearest > 1e-9
+    assert moved.sum() == 4  # the two ends of the shared edge, one copy per body
+    assert nearest.max() <= 1.01 * SEPARATION * s.mesh.scale
+    bodies = s.mesh.split(only_watertight=False)
+    assert len(bodies) == 2
+    gap = np.linalg.norm(bodies[0].vertices[:, None] - bodies[1].vertices[None], axis=2).min()
+    assert gap > 1e-5 * s.mesh.scale
+
+
+def test_chess_piece_keeps_its_enclosed_cavity(tmp_path: Path) -> None:
+    """The collar ring closed by the base below and the neck above encloses a void."""
+    part = TOUCHING["chess"]()
+    s = tw.Surface.load(as_stl(part.mesh, tmp_path / "chess.stl"))
+    shells = sorted(s.mesh.split(only_watertight=False), key=lambda m: m.volume)
+    assert len(shells) == 2
+    assert shells[0].volume == pytest.approx(-np.pi * 5.0**2 * 1.5, rel=0.02)
+    assert s.mesh.contains([[0.0, 0.0, 3.0], [0.0, 0.0, 12.0], [6.0, 0.0, 7.0]]).all()
+    assert not s.mesh.contains([[0.0, 0.0, 6.75], [0.0, 0.0, 18.0]]).any()
+
+
+@pytest.mark.parametrize(
+    ("make", "faces"), [(with_fin, "1 triangle"), (with_dangling_sheet, "2 triangles")]
+)
+def test_what_cannot_be_repaired_is_refused_with_a_place(make, faces: str) -> None:
+    mesh = make()
+    with pytest.raises(tw.MeshError, match=rf"{faces} with no volume on either side") as info:
+        tw.Surface(mesh)
+    where = re.search(r"at \(([-\d.]+), ([-\d.]+), ([-\d.]+)\)", str(info.value))
+    assert where is not None
+    point = np.array([float(c) for c in where.groups()])
+    # the named place is on the offending triangles (to the message's rounding)
+    extra = mesh.faces[-1 if faces == "1 triangle" else -2 :]
+    fin = trimesh.Trimesh(mesh.vertices, extra, process=False)
+    _, distance, _ = trimesh.proximity.closest_point(fin, point[None])
+    assert distance[0] <= 0.01
