@@ -20,7 +20,7 @@ import trimesh
 
 from .errors import ExportError, MeshError
 from .files import read_mesh_file
-from .touching import nonmanifold_edges, separate_touching, split_touching
+from .touching import back_to_back, nonmanifold_edges, refuse_fin, separate_touching, split_touching
 
 #: File types :func:`read_mesh` accepts, by suffix.
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf")
@@ -87,6 +87,15 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     m.merge_vertices(merge_tex=True, merge_norm=True)
     if len(m.vertices) < n_before:
         report.append(f"merged {n_before - len(m.vertices)} duplicate vertices")
+    walls = back_to_back(m.faces)
+    wall_centres = m.triangles_center[walls]
+    if walls.any():
+        m.update_faces(~walls)
+        m.remove_unreferenced_vertices()
+        report.append(
+            f"removed {int(walls.sum()) // 2} pairs of back-to-back triangles "
+            f"(bodies touching face to face)"
+        )
     n_faces = len(m.faces)
     m.update_faces(m.nondegenerate_faces(height=1e-12 * max(float(m.scale), 1e-300)))
     m.update_faces(m.unique_faces())
@@ -121,6 +130,10 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
         out = separate_touching(_merge_bodies(bodies, name, report), name, report)
     if not (out.is_watertight and out.is_winding_consistent and out.volume > 0):
         raise MeshError(f"{name} could not be made a closed solid")
+    if len(wall_centres):
+        outside = ~out.contains(wall_centres)
+        if outside.any():  # not a wall between bodies: a double-sided fin
+            refuse_fin(int(outside.sum()), wall_centres[np.argmax(outside)], name, out.scale)
     return out, report
 
 

@@ -48,6 +48,29 @@ def pinched_vertices(faces: np.ndarray) -> int:
     return int((~igl.is_vertex_manifold(f) & used).sum())
 
 
+def back_to_back(faces: np.ndarray) -> np.ndarray:
+    """Mask ``(m,) bool`` of triangles that come in pairs with opposite winding.
+
+    Two bodies that touch face to face, exported as one mesh, share those faces: each
+    triangle appears once per body, wound each way. Both copies are inside the united
+    solid (a wall of no thickness) and go; a triangle repeated with the same winding is
+    a plain duplicate and is left to the duplicate-face repair.
+    """
+    f = np.asarray(faces, dtype=np.int64)
+    drop = np.zeros(len(f), dtype=bool)
+    pairs = trimesh.grouping.group_rows(np.sort(f, axis=1), require_count=2)
+    if len(pairs) == 0:
+        return drop
+    pairs = np.asarray(pairs).reshape(-1, 2)
+    # rotate each triangle so that its smallest index comes first; the winding is then
+    # told by the index that follows it
+    first = np.argmin(f, axis=1)
+    follower = f[np.arange(len(f)), (first + 1) % 3]
+    opposite = follower[pairs[:, 0]] != follower[pairs[:, 1]]
+    drop[pairs[opposite].ravel()] = True
+    return drop
+
+
 def split_touching(mesh: trimesh.Trimesh, name: str, report: list[str]) -> list[trimesh.Trimesh]:
     """The closed bodies of a mesh whose bodies touch at edges or vertices.
 
@@ -71,34 +94,56 @@ def split_touching(mesh: trimesh.Trimesh, name: str, report: list[str]) -> list[
     for piece in pieces:
         if not piece.is_watertight:
             _refuse_fin(piece, name, scale)
-    flat = [p for p in pieces if abs(p.volume) <= 1e-9 * scale**3]
-    if flat:
-        _refuse_fin(flat[0], name, scale)
     parts = []
     if edges:
         parts.append(f"{edges} edge{'s' * (edges != 1)} shared by more than two triangles")
     if vertices:
         parts.append(f"{vertices} vertex{'es' * (vertices != 1)} where bodies meet at a point")
-    report.append(f"split {' and '.join(parts)}: {len(pieces)} bodies that touch")
+    report.append(f"split {' and '.join(parts)}: {len(pieces)} piece{'s' * (len(pieces) != 1)}")
+    with np.errstate(invalid="ignore", divide="ignore"):  # flat pieces have no centre
+        volumes = np.array([abs(p.volume) for p in pieces])
+    flat = [p for p, vol in zip(pieces, volumes, strict=True) if vol <= 1e-9 * scale**3]
+    solid = [p for p, vol in zip(pieces, volumes, strict=True) if vol > 1e-9 * scale**3]
+    if flat:
+        walls = _inside(flat, solid)
+        for piece, inside in zip(flat, walls, strict=True):
+            if not inside:
+                _refuse_fin(piece, name, scale)
+        n = sum(len(p.faces) for p in flat)
+        report.append(
+            f"removed {n} triangles of inner walls (bodies touching face to face, their "
+            f"shared faces enclosing no volume)"
+        )
+        pieces = solid
     return list(pieces)
 
 
+def _inside(flat: list[trimesh.Trimesh], solid: list[trimesh.Trimesh]) -> list[bool]:
+    """For each zero-volume piece, whether all its triangle centres are inside ``solid``."""
+    if not solid:
+        return [False] * len(flat)
+    body = trimesh.util.concatenate(solid)
+    trimesh.repair.fix_normals(body, multibody=True)
+    return [bool(body.contains(p.triangles_center).all()) for p in flat]
+
+
 def _refuse_fin(piece: trimesh.Trimesh, name: str, scale: float) -> None:
-    where = piece.triangles_center[0]
     if piece.is_watertight:
-        problem = f"{len(piece.faces)} triangles that enclose no volume"
-    else:
-        open_edges = trimesh.grouping.group_rows(np.sort(piece.edges, axis=1), require_count=1)
-        where = piece.vertices[piece.edges[open_edges[0]]].mean(axis=0)
-        problem = (
-            f"{len(piece.faces)} triangle{'s' * (len(piece.faces) != 1)} with no volume on "
-            f"either side (a fin or a dangling sheet)"
-        )
+        refuse_fin(len(piece.faces), piece.triangles_center[0], name, scale)
+    open_edges = trimesh.grouping.group_rows(np.sort(piece.edges, axis=1), require_count=1)
+    refuse_fin(
+        len(piece.faces), piece.vertices[piece.edges[open_edges[0]]].mean(axis=0), name, scale
+    )
+
+
+def refuse_fin(count: int, where: np.ndarray, name: str, scale: float) -> None:
+    """Raise :class:`MeshError`: ``count`` triangles with no volume on either side, at ``where``."""
     digits = max(0, 3 - int(np.floor(np.log10(max(scale, 1e-300)))))
     at = ", ".join(f"{c:.{digits}f}" for c in where)
     raise MeshError(
-        f"{name} is not a solid: it has {problem} at ({at}). Delete them in your modelling "
-        f"tool and load it again."
+        f"{name} is not a solid: it has {count} triangle{'s' * (count != 1)} with no volume "
+        f"on either side (a fin or a dangling sheet) at ({at}). Delete them in your "
+        f"modelling tool and load it again."
     )
 
 

@@ -142,6 +142,31 @@ def with_dangling_sheet() -> trimesh.Trimesh:
     return trimesh.Trimesh(v, f, process=False)
 
 
+def boxes_sharing_a_face(same_triangles: bool) -> TouchingPart:
+    """Two cubes stacked face to face (Tinkercad's stacked blocks) as one mesh.
+
+    With ``same_triangles`` the shared square is triangulated alike on both (each
+    triangle appears twice, wound each way); otherwise the diagonals differ.
+    """
+    a = _box((10, 10, 10), (0, 0, 0))
+    if same_triangles:
+        flip = trimesh.transformations.reflection_matrix([0, 0, 10], [0, 0, 1])
+        b = a.copy()
+        b.apply_transform(flip)  # the mirror image: its bottom is a's top, triangle by triangle
+    else:
+        b = _box((10, 10, 10), (0, 0, 10))
+    return TouchingPart("face", (a, b), _joined([a, b]), n_bodies=1, euler=2)
+
+
+def with_double_sided_flap() -> trimesh.Trimesh:
+    """A cube with a flap of zero thickness (each triangle twice, wound each way)."""
+    box = _box((10, 10, 10), (0, 0, 0))
+    flap = np.array([[0, 0, 10], [10, 0, 10], [10, -5, 15], [0, -5, 15]], dtype=float)
+    tris = np.array([[0, 1, 2], [0, 2, 3]])
+    flap_mesh = trimesh.Trimesh(flap, np.vstack([tris, tris[:, ::-1]]), process=False)
+    return trimesh.util.concatenate([box, flap_mesh])
+
+
 TOUCHING = {
     "edge": boxes_sharing_an_edge,
     "vertex": boxes_sharing_a_vertex,

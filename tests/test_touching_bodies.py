@@ -8,7 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
-from real_parts import TOUCHING, as_stl, with_dangling_sheet, with_fin
+from real_parts import (
+    TOUCHING,
+    as_stl,
+    boxes_sharing_a_face,
+    with_dangling_sheet,
+    with_double_sided_flap,
+    with_fin,
+)
 
 import tabby_widget as tw
 from tabby_widget.touching import MAX_SEPARATION, SEPARATION
@@ -104,3 +111,21 @@ def test_what_cannot_be_repaired_is_refused_with_a_place(make, faces: str) -> No
     fin = trimesh.Trimesh(mesh.vertices, extra, process=False)
     _, distance, _ = trimesh.proximity.closest_point(fin, point[None])
     assert distance[0] <= 0.01
+
+
+@pytest.mark.parametrize("same_triangles", [True, False])
+def test_bodies_touching_face_to_face_become_one(tmp_path: Path, same_triangles: bool) -> None:
+    part = boxes_sharing_a_face(same_triangles)
+    s = tw.Surface.load(as_stl(part.mesh, tmp_path / "stack.stl"))
+    assert s.mesh.is_watertight and s.mesh.is_volume
+    assert s.mesh.volume == pytest.approx(part.volume, rel=1e-9)
+    assert len(s.mesh.split(only_watertight=False)) == 1 and s.mesh.euler_number == 2
+    assert np.allclose(s.mesh.bounds, [[0, 0, 0], [10, 10, 20]])
+    assert any("face to face" in line or "united" in line for line in s.report), s.report
+
+
+def test_double_sided_flap_is_refused_not_dropped() -> None:
+    with pytest.raises(tw.MeshError, match=r"4 triangles with no volume on either side") as info:
+        tw.Surface(with_double_sided_flap())
+    where = re.search(r"at \(([-\d.]+), ([-\d.]+), ([-\d.]+)\)", str(info.value))
+    assert where is not None and float(where[2]) < 0  # on the flap, off the cube
