@@ -21,7 +21,7 @@ import re
 from collections.abc import Iterable, Mapping, Sequence
 from os import PathLike
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeAlias
 from xml.etree.ElementTree import ParseError
 
 import numpy as np
@@ -32,11 +32,13 @@ from shapely.geometry.polygon import orient
 
 from ._checks import number, shown
 from .errors import ElementError
+from .files import read_bytes
+from .limits import limits
 from .triangulate import triangulate as _triangulate
 
 __all__ = ["Element"]
 
-Geometry = Polygon | MultiPolygon
+Geometry: TypeAlias = Polygon | MultiPolygon
 
 #: Kinds of :meth:`Element.to_dict` records made by presets, with their parameter names.
 PRESETS: dict[str, tuple[str, ...]] = {
@@ -77,6 +79,11 @@ class Element:
     """
 
     __slots__ = ("_dict_key", "_geometry", "_name", "_spec", "_warnings")
+    _dict_key: str | None
+    _geometry: Geometry
+    _name: str
+    _spec: dict[str, Any] | None
+    _warnings: tuple[str, ...]
 
     def __init__(
         self, geometry: BaseGeometry, name: str = "custom", *, warnings: Iterable[str] = ()
@@ -453,6 +460,7 @@ class Element:
         if self._dict_key is None:
             key = json.dumps(self.to_dict(), sort_keys=True)
             object.__setattr__(self, "_dict_key", key)
+            return key
         return self._dict_key
 
     def __eq__(self, other: object) -> bool:
@@ -614,12 +622,16 @@ def _fit(geometry: Geometry, size: float) -> Geometry:
 
 
 def _drop_tiny(geometry: Geometry) -> tuple[Geometry, list[str]]:
-    """Drop parts and holes smaller than :data:`TINY_AREA` of the total area."""
-    total = geometry.area
-    floor = total * TINY_AREA
+    """Drop specks: parts and holes smaller than :data:`TINY_AREA` of the largest part.
+
+    Relative to the largest part, not to the total, so that a drawing of many equal
+    small shapes keeps them all (each is a real part at the requested size).
+    """
+    parts = _parts(geometry)
+    floor = max(p.area for p in parts) * TINY_AREA
     kept: list[Polygon] = []
     parts_dropped = holes_dropped = 0
-    for polygon in _parts(geometry):
+    for polygon in parts:
         if polygon.area < floor:
             parts_dropped += 1
             continue
@@ -631,13 +643,13 @@ def _drop_tiny(geometry: Geometry) -> tuple[Geometry, list[str]]:
     notes = []
     if parts_dropped:
         notes.append(
-            f"dropped {parts_dropped} tiny part{'s' * (parts_dropped > 1)} "
-            f"(each under {TINY_AREA:.2%} of the element's area)"
+            f"dropped {parts_dropped:,} tiny part{'s' * (parts_dropped > 1)} "
+            f"(each under {TINY_AREA:.2%} of the largest part's area)"
         )
     if holes_dropped:
         notes.append(
-            f"filled {holes_dropped} tiny hole{'s' * (holes_dropped > 1)} "
-            f"(each under {TINY_AREA:.2%} of the element's area)"
+            f"filled {holes_dropped:,} tiny hole{'s' * (holes_dropped > 1)} "
+            f"(each under {TINY_AREA:.2%} of the largest part's area)"
         )
     geometry = kept[0] if len(kept) == 1 else MultiPolygon(kept)
     return _normalize(geometry), notes
@@ -651,7 +663,11 @@ def _svg_source(source: Any) -> tuple[str, str, io.BytesIO]:
     if isinstance(source, bytes):
         source = source.decode("utf-8", errors="replace")
     if isinstance(source, str) and source.lstrip().startswith("<"):
-        return "the SVG text", "svg", io.BytesIO(source.encode("utf-8"))
+        data = source.encode("utf-8")
+        limits.check(
+            "max_file_bytes", len(data), ElementError, f"the SVG text is {len(data):,} bytes"
+        )
+        return "the SVG text", "svg", io.BytesIO(data)
     if not isinstance(source, (str, PathLike)):
         raise ElementError(
             f"an SVG source must be a file path or SVG text, got {type(source).__name__}"
@@ -659,12 +675,53 @@ def _svg_source(source: Any) -> tuple[str, str, io.BytesIO]:
     path = Path(source)
     label = path.name or str(path)
     try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise ElementError(f"cannot read {label}: there is no file {str(path)!r}") from None
-    except OSError as exc:
-        raise ElementError(f"cannot read {label}: {exc.strerror or exc}") from None
+        data = read_bytes(path, ElementError, label)
+    except ElementError as exc:
+        if "no such file" in str(exc):
+            raise ElementError(f"cannot read {label}: there is no file {str(path)!r}") from None
+        raise
     return label, f"svg:{path.stem}", io.BytesIO(data)
+
+
+#: Arguments per segment of each SVG path command (Z takes none).
+_PATH_ARGS = {"m": 2, "l": 2, "t": 2, "h": 1, "v": 1, "c": 6, "s": 4, "q": 4, "a": 7, "z": 0}
+_PATH_ATTR = re.compile(rb"""\sd\s*=\s*(?:"([^"]*)"|'([^']*)')""")
+_POINTS_ATTR = re.compile(rb"""\spoints\s*=\s*(?:"([^"]*)"|'([^']*)')""")
+_COMMAND = re.compile(rb"([MmLlHhVvCcSsQqTtAaZz])([^MmLlHhVvCcSsQqTtAaZz]*)")
+_NUMBER = re.compile(rb"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+_SHAPE_TAG = re.compile(rb"<(?:rect|circle|ellipse|line)[\s/>]")
+
+
+def _prescan(data: bytes, label: str) -> None:
+    """Refuse, before parsing, what a parser should never be given.
+
+    XML entity declarations (billion laughs, external entities that read other files)
+    and drawings with more path segments than ``limits.max_svg_segments``, counted from
+    the raw ``d`` and ``points`` attributes (the parse itself would take minutes).
+    """
+    if re.search(rb"<!ENTITY", data, re.IGNORECASE):
+        raise ElementError(
+            f"{label} declares XML entities (<!ENTITY ...>), which are refused: they can "
+            f"expand to gigabytes or read other files. Save the SVG without a DTD."
+        )
+    segments = 4 * len(_SHAPE_TAG.findall(data))
+    cap = limits.max_svg_segments
+    for match in _PATH_ATTR.finditer(data):
+        d = match[1] if match[1] is not None else match[2]
+        for run in _COMMAND.finditer(d):
+            per = _PATH_ARGS[run[1].decode().lower()]
+            segments += max(1, -(-len(_NUMBER.findall(run[2])) // per)) if per else 1
+            if segments > cap:
+                break
+        if segments > cap:
+            break
+    for match in _POINTS_ATTR.finditer(data):
+        pts = match[1] if match[1] is not None else match[2]
+        segments += len(_NUMBER.findall(pts)) // 2
+        if segments > cap:
+            break
+    what = f"{label} has {segments:,}{'+' * (segments > cap)} path segments"
+    limits.check("max_svg_segments", segments, ElementError, what)
 
 
 def _svg_geometry(stream: io.BytesIO, label: str) -> tuple[Geometry, list[str]]:
@@ -672,14 +729,24 @@ def _svg_geometry(stream: io.BytesIO, label: str) -> tuple[Geometry, list[str]]:
     from svgelements import SVG, Shape, Text
     from svgelements import Path as SvgPath
 
+    _prescan(stream.getvalue(), label)
     try:
         svg = SVG.parse(stream, reify=True)
     except ParseError as exc:
         raise ElementError(f"{label} is not valid SVG (not well-formed XML: {exc})") from None
+    except RecursionError:
+        raise ElementError(
+            f"{label} is nested too deeply (groups inside groups, thousands of levels)"
+        ) from None
     except Exception as exc:  # svgelements raises assorted errors on odd input
         raise ElementError(f"{label} could not be read as SVG: {exc}") from None
     if not isinstance(svg, SVG):
         raise ElementError(f"{label} is not an SVG document (its root element is not <svg>)")
+    box = svg.viewbox
+    if box is not None and not (box.width > 0 and box.height > 0):
+        raise ElementError(
+            f"{label}'s viewBox has zero width or height ({box}): the drawing shows nothing"
+        )
 
     shapes: list[tuple[list[list[Any]], str, bool]] = []
     texts = 0
@@ -689,19 +756,25 @@ def _svg_geometry(stream: io.BytesIO, label: str) -> tuple[Geometry, list[str]]:
         if not isinstance(element, Shape):
             continue
         path = SvgPath(element)
+        path.reify()  # apply the shape's transform (svgelements keeps it on rects, circles...)
         rule = str(element.values.get("fill-rule", "nonzero")).strip().lower()
         fill = element.fill
         filled = fill is not None and fill.value is not None
         subpaths = [list(sub) for sub in path.as_subpaths()]
         shapes.append((subpaths, rule, filled))
+    n_segments = sum(len(sub) for subpaths, _, _ in shapes for sub in subpaths)
+    limits.check(
+        "max_svg_segments", n_segments, ElementError, f"{label} has {n_segments:,} path segments"
+    )
 
     extent = _svg_extent(shapes)
     closed: list[tuple[list[np.ndarray], str, bool]] = []
     open_count = 0
+    budget = [limits.max_element_vertices]
     for subpaths, rule, filled in shapes:
         rings = []
         for segments in subpaths:
-            ring, is_closed = _flatten(segments, extent)
+            ring, is_closed = _flatten(segments, extent, budget, label)
             if ring is None:
                 continue
             if not is_closed:
@@ -760,10 +833,15 @@ def _svg_extent(shapes: Sequence[tuple[list[list[Any]], str, bool]]) -> float:
     return extent if extent > 0 else 1.0
 
 
-def _flatten(segments: list[Any], extent: float) -> tuple[np.ndarray | None, bool]:
+def _flatten(
+    segments: list[Any], extent: float, budget: list[int], label: str
+) -> tuple[np.ndarray | None, bool]:
     """One subpath as an open ``(k, 2)`` polyline and whether it is closed.
 
     Returns ``(None, False)`` for a subpath that draws nothing (a lone move).
+    ``budget[0]`` is how many more vertices the element may have
+    (``limits.max_element_vertices``); it is spent as points are made, and running out
+    raises :class:`ElementError` at once.
 
     Curves are sampled at ``2**j`` equal parameter steps, ``j`` the smallest for which
     the middle of every step is within ``extent * FLATTEN_TOLERANCE`` of its chord.
@@ -789,6 +867,7 @@ def _flatten(segments: list[Any], extent: float) -> tuple[np.ndarray | None, boo
         drawn += 1
         if isinstance(seg, Linear):
             pts.append(np.array([[seg.end.x, seg.end.y]], dtype=np.float64))
+            _spend(budget, 1, label)
             continue
         n = 4
         while True:
@@ -800,6 +879,7 @@ def _flatten(segments: list[Any], extent: float) -> tuple[np.ndarray | None, boo
                 break
             n *= 2
         pts.append(xy[1:])
+        _spend(budget, n, label)
     if not drawn or not pts:
         return None, False
     ring = np.concatenate(pts)
@@ -808,6 +888,19 @@ def _flatten(segments: list[Any], extent: float) -> tuple[np.ndarray | None, boo
         ring = ring[:-1]
         closed = True
     return ring, closed
+
+
+def _spend(budget: list[int], n: int, label: str) -> None:
+    """Take ``n`` vertices from ``budget``; refuse when the element would pass the limit."""
+    budget[0] -= n
+    if budget[0] < 0:
+        made = limits.max_element_vertices - budget[0]
+        limits.check(
+            "max_element_vertices",
+            made,
+            ElementError,
+            f"{label} has {made:,}+ outline vertices after flattening its curves",
+        )
 
 
 def _winding(points: np.ndarray, rings: list[np.ndarray]) -> np.ndarray:

@@ -277,7 +277,7 @@ def corpus() -> list[Hostile]:
                 + struct.pack("<I", 12)
                 + bytes(np.random.default_rng(8).integers(0, 256, 600, dtype=np.uint8))
             ),
-            r"NaN or infinite|not closed|degenerate|not a manifold|fin|no volume",
+            r"NaN or infinite|coordinates as large as",
         ),
         Hostile(
             "stl-over-face-limit",
@@ -456,7 +456,7 @@ def corpus() -> list[Hostile]:
             "svg-enormous-path",
             "long.svg",
             _text(_long_path(5_000)),
-            r"5,00\d (path )?segments.*over the limit of 1,000 .*max_svg_segments",
+            r"1,001\+ path segments, over the limit of 1,000 .*max_svg_segments",
             error=tw.ElementError,
             limits={"max_svg_segments": 1_000},
         ),
@@ -464,7 +464,7 @@ def corpus() -> list[Hostile]:
             "svg-many-vertices",
             "vertices.svg",
             _text(_long_path(300)),
-            r"30\d (outline )?vertices.*over the limit of 100 .*max_element_vertices",
+            r"\d{3}\+? (outline )?vertices.*over the limit of 100 .*max_element_vertices",
             error=tw.ElementError,
             limits={"max_element_vertices": 100},
         ),

@@ -14,6 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import MultiPolygon, Point, Polygon
 
+import tabby_widget as tw
 from tabby_widget.elements import Element
 from tabby_widget.errors import ElementError
 from tabby_widget.triangulate import triangulate
@@ -507,3 +508,104 @@ def test_svg_invalid_text_and_missing_file(tmp_path: Path) -> None:
         Element.from_svg(tmp_path / "nothere.svg")
     with pytest.raises(ElementError, match="size must be a positive finite number, got -1"):
         Element.from_svg(svg('<rect width="1" height="1"/>'), size=-1)
+
+
+# ---------------------------------------------------------------------- SVG transforms, limits
+
+
+def _extent(e: Element) -> np.ndarray:
+    x0, y0, x1, y1 = e.geometry.bounds
+    return np.array([x1 - x0, y1 - y0])
+
+
+@pytest.mark.parametrize(
+    "shape",
+    [
+        '<rect x="0" y="0" width="4" height="1" transform="rotate(90)"/>',
+        '<g transform="rotate(45)"><g transform="rotate(45)">'
+        '<rect x="0" y="0" width="4" height="1"/></g></g>',
+        '<rect x="0" y="0" width="4" height="1" transform="matrix(0 1 -1 0 7 3)"/>',
+        '<ellipse cx="0" cy="0" rx="2" ry="0.5" transform="rotate(90)"/>',
+        '<polygon points="0,0 4,0 4,1 0,1" transform="rotate(-90) translate(3 2)"/>',
+        '<path d="M0 0 H4 V1 H0 Z" transform="rotate(90)"/>',
+    ],
+)
+def test_svg_transforms_apply_to_every_shape(shape: str) -> None:
+    """A 4 x 1 shape turned by 90 degrees is 1 x 4 (2.5 x 10 at size 10), as a path is."""
+    e = Element.from_svg(svg(shape, 'viewBox="-10 -10 20 20"'), size=10.0)
+    assert _extent(e) == pytest.approx([2.5, 10.0], abs=1e-6)
+
+
+def test_svg_circle_under_a_skewing_matrix_is_an_ellipse() -> None:
+    e = Element.from_svg(svg('<circle r="1" transform="matrix(3 0 0 1 0 0)"/>'), size=6.0)
+    assert _extent(e) == pytest.approx([6.0, 2.0], rel=1e-3)
+    assert e.area == pytest.approx(np.pi * 3.0 * 1.0, rel=2e-3)
+
+
+def _squares(n_side: int) -> str:
+    d = " ".join(f"M{3 * i} {3 * j} h1 v1 h-1 z" for i in range(n_side) for j in range(n_side))
+    return svg(f'<path d="{d}"/>', "")
+
+
+def test_svg_many_equal_small_parts_are_kept() -> None:
+    """10,201 equal squares: each is 1/10,201 of the area, yet every one is a real part."""
+    with tw.limits.override(max_element_vertices=50_000):
+        e = Element.from_svg(_squares(101), size=10.0)
+    assert isinstance(e.geometry, MultiPolygon) and len(e.geometry.geoms) == 101**2
+    side = 10.0 / (3 * 100 + 1)
+    assert e.area == pytest.approx(101**2 * side**2, rel=1e-6)
+    assert not e.warnings
+
+
+def test_svg_many_small_parts_over_the_vertex_limit_say_so() -> None:
+    with (
+        pytest.raises(ElementError, match=r"outline vertices .*over the limit of 2,000 "),
+        tw.limits.override(max_element_vertices=2_000),
+    ):
+        Element.from_svg(_squares(30), size=10.0)
+
+
+def test_svg_specks_beside_a_large_shape_are_dropped_and_named() -> None:
+    body = '<rect width="100" height="100"/>' + "".join(
+        f'<rect x="{110 + 2 * i}" y="0" width="0.5" height="0.5"/>' for i in range(20)
+    )
+    e = Element.from_svg(svg(body, 'viewBox="0 0 200 100"'), size=10.0)
+    assert isinstance(e.geometry, Polygon)
+    assert "dropped 20 tiny parts (each under 0.01% of the largest part's area)" in e.warnings
+
+
+def test_svg_huge_path_is_refused_before_parsing() -> None:
+    steps = " ".join(f"l 1 {1 if i % 2 else -1}" for i in range(3_000))
+    with (
+        pytest.raises(ElementError, match=r"1,001\+ path segments, over the limit of 1,000"),
+        tw.limits.override(max_svg_segments=1_000),
+    ):
+        Element.from_svg(svg(f'<path d="M0 0 {steps} z"/>'), size=10.0)
+
+
+@pytest.mark.parametrize(
+    "head",
+    [
+        '<!DOCTYPE svg [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;">]>',
+        '<!DOCTYPE svg [<!ENTITY x SYSTEM "file:///etc/hostname">]>',
+    ],
+)
+def test_svg_entities_are_refused(head: str) -> None:
+    with pytest.raises(ElementError, match=r"declares XML entities .*refused"):
+        Element.from_svg(head + svg('<rect width="1" height="1"/><text>&b;</text>'))
+
+
+def test_svg_with_a_plain_doctype_still_loads() -> None:
+    head = (
+        '<!DOCTYPE svg PUBLIC "-//W3C//DTD SVG 1.1//EN" '
+        '"http://www.w3.org/Graphics/SVG/1.1/DTD/svg11.dtd">'
+    )
+    assert Element.from_svg(head + svg('<rect width="4" height="2"/>'), size=4.0).area == (
+        pytest.approx(8.0)
+    )
+
+
+def test_svg_invalid_xml_names_the_line() -> None:
+    text = '<svg xmlns="http://www.w3.org/2000/svg">\n<g>\n<rect width="1">\n</g></svg>'
+    with pytest.raises(ElementError, match=r"not valid SVG .*line 4"):
+        Element.from_svg(text)
