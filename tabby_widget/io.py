@@ -27,6 +27,9 @@ MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf")
 #: File types :func:`write_solid` writes, by suffix.
 EXPORT_SUFFIXES = (".stl", ".3mf", ".obj")
 
+#: Coordinates beyond this (mesh units) are refused: no part is that large, and merging
+#: vertices on a 1e-8 grid would overflow.
+MAX_COORDINATE = 1e9
 #: Bodies whose volume is below this fraction of the largest one are slivers to drop.
 SLIVER_FRACTION = 1e-4
 
@@ -76,6 +79,12 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     if not np.all(np.isfinite(v)):
         bad = int((~np.isfinite(v).all(axis=1)).sum())
         raise MeshError(f"{name} has {bad} vertices with NaN or infinite coordinates")
+    largest = float(np.abs(v).max())
+    if largest > MAX_COORDINATE:
+        raise MeshError(
+            f"{name} has coordinates as large as {largest:.3g}, over {MAX_COORDINATE:.0e} mesh "
+            f"units from the origin: not a printable part (is the file corrupt?)"
+        )
     if f.min() < 0 or f.max() >= len(v):
         bad = int(f.min()) if f.min() < 0 else int(f.max())
         raise MeshError(

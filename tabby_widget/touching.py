@@ -122,7 +122,10 @@ def _inside(flat: list[trimesh.Trimesh], solid: list[trimesh.Trimesh]) -> list[b
     """For each zero-volume piece, whether all its triangle centres are inside ``solid``."""
     if not solid:
         return [False] * len(flat)
-    body = trimesh.util.concatenate(solid)
+    v = np.vstack([p.vertices for p in solid])
+    offsets = np.cumsum([0] + [len(p.vertices) for p in solid[:-1]])
+    f = np.vstack([p.faces + o for p, o in zip(solid, offsets, strict=True)])
+    body = trimesh.Trimesh(v, f, process=False)
     trimesh.repair.fix_normals(body, multibody=True)
     return [bool(body.contains(p.triangles_center).all()) for p in flat]
 
