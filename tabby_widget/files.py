@@ -20,6 +20,7 @@ import stat
 import struct
 import zipfile
 from pathlib import Path
+from typing import Any
 
 import trimesh
 
@@ -96,7 +97,8 @@ def read_mesh_file(path: Path, suffix: str, name: str) -> trimesh.Trimesh:
         _check_glb(data, name)
     elif kind == "3mf":
         data = _inflate_3mf(data, name)
-    mesh = _parse(data, kind, name)
+    resolver = _CheckedResolver(str(path)) if kind == "gltf" else None
+    mesh = _parse(data, kind, name, resolver)
     if len(mesh.faces) == 0:
         if ascii_stl:
             raise MeshError(_ascii_stl_problem(data, name))
@@ -107,14 +109,35 @@ def read_mesh_file(path: Path, suffix: str, name: str) -> trimesh.Trimesh:
     return mesh
 
 
+class _CheckedResolver(trimesh.resolvers.FilePathResolver):
+    """trimesh's folder resolver (which refuses paths out of the folder), plus the
+    path and size checks of :func:`check_file` on every file a glTF refers to."""
+
+    def get(self, name: str) -> bytes:
+        for candidate in (name.strip(), name.strip().lstrip("/"), Path(name).name):
+            try:
+                path = self.absolute(candidate)
+            except ValueError:
+                continue
+            if path.exists() or path.is_symlink():
+                return read_bytes(path, MeshError, f"{self.file_name}'s part {name!r}")
+        raise MeshError(f"{self.file_name} refers to {name!r}, which is not in its folder")
+
+
 def _check_faces(count: int, name: str) -> None:
     limits.check("max_faces", count, MeshError, f"{name} has {count:,} triangles")
 
 
-def _parse(data: bytes, kind: str, name: str) -> trimesh.Trimesh:
+def _parse(
+    data: bytes, kind: str, name: str, resolver: trimesh.resolvers.Resolver | None = None
+) -> trimesh.Trimesh:
     """``trimesh.load`` of checked bytes; parser errors become :class:`MeshError`."""
     try:
-        loaded = trimesh.load(io.BytesIO(data), file_type=kind, process=False, force="mesh")
+        loaded = trimesh.load(
+            io.BytesIO(data), file_type=kind, process=False, force="mesh", resolver=resolver
+        )
+    except MeshError:
+        raise
     except IndexError as exc:  # a face index past the vertex list (numpy's message)
         raise MeshError(_index_problem(str(exc), kind, name)) from None
     except Exception as exc:  # trimesh raises many types for corrupt input
@@ -201,7 +224,15 @@ def _check_ply(data: bytes, name: str) -> None:
                     f"{name}: the PLY header has a bad element count: {line!r}"
                 ) from None
     _check_faces(counts.get("face", 0), name)
-    promised = ", ".join(f"{v:,} {k.replace('vertex', 'vertice')}s" for k, v in counts.items())
+    if fmt != "ascii":
+        least = _ply_least_bytes(header)
+        have = len(data) - end - len(b"end_header\n")
+        if least > have:
+            raise MeshError(
+                f"{name}: the binary PLY is truncated: its header promises {_promised(counts)} "
+                f"(at least {least:,} bytes) but {have:,} bytes follow it"
+            )
+    promised = _promised(counts)
     if fmt != "ascii":
         try:
             trimesh.load(io.BytesIO(data), file_type="ply", process=False, force="mesh")
@@ -219,6 +250,35 @@ def _check_ply(data: bytes, name: str) -> None:
             f"{name}: the PLY header promises {promised} ({expected:,} lines) but the file "
             f"has {lines:,} data lines"
         )
+
+
+def _promised(counts: dict[str, int]) -> str:
+    return ", ".join(f"{v:,} {k.replace('vertex', 'vertice')}s" for k, v in counts.items())
+
+
+_PLY_SIZES = {
+    "char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort": 2, "int16": 2,
+    "uint16": 2, "int": 4, "uint": 4, "int32": 4, "uint32": 4, "float": 4, "float32": 4,
+    "double": 8, "float64": 8,
+}  # fmt: skip
+
+
+def _ply_least_bytes(header: list[str]) -> int:
+    """Fewest body bytes a binary PLY header allows (lists counted as empty)."""
+    least = 0
+    count = 0
+    for line in header:
+        words = line.split()
+        if len(words) == 3 and words[0] == "element":
+            count = int(words[2])
+        elif len(words) >= 3 and words[0] == "property":
+            if words[1] == "list" and len(words) >= 5:
+                # a face lists at least three vertex indices
+                items = 3 if words[4].startswith("vertex_ind") else 0
+                least += count * (_PLY_SIZES.get(words[2], 1) + items * _PLY_SIZES.get(words[3], 1))
+            else:
+                least += count * _PLY_SIZES.get(words[1], 1)
+    return least
 
 
 def _check_off(data: bytes, name: str) -> None:
@@ -264,10 +324,31 @@ def _check_glb(data: bytes, name: str) -> None:
             )
         if tag == b"JSON":
             try:
-                json.loads(data[offset + 8 : offset + 8 + size])
+                doc = json.loads(data[offset + 8 : offset + 8 + size])
             except (ValueError, RecursionError) as exc:
                 raise MeshError(f"{name}: the GLB's JSON chunk is not valid JSON ({exc})") from None
+            _check_faces(_gltf_triangles(doc), name)
         offset += 8 + size
+
+
+def _gltf_triangles(doc: object) -> int:
+    """Triangles a glTF document's meshes declare (index or position counts / 3)."""
+
+    def items(value: object) -> list[dict[str, Any]]:
+        return [x for x in value if isinstance(x, dict)] if isinstance(value, list) else []
+
+    if not isinstance(doc, dict):
+        return 0
+    accessors = items(doc.get("accessors"))
+    total = 0
+    for mesh in items(doc.get("meshes")):
+        for prim in items(mesh.get("primitives")):
+            attrs = prim.get("attributes")
+            index = prim.get("indices", attrs.get("POSITION") if isinstance(attrs, dict) else None)
+            if isinstance(index, int) and 0 <= index < len(accessors):
+                count = accessors[index].get("count", 0)
+                total += count // 3 if isinstance(count, int) else 0
+    return total
 
 
 # ---------------------------------------------------------------------- 3MF
@@ -296,7 +377,7 @@ def _inflate_3mf(data: bytes, name: str) -> bytes:
             f"this archive has {', '.join(i.filename for i in infos[:5]) or 'nothing'})"
         )
     out = io.BytesIO()
-    total = 0
+    total = triangles = 0
     with zipfile.ZipFile(out, "w", zipfile.ZIP_STORED) as stored:
         for info in infos:
             if info.is_dir():
@@ -334,5 +415,8 @@ def _inflate_3mf(data: bytes, name: str) -> bytes:
                     f"(<!ENTITY>), which are refused: they can expand to gigabytes or read "
                     f"other files"
                 )
+            if info.filename.lower().endswith(".model"):
+                triangles += member.count(b"<triangle ")
+                _check_faces(triangles, name)
             stored.writestr(info.filename, member)
     return out.getvalue()

@@ -12,6 +12,7 @@ Cases with ``error=None`` are hostile-looking but valid and must load.
 from __future__ import annotations
 
 import io
+import json
 import os
 import struct
 import sys
@@ -179,6 +180,26 @@ def _glb(json_chunk: bytes, bin_chunk: bytes = b"", json_length: int | None = No
     if bin_chunk:
         chunks += struct.pack("<I4s", len(bin_chunk), b"BIN\x00") + bin_chunk
     return struct.pack("<4sII", b"glTF", 2, 12 + len(chunks)) + chunks
+
+
+def _gltf(p: Path, uri: str | None = None, write_buffers: bool = True) -> None:
+    """A glTF of the box beside its buffers; ``uri`` replaces the first buffer's name."""
+    files = trimesh.exchange.gltf.export_gltf(_box())
+    doc = json.loads(files.pop("model.gltf"))
+    if uri is not None:
+        doc["buffers"][0]["uri"] = uri
+    p.write_text(json.dumps(doc))
+    if write_buffers:
+        for name, data in files.items():
+            (p.parent / name).write_bytes(data)
+
+
+def _binary_ply_header(vertices: int) -> bytes:
+    return (
+        "ply\nformat binary_little_endian 1.0\n"
+        f"element vertex {vertices}\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 12\nproperty list uchar int vertex_indices\nend_header\n"
+    ).encode() + b"\x00" * 400
 
 
 def _directory(p: Path) -> None:
@@ -360,6 +381,13 @@ def corpus() -> list[Hostile]:
             lambda p: p.write_bytes(trimesh.exchange.ply.export_ply(box, encoding="binary")[:-50]),
             r"PLY.*(truncated|ends early|promises)",
         ),
+        Hostile(
+            "ply-binary-count-huge",
+            "huge.ply",
+            _bytes(_binary_ply_header(4_000_000_000)),
+            r"the binary PLY is truncated: its header promises 4,000,000,000 vertices, 12 "
+            r"faces \(at least 48,000,000,156 bytes\) but 400 bytes follow it",
+        ),
         # ---- OFF
         Hostile(
             "off-vertex-count-too-high",
@@ -409,7 +437,39 @@ def corpus() -> list[Hostile]:
             r"inflates? to \d,\d{3} bytes.*over the limit of 5,000 .*max_inflated_bytes",
             limits={"max_inflated_bytes": 5_000},
         ),
-        # ---- GLB
+        Hostile(
+            "3mf-over-face-limit",
+            "many.3mf",
+            _bytes(_3mf(_model_xml())),
+            r"12 triangles, over the limit of 10 .*max_faces",
+            limits={"max_faces": 10},
+        ),
+        # ---- GLB, glTF
+        Hostile(
+            "glb-over-face-limit",
+            "many.glb",
+            lambda p: p.write_bytes(trimesh.exchange.gltf.export_glb(_box())),
+            r"12 triangles, over the limit of 10 .*max_faces",
+            limits={"max_faces": 10},
+        ),
+        Hostile(
+            "gltf-buffer-outside-its-folder",
+            "escape.gltf",
+            lambda p: _gltf(p, uri="../../outside.bin"),
+            r"refers to '\.\./\.\./outside\.bin', which is not in its folder",
+        ),
+        Hostile(
+            "gltf-buffer-missing",
+            "missing.gltf",
+            lambda p: _gltf(p, write_buffers=False),
+            r"refers to 'gltf_buffer_0\.bin', which is not in its folder",
+        ),
+        Hostile(
+            "gltf-buffer-is-a-directory",
+            "dirbuffer.gltf",
+            lambda p: (_gltf(p, uri="buffers"), (p.parent / "buffers").mkdir()),
+            r"part 'buffers' is a directory",
+        ),
         Hostile("glb-bad-magic", "magic.glb", _bytes(b"glTX" + b"\x00" * 40), r"GLB"),
         Hostile(
             "glb-chunk-length-lies",

@@ -27,6 +27,14 @@ def test_every_format_loads_to_the_same_solid(tmp_path: Path, suffix: str) -> No
     assert s.source["path"] == str(path)
 
 
+def test_gltf_with_its_buffers_beside_it_loads(tmp_path: Path) -> None:
+    src = trimesh.creation.box((3.0, 4.0, 5.0))
+    for name, data in trimesh.exchange.gltf.export_gltf(src).items():
+        (tmp_path / name).write_bytes(data)
+    s = tw.Surface.load(tmp_path / "model.gltf")
+    assert s.mesh.volume == pytest.approx(60.0)
+
+
 def test_stl_triangle_soup_is_merged(tmp_path: Path) -> None:
     path = tmp_path / "soup.stl"
     trimesh.creation.icosphere(subdivisions=2).export(path)
