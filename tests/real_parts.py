@@ -24,7 +24,7 @@ class TouchingPart:
     name: str
     bodies: tuple[trimesh.Trimesh, ...]
     mesh: trimesh.Trimesh  # the bodies as one mesh, as a CAD tool would export them
-    n_bodies: int  # separate bodies after the load (touching bodies stay separate)
+    shells: int  # closed shells after the load (bodies, and cavities they enclose)
     euler: int  # Euler characteristic of the loaded solid (2 per sphere-like body)
 
     @property
@@ -46,14 +46,14 @@ def boxes_sharing_an_edge() -> TouchingPart:
     """Two 10 mm cubes that meet only along one edge (the edge has four triangles)."""
     a = _box((10, 10, 10), (0, 0, 0))
     b = _box((10, 10, 10), (10, 10, 0))
-    return TouchingPart("edge", (a, b), _joined([a, b]), n_bodies=2, euler=4)
+    return TouchingPart("edge", (a, b), _joined([a, b]), shells=2, euler=4)
 
 
 def boxes_sharing_a_vertex() -> TouchingPart:
     """Two cubes that meet at one corner only."""
     a = _box((10, 10, 10), (0, 0, 0))
     b = _box((8, 8, 8), (10, 10, 10))
-    return TouchingPart("vertex", (a, b), _joined([a, b]), n_bodies=2, euler=4)
+    return TouchingPart("vertex", (a, b), _joined([a, b]), shells=2, euler=4)
 
 
 def _frustum(r0: float, r1: float, z0: float, z1: float, sections: int) -> trimesh.Trimesh:
@@ -74,14 +74,16 @@ def chess_piece(sections: int = 48) -> TouchingPart:
 
     A base frustum (r 8 -> 5), a collar ring (r 5 -> 7) whose inner bottom circle is the
     base's top rim, a neck frustum standing on the collar's top at its inner rim (r 5 ->
-    3), and a head ring around the neck's top rim.
+    3), and a head ring around the neck's top rim. The collar's hole, closed by the base
+    below and the neck above, is an enclosed cavity; manifold3d's union joins the four
+    bodies along the rims, so the loaded solid has two shells: the outside and the cavity.
     """
     base = _frustum(8.0, 5.0, 0.0, 6.0, sections)
     collar = _ring(5.0, 7.0, 6.0, 7.5, sections)
     neck = _frustum(5.0, 3.0, 7.5, 16.0, sections)
     head = _ring(3.0, 4.5, 16.0, 19.0, sections)
     bodies = (base, collar, neck, head)
-    return TouchingPart("chess", bodies, _joined(list(bodies)), n_bodies=4, euler=4)
+    return TouchingPart("chess", bodies, _joined(list(bodies)), shells=2, euler=4)
 
 
 def union_with_shared_edge() -> TouchingPart:
@@ -108,7 +110,7 @@ def union_with_shared_edge() -> TouchingPart:
     out = union.to_mesh()
     mesh = trimesh.Trimesh(out.vert_properties[:, :3], out.tri_verts, process=False)
     body = man(plate) + man(boss)
-    return TouchingPart("union", (_from(body), block), mesh, n_bodies=2, euler=4)
+    return TouchingPart("union", (_from(body), block), mesh, shells=2, euler=4)
 
 
 def _from(solid: m3d.Manifold) -> trimesh.Trimesh:
@@ -155,7 +157,19 @@ def boxes_sharing_a_face(same_triangles: bool) -> TouchingPart:
         b.apply_transform(flip)  # the mirror image: its bottom is a's top, triangle by triangle
     else:
         b = _box((10, 10, 10), (0, 0, 10))
-    return TouchingPart("face", (a, b), _joined([a, b]), n_bodies=1, euler=2)
+    return TouchingPart("face", (a, b), _joined([a, b]), shells=1, euler=2)
+
+
+def stacked_cylinders(sections: int = 40) -> TouchingPart:
+    """Cylinders of falling radius stacked on each other's top faces (a turned knob)."""
+    bodies = []
+    z = 0.0
+    for radius, height in ((8.0, 3.0), (5.0, 4.0), (3.0, 6.0)):
+        cyl = trimesh.creation.cylinder(radius=radius, height=height, sections=sections)
+        cyl.apply_translation((0.0, 0.0, z + height / 2.0))
+        bodies.append(cyl)
+        z += height
+    return TouchingPart("stack", tuple(bodies), _joined(bodies), shells=1, euler=2)
 
 
 def with_double_sided_flap() -> trimesh.Trimesh:

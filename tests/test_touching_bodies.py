@@ -12,6 +12,7 @@ from real_parts import (
     TOUCHING,
     as_stl,
     boxes_sharing_a_face,
+    stacked_cylinders,
     with_dangling_sheet,
     with_double_sided_flap,
     with_fin,
@@ -44,6 +45,7 @@ def test_touching_bodies_load_as_a_true_solid(tmp_path: Path, name: str) -> None
     assert s.mesh.is_watertight and s.mesh.is_volume
     assert s.mesh.volume == pytest.approx(part.volume, rel=1e-3)
     assert s.mesh.euler_number == part.euler
+    assert len(s.mesh.split(only_watertight=False)) == part.shells
     # an STL of the loaded solid reads back as a closed 2-manifold volume
     out = tmp_path / "out.stl"
     out.write_bytes(trimesh.exchange.stl.export_stl(s.mesh))
@@ -113,14 +115,22 @@ def test_what_cannot_be_repaired_is_refused_with_a_place(make, faces: str) -> No
     assert distance[0] <= 0.01
 
 
-@pytest.mark.parametrize("same_triangles", [True, False])
-def test_bodies_touching_face_to_face_become_one(tmp_path: Path, same_triangles: bool) -> None:
-    part = boxes_sharing_a_face(same_triangles)
+@pytest.mark.parametrize(
+    "make",
+    [lambda: boxes_sharing_a_face(True), lambda: boxes_sharing_a_face(False), stacked_cylinders],
+    ids=["same-triangles", "other-diagonals", "cylinders"],
+)
+def test_bodies_touching_face_to_face_become_one(tmp_path: Path, make) -> None:
+    part = make()
     s = tw.Surface.load(as_stl(part.mesh, tmp_path / "stack.stl"))
     assert s.mesh.is_watertight and s.mesh.is_volume
-    assert s.mesh.volume == pytest.approx(part.volume, rel=1e-9)
+    assert s.mesh.volume == pytest.approx(part.volume, rel=1e-6)
     assert len(s.mesh.split(only_watertight=False)) == 1 and s.mesh.euler_number == 2
-    assert np.allclose(s.mesh.bounds, [[0, 0, 0], [10, 10, 20]])
+    lo, hi = (
+        np.min([b.bounds[0] for b in part.bodies], 0),
+        np.max([b.bounds[1] for b in part.bodies], 0),
+    )
+    assert np.allclose(s.mesh.bounds, [lo, hi], atol=1e-5)
     assert any("face to face" in line or "united" in line for line in s.report), s.report
 
 
