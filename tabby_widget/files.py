@@ -92,7 +92,8 @@ def read_mesh_file(path: Path, suffix: str, name: str) -> trimesh.Trimesh:
     elif kind == "off":
         _check_off(data, name)
     elif kind == "obj":
-        _check_faces(len(re.findall(rb"(?m)^[ \t]*f[ \t]", data)), name)
+        faces = data.count(b"\nf ") + data.count(b"\nf\t") + data.startswith((b"f ", b"f\t"))
+        _check_faces(faces, name)
     elif kind == "glb":
         _check_glb(data, name)
     elif kind == "3mf":
@@ -242,8 +243,8 @@ def _check_ply(data: bytes, name: str) -> None:
                 f"header promises {promised})"
             ) from None
         return
-    body = data[end:].split(b"\n", 1)[1] if b"\n" in data[end:] else b""
-    lines = sum(1 for line in body.splitlines() if line.strip())
+    newline = data.find(b"\n", end)
+    lines = _data_lines(data[newline + 1 :]) if newline >= 0 else 0
     expected = sum(counts.values())
     if lines != expected:
         raise MeshError(
@@ -281,27 +282,47 @@ def _ply_least_bytes(header: list[str]) -> int:
     return least
 
 
+_BLANK_LINE = re.compile(rb"\n[ \t\r]*(?:#[^\n]*)?(?=\n)")
+_HEAD_LINE = re.compile(rb"[ \t\r]*([^#\n]*?)[ \t\r]*(?:#[^\n]*)?(?:\n|$)")
+
+
+def _data_lines(body: bytes) -> int:
+    """Lines of ``body`` with content (blank and ``#`` comment lines not counted).
+
+    Counts newlines rather than splitting, so a large file costs no extra memory.
+    """
+    text = body.strip()
+    if not text:
+        return 0
+    return text.count(b"\n") + 1 - len(_BLANK_LINE.findall(b"\n" + text + b"\n"))
+
+
 def _check_off(data: bytes, name: str) -> None:
-    lines = [
-        line.split(b"#", 1)[0].strip()
-        for line in data.splitlines()
-        if line.split(b"#", 1)[0].strip()
-    ]
-    if not lines or not lines[0].upper().startswith(b"OFF"):
-        first = lines[0][:20].decode("ascii", errors="replace") if lines else ""
+    head: list[bytes] = []
+    pos = 0
+    while len(head) < 2 and pos < len(data):  # the first two lines with content
+        line = _HEAD_LINE.match(data, pos)
+        if line is None or line.end() == pos:
+            break
+        pos = line.end()
+        if line[1]:
+            head.append(line[1])
+            if len(head) == 1 and line[1][3:].split():
+                break  # the counts follow "OFF" on the same line
+    if not head or not head[0].upper().startswith(b"OFF"):
+        first = head[0][:20].decode("ascii", errors="replace") if head else ""
         raise MeshError(f"{name} is not an OFF file: its first line is {first!r}, not 'OFF'")
-    rest = lines[0][3:].split()
-    counts_line = rest if rest else (lines[1].split() if len(lines) > 1 else [])
-    body = lines[1:] if rest else lines[2:]
+    counts_line = head[0][3:].split() or (head[1].split() if len(head) > 1 else [])
     try:
         nv, nf = int(counts_line[0]), int(counts_line[1])
     except (IndexError, ValueError):
         raise MeshError(f"{name}: the OFF header has no vertex and face counts") from None
     _check_faces(nf, name)
-    if len(body) != nv + nf:
+    lines = _data_lines(data[pos:])
+    if lines != nv + nf:
         raise MeshError(
             f"{name}: the OFF header promises {nv:,} vertices and {nf:,} faces "
-            f"({nv + nf:,} lines) but the file has {len(body):,} data lines"
+            f"({nv + nf:,} lines) but the file has {lines:,} data lines"
         )
 
 
