@@ -34,7 +34,7 @@ class Hostile:
 
     name: str
     filename: str
-    make: Callable[[Path], None]  # writes ``filename`` (a file, a directory or a link)
+    make: Callable[[Path], object]  # writes ``filename`` (a file, a directory or a link)
     match: str  # regular expression the message must match (re.search, case-insensitive)
     error: type[tw.TabbyError] | None = tw.MeshError
     limits: dict[str, int] = field(default_factory=dict)
@@ -61,11 +61,11 @@ def _box() -> trimesh.Trimesh:
     return trimesh.creation.box((10.0, 10.0, 10.0))
 
 
-def _bytes(data: bytes) -> Callable[[Path], None]:
+def _bytes(data: bytes) -> Callable[[Path], object]:
     return lambda p: p.write_bytes(data)
 
 
-def _text(text: str) -> Callable[[Path], None]:
+def _text(text: str) -> Callable[[Path], object]:
     return lambda p: p.write_text(text, encoding="utf-8")
 
 
@@ -192,6 +192,11 @@ def _gltf(p: Path, uri: str | None = None, write_buffers: bool = True) -> None:
     if write_buffers:
         for name, data in files.items():
             (p.parent / name).write_bytes(data)
+
+
+def _gltf_dir_buffer(p: Path) -> None:
+    _gltf(p, uri="buffers")
+    (p.parent / "buffers").mkdir()
 
 
 def _binary_ply_header(vertices: int) -> bytes:
@@ -467,7 +472,7 @@ def corpus() -> list[Hostile]:
         Hostile(
             "gltf-buffer-is-a-directory",
             "dirbuffer.gltf",
-            lambda p: (_gltf(p, uri="buffers"), (p.parent / "buffers").mkdir()),
+            _gltf_dir_buffer,
             r"part 'buffers' is a directory",
         ),
         Hostile("glb-bad-magic", "magic.glb", _bytes(b"glTX" + b"\x00" * 40), r"GLB"),

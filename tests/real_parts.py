@@ -38,22 +38,26 @@ def _box(size: tuple[float, float, float], at: tuple[float, float, float]) -> tr
     return box
 
 
-def _joined(bodies: list[trimesh.Trimesh]) -> trimesh.Trimesh:
-    return trimesh.util.concatenate(bodies)
+def joined(bodies: list[trimesh.Trimesh]) -> trimesh.Trimesh:
+    """The bodies as one mesh (their vertex lists stacked, nothing merged)."""
+    offsets = np.cumsum([0] + [len(b.vertices) for b in bodies[:-1]])
+    v = np.vstack([b.vertices for b in bodies])
+    f = np.vstack([b.faces + o for b, o in zip(bodies, offsets, strict=True)])
+    return trimesh.Trimesh(v, f, process=False)
 
 
 def boxes_sharing_an_edge() -> TouchingPart:
     """Two 10 mm cubes that meet only along one edge (the edge has four triangles)."""
     a = _box((10, 10, 10), (0, 0, 0))
     b = _box((10, 10, 10), (10, 10, 0))
-    return TouchingPart("edge", (a, b), _joined([a, b]), shells=2, euler=4)
+    return TouchingPart("edge", (a, b), joined([a, b]), shells=2, euler=4)
 
 
 def boxes_sharing_a_vertex() -> TouchingPart:
     """Two cubes that meet at one corner only."""
     a = _box((10, 10, 10), (0, 0, 0))
     b = _box((8, 8, 8), (10, 10, 10))
-    return TouchingPart("vertex", (a, b), _joined([a, b]), shells=2, euler=4)
+    return TouchingPart("vertex", (a, b), joined([a, b]), shells=2, euler=4)
 
 
 def _frustum(r0: float, r1: float, z0: float, z1: float, sections: int) -> trimesh.Trimesh:
@@ -83,7 +87,7 @@ def chess_piece(sections: int = 48) -> TouchingPart:
     neck = _frustum(5.0, 3.0, 7.5, 16.0, sections)
     head = _ring(3.0, 4.5, 16.0, 19.0, sections)
     bodies = (base, collar, neck, head)
-    return TouchingPart("chess", bodies, _joined(list(bodies)), shells=2, euler=4)
+    return TouchingPart("chess", bodies, joined(list(bodies)), shells=2, euler=4)
 
 
 def union_with_shared_edge() -> TouchingPart:
@@ -157,7 +161,7 @@ def boxes_sharing_a_face(same_triangles: bool) -> TouchingPart:
         b.apply_transform(flip)  # the mirror image: its bottom is a's top, triangle by triangle
     else:
         b = _box((10, 10, 10), (0, 0, 10))
-    return TouchingPart("face", (a, b), _joined([a, b]), shells=1, euler=2)
+    return TouchingPart("face", (a, b), joined([a, b]), shells=1, euler=2)
 
 
 def stacked_cylinders(sections: int = 40) -> TouchingPart:
@@ -169,7 +173,7 @@ def stacked_cylinders(sections: int = 40) -> TouchingPart:
         cyl.apply_translation((0.0, 0.0, z + height / 2.0))
         bodies.append(cyl)
         z += height
-    return TouchingPart("stack", tuple(bodies), _joined(bodies), shells=1, euler=2)
+    return TouchingPart("stack", tuple(bodies), joined(bodies), shells=1, euler=2)
 
 
 def with_double_sided_flap() -> trimesh.Trimesh:
@@ -178,7 +182,7 @@ def with_double_sided_flap() -> trimesh.Trimesh:
     flap = np.array([[0, 0, 10], [10, 0, 10], [10, -5, 15], [0, -5, 15]], dtype=float)
     tris = np.array([[0, 1, 2], [0, 2, 3]])
     flap_mesh = trimesh.Trimesh(flap, np.vstack([tris, tris[:, ::-1]]), process=False)
-    return trimesh.util.concatenate([box, flap_mesh])
+    return joined([box, flap_mesh])
 
 
 TOUCHING = {

@@ -119,9 +119,9 @@ def test_presets_are_centred_and_ccw() -> None:
         ),
         (lambda: Element.circle(radius=-1.0), "radius must be a positive finite number, got -1.0"),
         (lambda: Element.circle(radius=math.inf), "got inf"),
-        (lambda: Element.circle(radius="2"), "radius must be a positive finite number"),
+        (lambda: Element.circle(radius="2"), "radius must be a positive finite number"),  # type: ignore[arg-type]
         (lambda: Element.circle(segments=2), "segments must be a whole number of at least 3"),
-        (lambda: Element.circle(segments=4.5), "segments"),
+        (lambda: Element.circle(segments=4.5), "segments"),  # type: ignore[arg-type]
         (lambda: Element.rectangle(width=0), "width must be a positive finite number"),
         (lambda: Element.rectangle(height=-2), "height must be a positive finite number"),
         (lambda: Element.polygon(n=2), "n must be a whole number of at least 3, got 2"),
@@ -144,7 +144,7 @@ def test_validation(make, message: str) -> None:
 
 
 def test_integral_float_counts_are_accepted() -> None:
-    assert Element.polygon(n=6.0) == Element.polygon(n=6)
+    assert Element.polygon(n=6.0) == Element.polygon(n=6)  # type: ignore[arg-type]
 
 
 # ---------------------------------------------------------------------- outlines

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+from real_parts import joined
 
 import tabby_widget as tw
 from tabby_widget.io import write_solid
@@ -123,7 +124,7 @@ def test_overlapping_bodies_are_united_and_slivers_dropped() -> None:
     b.apply_translation((5, 0, 0))
     sliver = trimesh.creation.box((1e-2, 1e-2, 1e-2))
     sliver.apply_translation((40, 0, 0))
-    s = tw.Surface(trimesh.util.concatenate([a, b, sliver]))
+    s = tw.Surface(joined([a, b, sliver]))
     assert s.mesh.volume == pytest.approx(1500.0)
     assert len(s.mesh.split(only_watertight=False)) == 1
     assert any("sliver" in line for line in s.report)
@@ -155,7 +156,7 @@ def test_exported_files_read_back_watertight(tmp_path: Path, suffix: str, grip: 
     d = tw.Design(grip)
     d.place(tw.Element.star(), at=(20.0, 0.0, 0.0))
     out = d.export(tmp_path / f"grip{suffix}")
-    back = trimesh.load(out, force="mesh")
+    back = trimesh.load_mesh(out)
     back.merge_vertices()
     assert back.is_watertight
     assert back.volume == pytest.approx(d.build().volume, rel=1e-4)

@@ -29,7 +29,7 @@ def _edge_counts(mesh: trimesh.Trimesh) -> np.ndarray:
 @pytest.mark.parametrize("name", list(TOUCHING))
 def test_input_really_touches(tmp_path: Path, name: str) -> None:
     """The generated files are what CAD tools emit: not 2-manifold once read."""
-    raw = trimesh.load(as_stl(TOUCHING[name]().mesh, tmp_path / "p.stl"))
+    raw = trimesh.load_mesh(as_stl(TOUCHING[name]().mesh, tmp_path / "p.stl"))
     counts = _edge_counts(raw)
     if name == "vertex":
         assert counts.max() == 2  # manifold edges, one vertex shared by two fans
@@ -49,7 +49,7 @@ def test_touching_bodies_load_as_a_true_solid(tmp_path: Path, name: str) -> None
     # an STL of the loaded solid reads back as a closed 2-manifold volume
     out = tmp_path / "out.stl"
     out.write_bytes(trimesh.exchange.stl.export_stl(s.mesh))
-    back = trimesh.load(out)
+    back = trimesh.load_mesh(out)
     assert back.is_watertight and back.is_volume
     assert len(back.vertices) == len(s.mesh.vertices)  # nothing merged again
     assert _edge_counts(back).max() == 2
