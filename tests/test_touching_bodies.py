@@ -139,3 +139,17 @@ def test_double_sided_flap_is_refused_not_dropped() -> None:
         tw.Surface(with_double_sided_flap())
     where = re.search(r"at \(([-\d.]+), ([-\d.]+), ([-\d.]+)\)", str(info.value))
     assert where is not None and float(where[2]) < 0  # on the flap, off the cube
+
+
+def test_a_design_on_a_touching_bodies_part_builds_and_exports(tmp_path: Path) -> None:
+    part = TOUCHING["chess"]()
+    s = tw.Surface.load(as_stl(part.mesh, tmp_path / "chess.stl"))
+    design = tw.Design(s)
+    design.place(tw.Element.circle(radius=1.0), at=(6.5, 0.0, 3.0))
+    design.texture(kind="bump", height=0.5)
+    solid = design.build()
+    assert solid.is_watertight and solid.is_volume
+    assert solid.volume > s.mesh.volume
+    back = trimesh.load_mesh(design.export(tmp_path / "out.stl"))
+    assert back.is_watertight and back.is_volume
+    assert back.volume == pytest.approx(solid.volume, rel=1e-4)
