@@ -899,7 +899,7 @@ def _spend(budget: list[int], n: int, label: str) -> None:
             "max_element_vertices",
             made,
             ElementError,
-            f"{label} has {made:,}+ outline vertices after flattening its curves",
+            f"{label}'s outlines have {made:,}+ vertices",
         )
 
 

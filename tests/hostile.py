@@ -529,7 +529,7 @@ def corpus() -> list[Hostile]:
             "svg-many-vertices",
             "vertices.svg",
             _text(_long_path(300)),
-            r"\d{3}\+? (outline )?vertices.*over the limit of 100 .*max_element_vertices",
+            r"outlines have 101\+ vertices, over the limit of 100 .*max_element_vertices",
             error=tw.ElementError,
             limits={"max_element_vertices": 100},
         ),

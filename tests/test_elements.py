@@ -559,10 +559,20 @@ def test_svg_many_equal_small_parts_are_kept() -> None:
 
 def test_svg_many_small_parts_over_the_vertex_limit_say_so() -> None:
     with (
-        pytest.raises(ElementError, match=r"outline vertices .*over the limit of 2,000 "),
+        pytest.raises(
+            ElementError, match=r"outlines have 2,001\+ vertices, over the limit of 2,000 "
+        ),
         tw.limits.override(max_element_vertices=2_000),
     ):
         Element.from_svg(_squares(30), size=10.0)
+
+
+@pytest.mark.slow
+def test_svg_twenty_thousand_squares_say_what_is_too_many() -> None:
+    """Not "geometry is empty": the squares are kept, and 20,000 of them pass the cap."""
+    d = " ".join(f"M{3 * i} {3 * j} h1 v1 h-1 z" for i in range(200) for j in range(100))
+    with pytest.raises(ElementError, match=r"outlines have 20,001\+ vertices, over the limit"):
+        Element.from_svg(svg(f'<path d="{d}"/>', ""), size=10.0)
 
 
 def test_svg_specks_beside_a_large_shape_are_dropped_and_named() -> None:
