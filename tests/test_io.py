@@ -168,3 +168,15 @@ def test_export_errors(tmp_path: Path, grip: tw.Surface) -> None:
         d.export(tmp_path / "x.step")
     with pytest.raises(tw.ExportError, match="does not exist"):
         d.export(tmp_path / "missing" / "x.stl")
+
+
+def test_binary_stl_whose_header_starts_with_solid_loads(tmp_path: Path) -> None:
+    """Some CAD tools write 'solid <name>' into a binary STL's 80-byte header."""
+    data = bytearray(trimesh.exchange.stl.export_stl(trimesh.creation.box((2.0, 3.0, 4.0))))
+    data[:80] = b"solid part exported by a CAD tool".ljust(80)
+    path = tmp_path / "cad.stl"
+    path.write_bytes(bytes(data))
+    assert tw.Surface.load(path).mesh.volume == pytest.approx(24.0)
+    path.write_bytes(bytes(data[:-30]))  # and truncated, it is still read as binary
+    with pytest.raises(tw.MeshError, match=r"the binary STL is truncated: its header promises 12"):
+        tw.Surface.load(path)
