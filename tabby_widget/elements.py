@@ -250,8 +250,12 @@ class Element:
         drawing is scaled uniformly so that its larger bounding-box extent is ``size``,
         and centred.
 
-        Tiny features are removed: parts and holes under 0.01% of the total area
-        (noted in :attr:`warnings`) and ring edges shorter than ``size * 1e-4``.
+        Tiny features are removed: parts and holes under 0.01% of the largest part's
+        area (noted in :attr:`warnings`; many equal small parts are all kept) and ring
+        edges shorter than ``size * 1e-4``. The file is refused (``ElementError``) if it
+        declares XML entities, is over ``limits.max_file_bytes``, has more path segments
+        than ``limits.max_svg_segments`` (counted before parsing) or more outline
+        vertices than ``limits.max_element_vertices``.
 
         Parameters
         ----------
@@ -674,12 +678,7 @@ def _svg_source(source: Any) -> tuple[str, str, io.BytesIO]:
         )
     path = Path(source)
     label = path.name or str(path)
-    try:
-        data = read_bytes(path, ElementError, label)
-    except ElementError as exc:
-        if "no such file" in str(exc):
-            raise ElementError(f"cannot read {label}: there is no file {str(path)!r}") from None
-        raise
+    data = read_bytes(path, ElementError, label)
     return label, f"svg:{path.stem}", io.BytesIO(data)
 
 

@@ -504,7 +504,7 @@ def test_svg_invalid(tmp_path: Path, text: str, message: str | None) -> None:
 def test_svg_invalid_text_and_missing_file(tmp_path: Path) -> None:
     with pytest.raises(ElementError, match="the SVG text has no closed shapes"):
         Element.from_svg(svg('<line x1="0" y1="0" x2="5" y2="5" stroke="black"/>'))
-    with pytest.raises(ElementError, match=r"cannot read nothere\.svg"):
+    with pytest.raises(ElementError, match=r"nothere\.svg: no such file"):
         Element.from_svg(tmp_path / "nothere.svg")
     with pytest.raises(ElementError, match="size must be a positive finite number, got -1"):
         Element.from_svg(svg('<rect width="1" height="1"/>'), size=-1)
