@@ -9,9 +9,9 @@ are not 2-manifold, so nothing downstream can work on them as they are.
 a fin or a dangling sheet). The bodies are then united with manifold3d by the caller;
 where the union still touches itself it keeps two coincident copies of the contact,
 which any file format would merge again. :func:`separate_touching` moves each copy a
-tiny distance into its own body (:data:`SEPARATION` of the part's size, far below a
-printer's resolution), so that the solid is a true 2-manifold that survives a float32
-STL round trip.
+tiny distance away from the other, towards its own neighbours (:data:`SEPARATION` of
+the part's size, far below a printer's resolution), so that the solid is a true
+2-manifold that survives a float32 STL round trip.
 """
 
 from __future__ import annotations
@@ -158,8 +158,9 @@ def separate_touching(mesh: trimesh.Trimesh, name: str, report: list[str]) -> tr
     on the other side, so the copies move apart whichever way the union paired the
     triangles: bodies kept apart shrink by ``d`` at the contact, bodies the union joined
     get a neck ``2 d`` thick), where ``d`` is :data:`SEPARATION` of the bounding-box
-    diagonal (at most :data:`MAX_SEPARATION`), and at least :data:`MIN_FLOAT32_STEPS`
-    float32 steps at the largest coordinate.
+    diagonal, at most :data:`MAX_SEPARATION` and a quarter of the shortest edge at a
+    moved vertex, and at least :data:`MIN_FLOAT32_STEPS` float32 steps at the largest
+    coordinate.
 
     Returns
     -------
@@ -169,7 +170,8 @@ def separate_touching(mesh: trimesh.Trimesh, name: str, report: list[str]) -> tr
     Raises
     ------
     MeshError
-      If the moved solid would still not read back as a closed 2-manifold from float32.
+      If the edges at the contact are too short to move along, or the moved solid would
+      still not read back as a closed 2-manifold from float32.
     """
     v = np.asarray(mesh.vertices, dtype=np.float64)
     shared, places = coincident(v)
@@ -177,11 +179,18 @@ def separate_touching(mesh: trimesh.Trimesh, name: str, report: list[str]) -> tr
         return mesh
     scale = float(mesh.scale)
     step = float(np.spacing(np.float32(np.abs(v).max())))
-    distance = max(min(SEPARATION * scale, MAX_SEPARATION), MIN_FLOAT32_STEPS * step)
+    least = MIN_FLOAT32_STEPS * step
+    which = np.flatnonzero(shared)
+    # never more than a quarter of the shortest edge at a moved vertex, so that no
+    # triangle next to the contact can fold over
+    edges = np.asarray(mesh.edges_unique)
+    touched = shared[edges].any(axis=1)
+    shortest = float(np.linalg.norm(np.diff(v[edges[touched]], axis=1), axis=2).min())
+    distance = max(min(SEPARATION * scale, MAX_SEPARATION, 0.25 * shortest), least)
     moved = v.copy()
-    moved[shared] += distance * _apart(mesh, np.flatnonzero(shared))
+    moved[which] += distance * _apart(mesh, which)
     out = trimesh.Trimesh(moved, np.asarray(mesh.faces), process=False)
-    if not float32_round_trip_ok(out):
+    if distance > 0.25 * shortest or not float32_round_trip_ok(out):
         raise MeshError(
             f"{name}: its bodies touch at {places} places and could not be "
             f"separated safely (features near the contact are smaller than {distance:.2g})"

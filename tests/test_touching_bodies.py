@@ -12,6 +12,7 @@ from real_parts import (
     TOUCHING,
     as_stl,
     boxes_sharing_a_face,
+    joined,
     stacked_cylinders,
     with_dangling_sheet,
     with_double_sided_flap,
@@ -153,3 +154,17 @@ def test_a_design_on_a_touching_bodies_part_builds_and_exports(tmp_path: Path) -
     back = trimesh.load_mesh(design.export(tmp_path / "out.stl"))
     assert back.is_watertight and back.is_volume
     assert back.volume == pytest.approx(solid.volume, rel=1e-4)
+
+
+def test_short_contact_edges_limit_the_distance_moved(tmp_path: Path) -> None:
+    """Two thin plates (0.001 thick) touching along an edge only as long as that."""
+    a = trimesh.creation.box((10.0, 10.0, 0.001))
+    b = a.copy()
+    b.apply_translation((10.0, 10.0, 0.0))
+    part = joined([a, b])
+    s = tw.Surface(part)
+    found = re.search(r"moved \d+ vertices ([\d.e-]+) apart", "\n".join(s.report))
+    assert found and float(found[1]) == pytest.approx(0.25 * 0.001, rel=0.02)
+    assert s.mesh.volume == pytest.approx(a.volume + b.volume, rel=1e-3)
+    back = trimesh.load_mesh(as_stl(s.mesh, tmp_path / "plates.stl"))
+    assert back.is_watertight and back.is_volume and _edge_counts(back).max() == 2
