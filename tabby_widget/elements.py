@@ -742,7 +742,9 @@ def _svg_geometry(stream: io.BytesIO, label: str) -> tuple[Geometry, list[str]]:
     if not isinstance(svg, SVG):
         raise ElementError(f"{label} is not an SVG document (its root element is not <svg>)")
     box = svg.viewbox
-    if box is not None and not (box.width > 0 and box.height > 0):
+    sides = [getattr(box, "width", None), getattr(box, "height", None)]
+    known = [float(x) for x in sides if isinstance(x, (int, float))]
+    if len(known) == 2 and not min(known) > 0:
         raise ElementError(
             f"{label}'s viewBox has zero width or height ({box}): the drawing shows nothing"
         )

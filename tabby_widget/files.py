@@ -19,6 +19,7 @@ import re
 import stat
 import struct
 import zipfile
+import zlib
 from pathlib import Path
 from typing import Any
 
@@ -373,6 +374,18 @@ def _gltf_triangles(doc: object) -> int:
 
 
 # ---------------------------------------------------------------------- 3MF
+#: What zipfile and zlib raise on a corrupt archive.
+_ZIP_ERRORS = (
+    zipfile.BadZipFile,
+    zlib.error,
+    OSError,
+    EOFError,
+    ValueError,
+    NotImplementedError,
+    struct.error,
+)
+
+
 def _inflate_3mf(data: bytes, name: str) -> bytes:
     """A stored (uncompressed) copy of a 3MF zip, inflated within the limits.
 
@@ -383,7 +396,7 @@ def _inflate_3mf(data: bytes, name: str) -> bytes:
     try:
         archive = zipfile.ZipFile(io.BytesIO(data))
         infos = archive.infolist()
-    except (zipfile.BadZipFile, OSError, ValueError) as exc:
+    except _ZIP_ERRORS as exc:
         raise MeshError(f"{name} is not a zip archive, so not a 3MF file ({exc})") from None
     declared = sum(i.file_size for i in infos)
     limits.check(
@@ -422,7 +435,7 @@ def _inflate_3mf(data: bytes, name: str) -> bytes:
                             f"{name} inflates to {total:,} bytes",
                         )
                         chunks.append(chunk)
-            except (zipfile.BadZipFile, OSError, EOFError, NotImplementedError) as exc:
+            except _ZIP_ERRORS as exc:
                 raise MeshError(
                     f"{name}: the 3MF archive is corrupt: its part {info.filename!r} does not "
                     f"match its declared size or checksum ({exc})"

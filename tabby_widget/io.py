@@ -76,6 +76,11 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     f = np.asarray(mesh.faces, dtype=np.int64)
     if len(f) == 0:
         raise MeshError(f"{name} holds no triangles")
+    if v.ndim != 2 or v.shape[1] != 3 or f.ndim != 2 or f.shape[1] != 3:
+        raise MeshError(
+            f"{name} is not a triangle mesh in 3D: its vertices have shape {v.shape} and its "
+            f"faces {f.shape} (expected (n, 3) and (m, 3))"
+        )
     if not np.all(np.isfinite(v)):
         bad = int((~np.isfinite(v).all(axis=1)).sum())
         raise MeshError(f"{name} has {bad} vertices with NaN or infinite coordinates")

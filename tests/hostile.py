@@ -174,6 +174,16 @@ def _lying_3mf(real: int, declared: int) -> bytes:
     return bytes(data.replace(size, lie))
 
 
+def _corrupt_member(archive: bytes) -> bytes:
+    """``archive`` with the compressed bytes of its model member overwritten."""
+    data = bytearray(archive)
+    with zipfile.ZipFile(io.BytesIO(archive)) as z:
+        info = z.getinfo("3D/3dmodel.model")
+    start = info.header_offset + 30 + len(info.filename.encode())
+    data[start : start + 16] = b"\xff" * 16
+    return bytes(data)
+
+
 def _glb(json_chunk: bytes, bin_chunk: bytes = b"", json_length: int | None = None) -> bytes:
     length = len(json_chunk) if json_length is None else json_length
     chunks = struct.pack("<I4s", length, b"JSON") + json_chunk
@@ -353,6 +363,17 @@ def corpus() -> list[Hostile]:
             ),
             r"NaN or infinite",
         ),
+        Hostile(
+            "obj-2d-vertices",
+            "flat.obj",
+            _text(
+                _obj(
+                    [" ".join(v.split()[:2]) for v in _CUBE_V],
+                    [" ".join(str(i + 1) for i in f) for f in _CUBE_F],
+                )
+            ),
+            r"not a triangle mesh in 3D: its vertices have shape \(8, 2\)",
+        ),
         Hostile("obj-no-faces", "points.obj", _text(_obj(_CUBE_V, [])), r"no triangles"),
         Hostile(
             "obj-over-face-limit",
@@ -427,6 +448,12 @@ def corpus() -> list[Hostile]:
             "nomodel.3mf",
             _bytes(_zip({"_rels/.rels": _RELS, "readme.txt": "hello"})),
             r"no 3D model",
+        ),
+        Hostile(
+            "3mf-corrupt-deflate-stream",
+            "deflate.3mf",
+            _bytes(_corrupt_member(_3mf(_model_xml()))),
+            r"the 3MF archive is corrupt: its part '3D/3dmodel\.model'",
         ),
         Hostile("3mf-not-a-zip", "notzip.3mf", _bytes(b"PK\x03\x04garbage" * 10), r"not a zip"),
         Hostile(
@@ -605,6 +632,67 @@ def corpus() -> list[Hostile]:
     names = [c.name for c in cases]
     assert len(names) == len(set(names)), "case names must be unique"
     return cases
+
+
+# ---------------------------------------------------------------------- mutations
+def valid_files() -> list[tuple[str, bytes]]:
+    """One small valid file per format and encoding (a ring, 12 sections)."""
+    ring = trimesh.creation.annulus(r_min=2.0, r_max=4.0, height=3.0, sections=12)
+    ex = trimesh.exchange
+    return [
+        (".stl", ex.stl.export_stl(ring)),
+        (".stl", ex.stl.export_stl_ascii(ring).encode()),
+        (".obj", ex.obj.export_obj(ring).encode()),
+        (".ply", ex.ply.export_ply(ring, encoding="ascii")),
+        (".ply", ex.ply.export_ply(ring, encoding="binary")),
+        (".off", ex.off.export_off(ring).encode()),
+        (".glb", ex.gltf.export_glb(ring)),
+        (".3mf", ex.threemf.export_3MF(ring)),
+    ]
+
+
+def valid_svgs() -> list[bytes]:
+    """Small valid drawings using transforms, curves, arcs, holes and units."""
+    return [
+        _svg(
+            '<g transform="rotate(30 50 50)"><rect x="10" y="10" width="40" height="20" rx="3"/>'
+            '<circle cx="70" cy="70" r="15"/></g>'
+            '<path d="M10 90 C 20 60, 40 60, 50 90 S 80 120, 90 90 Z" fill-rule="evenodd"/>'
+            '<polygon points="60,10 90,10 75,40"/>'
+            '<ellipse cx="30" cy="60" rx="10" ry="5" transform="matrix(1 0.3 0 1 0 0)"/>',
+            view='viewBox="0 0 100 100"',
+        ).encode(),
+        _svg(
+            '<path d="M1 1 h8 v8 h-8 z M3 3 v4 h4 v-4 z"/><path d="M5 0 A 5 5 0 0 1 10 5 L5 5 Z"/>',
+            head='<?xml version="1.0"?>',
+            view='width="10mm" height="10mm" viewBox="0 0 10 10"',
+        ).encode(),
+    ]
+
+
+def mutate(data: bytes, rng: np.random.Generator) -> bytes:
+    """A damaged copy of ``data``: truncated, bytes flipped, garbage inserted or a cut."""
+    d = bytearray(data)
+    kind = int(rng.integers(0, 4))
+    if kind == 0:
+        return bytes(d[: int(rng.integers(0, len(d)))])
+    if kind == 1:
+        for _ in range(int(rng.integers(1, 8))):
+            d[int(rng.integers(0, len(d)))] = int(rng.integers(0, 256))
+        return bytes(d)
+    i = int(rng.integers(0, len(d)))
+    if kind == 2:
+        junk = bytes(rng.integers(0, 256, int(rng.integers(1, 64)), dtype=np.uint8))
+        return bytes(d[:i] + junk + d[i:])
+    j = int(rng.integers(i, len(d)))
+    return bytes(d[:i] + d[j:])
+
+
+def mutations(seed: int, per_file: int) -> list[tuple[str, bytes]]:
+    """``per_file`` damaged copies of every valid mesh and SVG file, deterministically."""
+    rng = np.random.default_rng(seed)
+    files = valid_files() + [(".svg", data) for data in valid_svgs()]
+    return [(suffix, mutate(data, rng)) for suffix, data in files for _ in range(per_file)]
 
 
 def main(argv: list[str]) -> None:

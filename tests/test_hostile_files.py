@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 
 import pytest
-from hostile import Hostile, corpus
+from hostile import Hostile, corpus, mutations
 
 import tabby_widget as tw
 
@@ -32,3 +32,22 @@ def test_limits_are_restored_after_a_refusal(tmp_path: Path) -> None:
     with pytest.raises(tw.TabbyError):
         case.load(case.build(tmp_path))
     assert dict(vars(tw.limits)) == before
+
+
+def test_damaged_valid_files_load_or_raise_tabby_errors(tmp_path: Path) -> None:
+    """Truncated, bit-flipped, spliced copies of valid files of every format: each one
+    loads (a closed solid, an element with area) or raises a TabbyError, nothing else."""
+    refused = 0
+    cases = mutations(seed=2026, per_file=25)
+    for i, (suffix, data) in enumerate(cases):
+        path = tmp_path / f"damaged{i}{suffix}"
+        path.write_bytes(data)
+        try:
+            if suffix == ".svg":
+                assert tw.Element.from_svg(path).area > 0
+            else:
+                surface = tw.Surface.load(path)
+                assert surface.mesh.is_watertight and surface.mesh.is_volume, path.name
+        except tw.TabbyError:
+            refused += 1
+    assert 0 < refused < len(cases)
