@@ -6,7 +6,9 @@ its message must name (a regular expression). A few cases lower a limit (``limit
 that a small file stands in for a huge one: the check is the same, the file is not.
 Cases with ``error=None`` are hostile-looking but valid and must load.
 
-``python -m tests.hostile DIR`` writes the corpus into ``DIR`` for a look by hand.
+``python tests/hostile.py DIR`` writes the corpus into ``DIR`` for a look by hand;
+``python tests/hostile.py --fuzz N [SEED]`` loads ``N`` damaged copies of every valid file
+of every format (a longer run of the mutation test) and counts what escapes.
 """
 
 from __future__ import annotations
@@ -695,7 +697,37 @@ def mutations(seed: int, per_file: int) -> list[tuple[str, bytes]]:
     return [(suffix, mutate(data, rng)) for suffix, data in files for _ in range(per_file)]
 
 
+def fuzz(seed: int, per_file: int, folder: Path) -> dict[str, int]:
+    """Load ``per_file`` damaged copies of every valid file; count the outcomes.
+
+    Any exception that is not a TabbyError is a bug: the input is kept in ``folder``
+    (``crash-<n><suffix>``) and its message printed.
+    """
+    counts = {"inputs": 0, "loaded": 0, "refused": 0, "crashed": 0}
+    folder.mkdir(parents=True, exist_ok=True)
+    for i, (suffix, data) in enumerate(mutations(seed, per_file)):
+        path = folder / f"input{suffix}"
+        path.write_bytes(data)
+        counts["inputs"] += 1
+        try:
+            tw.Element.from_svg(path) if suffix == ".svg" else tw.Surface.load(path)
+            counts["loaded"] += 1
+        except tw.TabbyError:
+            counts["refused"] += 1
+        except Exception as exc:  # counting what escapes is the point
+            counts["crashed"] += 1
+            (folder / f"crash-{i}{suffix}").write_bytes(data)
+            print(f"crash-{i}{suffix}: {type(exc).__name__}: {exc}")
+    return counts
+
+
 def main(argv: list[str]) -> None:
+    """``hostile.py DIR`` writes the corpus; ``hostile.py --fuzz N [SEED]`` fuzzes."""
+    if argv[:1] == ["--fuzz"]:
+        per_file = int(argv[1]) if len(argv) > 1 else 100
+        seed = int(argv[2]) if len(argv) > 2 else 0
+        print(fuzz(seed, per_file, Path("hostile_fuzz")))
+        return
     folder = Path(argv[0] if argv else "hostile_corpus")
     folder.mkdir(parents=True, exist_ok=True)
     for case in corpus():
