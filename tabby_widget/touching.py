@@ -58,14 +58,20 @@ def back_to_back(faces: np.ndarray) -> np.ndarray:
     """
     f = np.asarray(faces, dtype=np.int64)
     drop = np.zeros(len(f), dtype=bool)
-    pairs = trimesh.grouping.group_rows(np.sort(f, axis=1), require_count=2)
-    if len(pairs) == 0:
+    key = np.sort(f, axis=1)
+    order = np.lexsort(key.T[::-1])
+    same = np.all(key[order[1:]] == key[order[:-1]], axis=1)
+    if not same.any():
         return drop
-    pairs = np.asarray(pairs).reshape(-1, 2)
+    # keep runs of exactly two equal triangles
+    before = np.r_[False, same[:-1]]
+    after = np.r_[same[1:], False]
+    first = np.flatnonzero(same & ~before & ~after)
+    pairs = np.column_stack([order[first], order[first + 1]])
     # rotate each triangle so that its smallest index comes first; the winding is then
     # told by the index that follows it
-    first = np.argmin(f, axis=1)
-    follower = f[np.arange(len(f)), (first + 1) % 3]
+    lowest = np.argmin(f, axis=1)
+    follower = f[np.arange(len(f)), (lowest + 1) % 3]
     opposite = follower[pairs[:, 0]] != follower[pairs[:, 1]]
     drop[pairs[opposite].ravel()] = True
     return drop

@@ -20,7 +20,7 @@ from real_parts import (
 )
 
 import tabby_widget as tw
-from tabby_widget.touching import MAX_SEPARATION, SEPARATION
+from tabby_widget.touching import MAX_SEPARATION, SEPARATION, back_to_back, nonmanifold_edges
 
 
 def _edge_counts(mesh: trimesh.Trimesh) -> np.ndarray:
@@ -168,3 +168,21 @@ def test_short_contact_edges_limit_the_distance_moved(tmp_path: Path) -> None:
     assert s.mesh.volume == pytest.approx(a.volume + b.volume, rel=1e-3)
     back = trimesh.load_mesh(as_stl(s.mesh, tmp_path / "plates.stl"))
     assert back.is_watertight and back.is_volume and _edge_counts(back).max() == 2
+
+
+@pytest.mark.parametrize(
+    ("faces", "dropped"),
+    [
+        ([[0, 1, 2], [2, 1, 0], [0, 1, 3]], [True, True, False]),  # wound each way: a wall
+        ([[0, 1, 2], [1, 2, 0]], [False, False]),  # the same triangle twice, same winding
+        ([[0, 1, 2], [2, 1, 0], [0, 1, 2]], [False, False, False]),  # three copies: not a pair
+    ],
+)
+def test_back_to_back_pairs(faces: list[list[int]], dropped: list[bool]) -> None:
+    assert back_to_back(np.array(faces)).tolist() == dropped
+
+
+def test_nonmanifold_edges_counts_edges_of_three_or_more_triangles() -> None:
+    assert nonmanifold_edges(np.array([[0, 1, 2], [1, 0, 3]])) == 0
+    assert nonmanifold_edges(np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]])) == 1
+    assert nonmanifold_edges(np.array(TOUCHING["chess"]().mesh.faces)) == 0  # not merged yet
