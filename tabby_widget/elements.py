@@ -688,21 +688,32 @@ _PATH_ATTR = re.compile(rb"""\sd\s*=\s*(?:"([^"]*)"|'([^']*)')""")
 _POINTS_ATTR = re.compile(rb"""\spoints\s*=\s*(?:"([^"]*)"|'([^']*)')""")
 _COMMAND = re.compile(rb"([MmLlHhVvCcSsQqTtAaZz])([^MmLlHhVvCcSsQqTtAaZz]*)")
 _NUMBER = re.compile(rb"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+_NOT_A_NUMBER = re.compile(rb"(?i)nan|inf(?:inity)?")
 _SHAPE_TAG = re.compile(rb"<(?:rect|circle|ellipse|line)[\s/>]")
 
 
 def _prescan(data: bytes, label: str) -> None:
     """Refuse, before parsing, what a parser should never be given.
 
-    XML entity declarations (billion laughs, external entities that read other files)
-    and drawings with more path segments than ``limits.max_svg_segments``, counted from
-    the raw ``d`` and ``points`` attributes (the parse itself would take minutes).
+    XML entity declarations (billion laughs, external entities that read other files),
+    path data with NaN or infinite coordinates, and drawings with more path segments
+    than ``limits.max_svg_segments``, counted from the raw ``d`` and ``points``
+    attributes (the parse itself would take minutes).
     """
     if re.search(rb"<!ENTITY", data, re.IGNORECASE):
         raise ElementError(
             f"{label} declares XML entities (<!ENTITY ...>), which are refused: they can "
             f"expand to gigabytes or read other files. Save the SVG without a DTD."
         )
+    for attr in (_PATH_ATTR, _POINTS_ATTR):
+        for match in attr.finditer(data):
+            value = match[1] if match[1] is not None else match[2]
+            bad = _NOT_A_NUMBER.search(value)
+            if bad:
+                raise ElementError(
+                    f"{label} has a coordinate that is not a number ({bad[0].decode()!r}) in "
+                    f"its path data: {value[:40].decode(errors='replace')!r}"
+                )
     segments = 4 * len(_SHAPE_TAG.findall(data))
     cap = limits.max_svg_segments
     for match in _PATH_ATTR.finditer(data):

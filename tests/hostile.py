@@ -573,7 +573,7 @@ def corpus() -> list[Hostile]:
             "svg-nan-coordinates",
             "nan.svg",
             _text(_svg('<path d="M0 0 L NaN 0 L 1 1 Z"/><polygon points="0,0 nan,1 1,1"/>')),
-            r"not finite|NaN|no closed shapes|no area",
+            r"has a coordinate that is not a number \('NaN'\) in its path data: 'M0 0 L NaN",
             error=tw.ElementError,
         ),
         Hostile(
