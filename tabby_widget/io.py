@@ -20,6 +20,7 @@ import trimesh
 
 from .errors import ExportError, MeshError
 from .files import read_mesh_file
+from .limits import limits
 from .touching import back_to_back, nonmanifold_edges, refuse_fin, separate_touching, split_touching
 
 #: File types :func:`read_mesh` accepts, by suffix.
@@ -58,9 +59,10 @@ def read_mesh(path: str | os.PathLike[str]) -> tuple[trimesh.Trimesh, list[str]]
 def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh, list[str]]:
     """Make a mesh a closed, outward-wound volume, or raise :class:`MeshError`.
 
-    Safe repairs, each reported: merge duplicate vertices, drop degenerate and duplicate
-    faces, fill small holes, fix winding and orientation, drop sliver bodies, and unite
-    overlapping bodies (manifold3d); bodies that touch along an edge or at a vertex are
+    Refuses a mesh over ``limits.max_faces`` before any work. Safe repairs, each
+    reported: merge duplicate vertices, drop degenerate and duplicate faces, fill small
+    holes, fix winding and orientation, drop sliver bodies, and unite overlapping bodies
+    (manifold3d); bodies that touch along an edge or at a vertex are
     split there, united, and their touching copies moved a hair apart (see
     :mod:`tabby_widget.touching`). Anything else (an open shell that cannot be closed, a
     fin or dangling sheet) is refused with a message naming the problem and where it is.
@@ -76,6 +78,7 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     f = np.asarray(mesh.faces, dtype=np.int64)
     if len(f) == 0:
         raise MeshError(f"{name} holds no triangles")
+    limits.check("max_faces", len(f), MeshError, f"{name} has {len(f):,} triangles")
     if v.ndim != 2 or v.shape[1] != 3 or f.ndim != 2 or f.shape[1] != 3:
         raise MeshError(
             f"{name} is not a triangle mesh in 3D: its vertices have shape {v.shape} and its "

@@ -180,3 +180,12 @@ def test_binary_stl_whose_header_starts_with_solid_loads(tmp_path: Path) -> None
     path.write_bytes(bytes(data[:-30]))  # and truncated, it is still read as binary
     with pytest.raises(tw.MeshError, match=r"the binary STL is truncated: its header promises 12"):
         tw.Surface.load(path)
+
+
+def test_a_mesh_in_memory_over_the_face_limit_is_refused_before_repair() -> None:
+    sphere = trimesh.creation.icosphere(subdivisions=2)  # 320 faces
+    with (
+        tw.limits.override(max_faces=100),
+        pytest.raises(tw.MeshError, match=r"mesh has 320 triangles, over the limit of 100 "),
+    ):
+        tw.Surface(sphere)
