@@ -135,7 +135,12 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
                 f"safely. Close the mesh (make it a solid) in your modelling tool and load it again."
             )
 
-    touching = nonmanifold > 0
+    # A closed shell whose edges are all manifold has E = 3F / 2, so its Euler
+    # characteristic is V - F / 2; for a true 2-manifold that is even. Odd means vertices
+    # where separate fans of triangles meet (a shell touching itself at a point): free
+    # to test, though an even number of such points goes unseen.
+    pinched = nonmanifold == 0 and (2 * len(m.vertices) - len(m.faces)) % 4 == 2
+    touching = nonmanifold > 0 or pinched
     bodies = split_touching(m, name, report) if touching else m.split(only_watertight=False)
     if len(bodies) == 1 and not touching:
         if not m.is_winding_consistent or m.volume < 0:

@@ -83,7 +83,8 @@ def split_touching(mesh: trimesh.Trimesh, name: str, report: list[str]) -> list[
     Parameters
     ----------
     mesh : trimesh.Trimesh
-      Vertices merged, with some edges used by more than two triangles.
+      Vertices merged, with some edges used by more than two triangles or some
+      vertices where separate fans of triangles meet.
 
     Raises
     ------
@@ -104,7 +105,9 @@ def split_touching(mesh: trimesh.Trimesh, name: str, report: list[str]) -> list[
     if edges:
         parts.append(f"{edges} edge{'s' * (edges != 1)} shared by more than two triangles")
     if vertices:
-        parts.append(f"{vertices} vertex{'es' * (vertices != 1)} where bodies meet at a point")
+        parts.append(
+            f"{vertices} vertex{'es' * (vertices != 1)} where the surface touches itself at a point"
+        )
     report.append(f"split {' and '.join(parts)}: {len(pieces)} piece{'s' * (len(pieces) != 1)}")
     with np.errstate(invalid="ignore", divide="ignore"):  # flat pieces have no centre
         volumes = np.array([abs(p.volume) for p in pieces])

@@ -122,6 +122,20 @@ def _from(solid: m3d.Manifold) -> trimesh.Trimesh:
     return trimesh.Trimesh(out.vert_properties[:, :3], out.tri_verts, process=False)
 
 
+def horn_torus(radius: float = 3.0, sections: int = 48) -> TouchingPart:
+    """A bead: a torus whose hole has shrunk to a point, one shell pinched at its centre.
+
+    The revolved circle touches the axis, so every copy of that profile point is the
+    same vertex: the upper and lower fans of triangles meet there and nowhere else
+    (no edge has more than two triangles).
+    """
+    t = np.linspace(0.0, 2.0 * np.pi, 33)[:-1] + np.pi
+    profile = np.column_stack([radius + radius * np.cos(t), radius * np.sin(t)])
+    profile[0] = (0.0, 0.0)
+    mesh = trimesh.creation.revolve(np.vstack([profile, profile[:1]]), sections=sections)
+    return TouchingPart("horn", (mesh,), mesh, shells=1, euler=2)
+
+
 def with_fin() -> trimesh.Trimesh:
     """A cube with one extra triangle hanging off an edge (no volume on either side)."""
     box = _box((10, 10, 10), (0, 0, 0))

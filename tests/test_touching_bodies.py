@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import igl
 import numpy as np
 import pytest
 import trimesh
@@ -12,6 +13,7 @@ from real_parts import (
     TOUCHING,
     as_stl,
     boxes_sharing_a_face,
+    horn_torus,
     joined,
     stacked_cylinders,
     with_dangling_sheet,
@@ -186,3 +188,20 @@ def test_nonmanifold_edges_counts_edges_of_three_or_more_triangles() -> None:
     assert nonmanifold_edges(np.array([[0, 1, 2], [1, 0, 3]])) == 0
     assert nonmanifold_edges(np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]])) == 1
     assert nonmanifold_edges(np.array(TOUCHING["chess"]().mesh.faces)) == 0  # not merged yet
+
+
+def test_a_shell_touching_itself_at_a_point_is_split_there(tmp_path: Path) -> None:
+    part = horn_torus()
+    raw = trimesh.load_mesh(as_stl(part.mesh, tmp_path / "bead.stl"))
+    assert raw.is_watertight and len(raw.split(only_watertight=False)) == 1
+    assert _pinched(raw) == 1
+    s = tw.Surface.load(tmp_path / "bead.stl")
+    assert "split 1 vertex where the surface touches itself at a point" in "\n".join(s.report)
+    assert s.mesh.volume == pytest.approx(raw.volume, rel=1e-3)
+    assert len(s.mesh.split(only_watertight=False)) == 1 and s.mesh.euler_number == 2
+    back = trimesh.load_mesh(as_stl(s.mesh, tmp_path / "out.stl"))
+    assert back.is_watertight and back.is_volume and _pinched(back) == 0
+
+
+def _pinched(mesh: trimesh.Trimesh) -> int:
+    return int((~igl.is_vertex_manifold(np.asarray(mesh.faces, dtype=np.int64))).sum())
