@@ -140,22 +140,34 @@ def _inside(flat: list[trimesh.Trimesh], solid: list[trimesh.Trimesh]) -> list[b
 
 
 def _refuse_fin(piece: trimesh.Trimesh, name: str, scale: float) -> None:
+    """Refuse ``piece`` (open, or closed with no volume), naming a place on its problem."""
     if piece.is_watertight:
         refuse_fin(len(piece.faces), piece.triangles_center[0], name, scale)
-    open_edges = trimesh.grouping.group_rows(np.sort(piece.edges, axis=1), require_count=1)
-    refuse_fin(
-        len(piece.faces), piece.vertices[piece.edges[open_edges[0]]].mean(axis=0), name, scale
+    edges = np.sort(piece.edges, axis=1)
+    _, first, counts = np.unique(edges, axis=0, return_index=True, return_counts=True)
+    if (counts == 1).any():
+        where = piece.vertices[edges[first[counts == 1][0]]].mean(axis=0)
+        refuse_fin(len(piece.faces), where, name, scale)
+    where = piece.vertices[edges[first[counts > 2][0]]].mean(axis=0)
+    raise MeshError(
+        f"{name} is not a manifold solid: {int((counts > 2).sum())} edges are still shared by "
+        f"more than two triangles after splitting its bodies apart, at ({_at(where, scale)}). "
+        f"Fix or remesh it in your modelling tool."
     )
+
+
+def _at(where: np.ndarray, scale: float) -> str:
+    """A coordinate for messages, to about four significant digits of the part's size."""
+    digits = max(0, 3 - int(np.floor(np.log10(max(scale, 1e-300)))))
+    return ", ".join(f"{c:.{digits}f}" for c in where)
 
 
 def refuse_fin(count: int, where: np.ndarray, name: str, scale: float) -> None:
     """Raise :class:`MeshError`: ``count`` triangles with no volume on either side, at ``where``."""
-    digits = max(0, 3 - int(np.floor(np.log10(max(scale, 1e-300)))))
-    at = ", ".join(f"{c:.{digits}f}" for c in where)
     raise MeshError(
         f"{name} is not a solid: it has {count} triangle{'s' * (count != 1)} with no volume "
-        f"on either side (a fin or a dangling sheet) at ({at}). Delete them in your "
-        f"modelling tool and load it again."
+        f"on either side (a fin or a dangling sheet) at ({_at(where, scale)}). Delete them in "
+        f"your modelling tool and load it again."
     )
 
 

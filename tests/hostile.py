@@ -219,6 +219,13 @@ def _binary_ply_header(vertices: int) -> bytes:
     ).encode() + b"\x00" * 400
 
 
+def _fuzzed(seed: int, per_file: int, index: int, suffix: str) -> bytes:
+    """Input ``index`` of :func:`mutations` (a crash the fuzzer found, kept as a case)."""
+    found, data = mutations(seed, per_file)[index]
+    assert found == suffix
+    return data
+
+
 def _directory(p: Path) -> None:
     p.mkdir()
     (p / "inside.txt").write_text("not a mesh")
@@ -428,6 +435,13 @@ def corpus() -> list[Hostile]:
             "findex.off",
             _text(_off(8, 12, [*_CUBE_F[:-1], [3, 4, 70]])),
             r"vertex 70.*8 vertices|face index outside the range of its vertices",
+        ),
+        Hostile(
+            "off-damaged-leaves-shared-edges",  # found by the fuzzer: seed 8, input 1589
+            "damaged.off",
+            lambda p: p.write_bytes(_fuzzed(8, 300, 1589, ".off")),
+            r"1 edges are still shared by more than two triangles after splitting its bodies "
+            r"apart, at \(2\.73, -2\.73, 0\.00\)",
         ),
         Hostile("off-bad-header", "header.off", _text("OFX\n8 12 0\n"), r"OFF"),
         # ---- 3MF
