@@ -19,12 +19,18 @@ import numpy as np
 import trimesh
 
 from .errors import ExportError, MeshError
+from .files import read_mesh_file
+from .limits import limits
+from .touching import back_to_back, nonmanifold_edges, refuse_fin, separate_touching, split_touching
 
 #: File types :func:`read_mesh` accepts, by suffix.
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf")
 #: File types :func:`write_solid` writes, by suffix.
 EXPORT_SUFFIXES = (".stl", ".3mf", ".obj")
 
+#: Coordinates beyond this (mesh units) are refused: no part is that large, and merging
+#: vertices on a 1e-8 grid would overflow.
+MAX_COORDINATE = 1e9
 #: Bodies whose volume is below this fraction of the largest one are slivers to drop.
 SLIVER_FRACTION = 1e-4
 
@@ -40,33 +46,26 @@ def read_mesh(path: str | os.PathLike[str]) -> tuple[trimesh.Trimesh, list[str]]
       What was noticed while reading.
     """
     p = Path(path)
-    name = p.name
+    name = p.name or str(p)
     suffix = p.suffix.lower()
     if suffix not in MESH_SUFFIXES:
         raise MeshError(
             f"{name}: unknown mesh type {suffix or '(no suffix)'!r}; "
             f"use one of {', '.join(MESH_SUFFIXES)}"
         )
-    if not p.is_file():
-        raise MeshError(f"{name}: no such file ({p})")
-    if p.stat().st_size == 0:
-        raise MeshError(f"{name} is empty (0 bytes)")
-    try:
-        loaded = trimesh.load(p, file_type=suffix[1:], process=False, force="mesh")
-    except Exception as exc:  # trimesh raises many types for corrupt input
-        raise MeshError(f"{name} could not be read as {suffix[1:].upper()}: {exc}") from exc
-    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
-        raise MeshError(f"{name} holds no triangles")
-    return loaded, []
+    return read_mesh_file(p, suffix, name), []
 
 
 def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh, list[str]]:
     """Make a mesh a closed, outward-wound volume, or raise :class:`MeshError`.
 
-    Safe repairs, each reported: merge duplicate vertices, drop degenerate and duplicate
-    faces, fill small holes, fix winding and orientation, drop sliver bodies, and unite
-    overlapping bodies (manifold3d). Anything else (an open shell that cannot be closed,
-    non-manifold edges) is refused with a message naming the problem.
+    Refuses a mesh over ``limits.max_faces`` before any work. Safe repairs, each
+    reported: merge duplicate vertices, drop degenerate and duplicate faces, fill small
+    holes, fix winding and orientation, drop sliver bodies, and unite overlapping bodies
+    (manifold3d); bodies that touch along an edge or at a vertex are
+    split there, united, and their touching copies moved a hair apart (see
+    :mod:`tabby_widget.touching`). Anything else (an open shell that cannot be closed, a
+    fin or dangling sheet) is refused with a message naming the problem and where it is.
 
     Returns
     -------
@@ -79,16 +78,41 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     f = np.asarray(mesh.faces, dtype=np.int64)
     if len(f) == 0:
         raise MeshError(f"{name} holds no triangles")
+    limits.check("max_faces", len(f), MeshError, f"{name} has {len(f):,} triangles")
+    if v.ndim != 2 or v.shape[1] != 3 or f.ndim != 2 or f.shape[1] != 3:
+        raise MeshError(
+            f"{name} is not a triangle mesh in 3D: its vertices have shape {v.shape} and its "
+            f"faces {f.shape} (expected (n, 3) and (m, 3))"
+        )
     if not np.all(np.isfinite(v)):
         bad = int((~np.isfinite(v).all(axis=1)).sum())
         raise MeshError(f"{name} has {bad} vertices with NaN or infinite coordinates")
+    largest = float(np.abs(v).max())
+    if largest > MAX_COORDINATE:
+        raise MeshError(
+            f"{name} has coordinates as large as {largest:.3g}, over {MAX_COORDINATE:.0e} mesh "
+            f"units from the origin: not a printable part (is the file corrupt?)"
+        )
     if f.min() < 0 or f.max() >= len(v):
-        raise MeshError(f"{name} has faces that refer to missing vertices")
+        bad = int(f.min()) if f.min() < 0 else int(f.max())
+        raise MeshError(
+            f"{name} has a face that refers to vertex {bad}, but the mesh has only "
+            f"{len(v):,} vertices (numbered 0 to {len(v) - 1:,})"
+        )
     m = trimesh.Trimesh(v, f, process=False)
     n_before = len(m.vertices)
     m.merge_vertices(merge_tex=True, merge_norm=True)
     if len(m.vertices) < n_before:
         report.append(f"merged {n_before - len(m.vertices)} duplicate vertices")
+    walls = back_to_back(m.faces)
+    wall_centres = m.triangles_center[walls]
+    if walls.any():
+        m.update_faces(~walls)
+        m.remove_unreferenced_vertices()
+        report.append(
+            f"removed {int(walls.sum()) // 2} pairs of back-to-back triangles "
+            f"(bodies touching face to face)"
+        )
     n_faces = len(m.faces)
     m.update_faces(m.nondegenerate_faces(height=1e-12 * max(float(m.scale), 1e-300)))
     m.update_faces(m.unique_faces())
@@ -98,39 +122,40 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     if len(m.faces) == 0:
         raise MeshError(f"{name} has only degenerate (zero-area) triangles")
 
-    edges_sorted = np.sort(m.edges, axis=1)
-    _, edge_counts = np.unique(edges_sorted, axis=0, return_counts=True)
-    nonmanifold = int((edge_counts > 2).sum())
+    nonmanifold = nonmanifold_edges(m.faces)
     if not m.is_watertight and nonmanifold == 0:
-        open_edges = int((edge_counts == 1).sum())
+        open_edges = int((trimesh.grouping.group_rows(m.edges_sorted, require_count=1)).size)
         trimesh.repair.fill_holes(m)
         if m.is_watertight:
             report.append(f"closed small holes ({open_edges} open edges)")
         else:
-            left = int(
-                (np.unique(np.sort(m.edges, axis=1), axis=0, return_counts=True)[1] == 1).sum()
-            )
+            left = int(trimesh.grouping.group_rows(m.edges_sorted, require_count=1).size)
             raise MeshError(
                 f"{name} is not closed: {left} edges border a hole that could not be filled "
                 f"safely. Close the mesh (make it a solid) in your modelling tool and load it again."
             )
 
-    if nonmanifold:
-        raise MeshError(
-            f"{name} is not a manifold solid: {nonmanifold} edges are shared by more "
-            f"than two triangles. Fix or remesh it in your modelling tool."
-        )
-    bodies = m.split(only_watertight=False)
-    if len(bodies) == 1:
+    # A closed shell whose edges are all manifold has E = 3F / 2, so its Euler
+    # characteristic is V - F / 2; for a true 2-manifold that is even. Odd means vertices
+    # where separate fans of triangles meet (a shell touching itself at a point): free
+    # to test, though an even number of such points goes unseen.
+    pinched = nonmanifold == 0 and (2 * len(m.vertices) - len(m.faces)) % 4 == 2
+    touching = nonmanifold > 0 or pinched
+    bodies = split_touching(m, name, report) if touching else m.split(only_watertight=False)
+    if len(bodies) == 1 and not touching:
         if not m.is_winding_consistent or m.volume < 0:
             trimesh.repair.fix_normals(m, multibody=False)
             report.append("fixed the triangle winding")
         _check_manifold(m, name)
         out = m
     else:
-        out = _merge_bodies(bodies, name, report)
+        out = separate_touching(_merge_bodies(bodies, name, report), name, report)
     if not (out.is_watertight and out.is_winding_consistent and out.volume > 0):
         raise MeshError(f"{name} could not be made a closed solid")
+    if len(wall_centres):
+        outside = ~out.contains(wall_centres)
+        if outside.any():  # not a wall between bodies: a double-sided fin
+            refuse_fin(int(outside.sum()), wall_centres[np.argmax(outside)], name, out.scale)
     return out, report
 
 
@@ -172,7 +197,7 @@ def _merge_bodies(bodies: list[trimesh.Trimesh], name: str, report: list[str]) -
         solid = solid - m3d.Manifold.batch_boolean(voids, m3d.OpType.Add)
         report.append(f"{len(voids)} enclosed shells kept as inner cavities")
     if len(outer) > 1:
-        report.append(f"{len(outer)} bodies: united into one solid")
+        report.append(f"{len(outer)} bodies: united (manifold3d)")
     return from_manifold(solid)
 
 
