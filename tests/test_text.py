@@ -1,0 +1,89 @@
+"""Text elements: glyph outlines from a font, counters as holes, scaled to a height in mm."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from matplotlib import get_data_path
+
+import tabby_widget as tw
+from tabby_widget.text import text_element
+
+
+def _holes(element: tw.Element) -> int:
+    geoms = getattr(element.geometry, "geoms", [element.geometry])
+    return sum(len(p.interiors) for p in geoms)
+
+
+def _parts(element: tw.Element) -> int:
+    return len(getattr(element.geometry, "geoms", [element.geometry]))
+
+
+def test_o_has_one_hole() -> None:
+    o = text_element("O", height=5.0)
+    assert _parts(o) == 1
+    assert _holes(o) == 1
+    assert o.area > 0
+
+
+def test_counters_of_a_b_8() -> None:
+    assert _holes(text_element("A")) == 1
+    assert _holes(text_element("B")) == 2
+    assert _holes(text_element("8")) == 2
+    assert _holes(text_element("T")) == 0
+
+
+@pytest.mark.parametrize("height", [2.0, 5.0, 12.5])
+def test_height_is_the_ink_height(height: float) -> None:
+    abc = text_element("ABC", height=height)
+    x0, y0, x1, y1 = abc.geometry.bounds
+    assert (y1 - y0) == pytest.approx(height, rel=0.01)
+    assert abc.area > 0
+    assert abs(x0 + x1) < 1e-9 and abs(y0 + y1) < 1e-9  # centred like every element
+
+
+def test_area_scales_with_height_squared() -> None:
+    a, b = text_element("ABC", height=2.0), text_element("ABC", height=6.0)
+    assert b.area / a.area == pytest.approx(9.0, rel=1e-6)
+
+
+def test_several_glyphs_are_one_element_with_parts() -> None:
+    abc = text_element("ABC")
+    assert _parts(abc) == 3
+    assert _holes(abc) == 3  # A one, B two, C none
+    assert abc.geometry.is_valid
+    assert abc.name == "text:ABC"
+
+
+def test_round_trips_through_its_record() -> None:
+    el = text_element("Tabby 8")
+    assert tw.Element.from_dict(el.to_dict()) == el
+
+
+def test_font_by_file_and_by_family() -> None:
+    ttf = f"{get_data_path()}/fonts/ttf/DejaVuSerif.ttf"
+    serif = text_element("A", font=ttf)
+    sans = text_element("A", font="DejaVu Sans")
+    assert _holes(serif) == 1
+    assert not math.isclose(serif.area, sans.area, rel_tol=1e-3)  # a different outline
+    assert sans == text_element("A")  # the default is DejaVu Sans
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"text": ""}, "empty"),
+        ({"text": "   "}, "empty"),
+        ({"text": "A\nB"}, "one line"),
+        ({"text": "A", "height": math.nan}, "height"),
+        ({"text": "A", "height": -1.0}, "height"),
+        ({"text": "A", "height": 0.0}, "height"),
+        ({"text": "A", "font": "No Such Font Family"}, "no font"),
+        ({"text": "A", "font": "/nonexistent/font.ttf"}, "no font file"),
+        ({"text": 12}, "string"),
+    ],
+)
+def test_bad_input_raises_element_error(kwargs: dict, message: str) -> None:
+    with pytest.raises(tw.ElementError, match=message):
+        text_element(**kwargs)
