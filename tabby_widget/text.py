@@ -106,18 +106,15 @@ def text_element(text: str, height: float = 5.0, font: Any = None) -> Element:
         path = TextPath((0.0, 0.0), text, size=_LAYOUT_SIZE, prop=prop)
     except (RuntimeError, ValueError, OSError) as exc:
         raise ElementError(f"the font could not draw {text!r}: {exc}") from None
-    rings = [
-        np.asarray(r, dtype=np.float64)[:-1]
-        for r in path.to_polygons(closed_only=True)
-        if len(r) >= 4
-    ]
+    closed = [np.asarray(r, dtype=np.float64) for r in path.to_polygons(closed_only=True)]
+    rings = [r[:-1] for r in closed if len(r) >= 4]
     if not rings:
         raise ElementError(f"{text!r} draws nothing in this font")
     region = _fill_region(rings, "evenodd")
     if region.is_empty or not region.area > 0:
         raise ElementError(f"{text!r} draws nothing in this font")
     geometry, notes = _drop_tiny(_normalize(region))
-    x0, y0, x1, y1 = geometry.bounds
+    x0, y0, x1, y1 = shapely.bounds(geometry)
     scale = height / (y1 - y0)
     centre = np.array([(x0 + x1) / 2.0, (y0 + y1) / 2.0])
     geometry = shapely.transform(geometry, lambda xy: (xy - centre) * scale)
