@@ -21,7 +21,7 @@ from ._checks import number
 from .elements import Element, _drop_tiny, _fill_region, _normalize
 from .errors import ElementError
 
-__all__ = ["DEFAULT_FONT", "MAX_CHARACTERS", "text_element"]
+__all__ = ["DEFAULT_FONT", "MAX_CHARACTERS", "braille_element", "text_element"]
 
 #: The font family used when none is given (bundled with matplotlib).
 DEFAULT_FONT = "DejaVu Sans"
@@ -121,3 +121,127 @@ def text_element(text: str, height: float = 5.0, font: Any = None) -> Element:
     if not math.isfinite(geometry.area) or not geometry.area > 0:
         raise ElementError(f"{text!r} at height {height:g} has no area")
     return Element(geometry, name=f"text:{text}", warnings=notes)
+
+
+#: Dots (1-6) of the letters of uncontracted (grade 1) braille.
+BRAILLE_LETTERS = dict(
+    zip(
+        "abcdefghijklmnopqrstuvwxyz",
+        [
+            "1",
+            "12",
+            "14",
+            "145",
+            "15",
+            "124",
+            "1245",
+            "125",
+            "24",
+            "245",
+            "13",
+            "123",
+            "134",
+            "1345",
+            "135",
+            "1234",
+            "12345",
+            "1235",
+            "234",
+            "2345",
+            "136",
+            "1236",
+            "2456",
+            "1346",
+            "13456",
+            "1356",
+        ],
+        strict=True,
+    )
+)
+#: Where each dot number sits in a cell: (column, row), rows counted downwards.
+_BRAILLE_DOTS = {
+    1: (0, 0),
+    2: (0, 1),
+    3: (0, 2),
+    4: (1, 0),
+    5: (1, 1),
+    6: (1, 2),
+    7: (0, 3),
+    8: (1, 3),
+}
+
+
+def _braille_cells(text: str) -> list[tuple[int, ...]]:
+    """The raised dot numbers of each cell of ``text`` (letters, spaces, U+2800 patterns)."""
+    cells: list[tuple[int, ...]] = []
+    for ch in text:
+        code = ord(ch)
+        if 0x2800 <= code <= 0x28FF:
+            bits = code - 0x2800
+            cells.append(tuple(d for d in range(1, 9) if bits & (1 << (d - 1))))
+        elif ch == " ":
+            cells.append(())
+        elif ch.lower() in BRAILLE_LETTERS:
+            cells.append(tuple(int(d) for d in BRAILLE_LETTERS[ch.lower()]))
+        else:
+            raise ElementError(
+                f"{ch!r} has no braille cell here; use letters a-z, spaces or Unicode "
+                "braille patterns (U+2800-U+28FF)"
+            )
+    return cells
+
+
+def braille_element(
+    text: str,
+    dot_diameter: float = 1.5,
+    dot_spacing: float = 2.5,
+    cell_spacing: float = 6.0,
+    segments: int = 24,
+) -> Element:
+    """Braille-like dots for ``text``: one round dot per raised point, as one element.
+
+    Parameters
+    ----------
+    text : str
+        Letters a-z (uncontracted braille), spaces, or Unicode braille patterns.
+    dot_diameter : float
+        Diameter of each dot, mm (print with a bump texture of about 0.5-0.7 mm height).
+    dot_spacing : float
+        Distance between dot centres within a cell, mm.
+    cell_spacing : float
+        Distance between the first dots of neighbouring cells, mm.
+    segments : int
+        Outline vertices per dot.
+
+    Returns
+    -------
+    element : Element
+        Named ``braille:<text>``; one part per dot.
+
+    Raises
+    ------
+    ElementError
+        For characters without a cell, text with no raised dot, or sizes that make dots
+        touch (``dot_diameter`` must be smaller than ``dot_spacing``).
+    """
+    if not isinstance(text, str) or len(text) > MAX_CHARACTERS:
+        raise ElementError(f"braille text must be a string of at most {MAX_CHARACTERS} characters")
+    d = number(dot_diameter, "the dot diameter", ElementError)
+    s = number(dot_spacing, "the dot spacing", ElementError)
+    c = number(cell_spacing, "the cell spacing", ElementError)
+    if not d < s or not s + d < c:
+        raise ElementError(
+            f"dots of {d:g} mm at {s:g} mm spacing in cells {c:g} mm apart would touch; "
+            "the diameter must be under the dot spacing, and spacing + diameter under the "
+            "cell spacing"
+        )
+    centres = [
+        (i * c + _BRAILLE_DOTS[dot][0] * s, -_BRAILLE_DOTS[dot][1] * s)
+        for i, cell in enumerate(_braille_cells(text))
+        for dot in cell
+    ]
+    if not centres:
+        raise ElementError("the braille text has no raised dots")
+    dot = Element.circle(radius=d / 2.0, segments=segments).geometry
+    dots = [shapely.transform(dot, lambda xy, p=p: xy + np.asarray(p)) for p in centres]
+    return Element(shapely.MultiPolygon(dots), name=f"braille:{text}")

@@ -8,7 +8,7 @@ import pytest
 from matplotlib import get_data_path
 
 import tabby_widget as tw
-from tabby_widget.text import text_element
+from tabby_widget.text import braille_element, text_element
 
 
 def _holes(element: tw.Element) -> int:
@@ -87,3 +87,30 @@ def test_font_by_file_and_by_family() -> None:
 def test_bad_input_raises_element_error(kwargs: dict, message: str) -> None:
     with pytest.raises(tw.ElementError, match=message):
         text_element(**kwargs)
+
+
+def test_braille_dots_count_and_spacing() -> None:
+    # "ab": a = dot 1, b = dots 1 2 -> three dots; U+283F is all six dots
+    el = braille_element("ab", dot_diameter=1.4, dot_spacing=2.5, cell_spacing=6.0)
+    dots = list(el.geometry.geoms)
+    assert len(dots) == 3
+    centres = sorted((round(p.centroid.x, 6), round(p.centroid.y, 6)) for p in dots)
+    xs = sorted({x for x, _ in centres})
+    assert xs[1] - xs[0] == pytest.approx(6.0)  # cell spacing
+    ys = sorted({y for _, y in centres})
+    assert ys[1] - ys[0] == pytest.approx(2.5)  # dot spacing
+    assert len(braille_element("\u283f").geometry.geoms) == 6
+    assert all(p.area == pytest.approx(dots[0].area) for p in dots)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"text": "a1"}, "no braille cell"),
+        ({"text": "   "}, "no raised dots"),
+        ({"text": "a", "dot_diameter": 3.0}, "would touch"),
+    ],
+)
+def test_bad_braille(kwargs: dict, message: str) -> None:
+    with pytest.raises(tw.ElementError, match=message):
+        braille_element(**kwargs)
