@@ -311,7 +311,8 @@ def sweep(
         Run the variants on this Dask cluster; default a local process pool.
     out_dir : str or Path, optional
         Where the variants' files go (``variant-000.3mf``, ...); default a new temporary
-        directory (kept, since the table points at it).
+        directory (kept, since the table points at it). The workers write there, so on a
+        multi-machine Dask cluster give a directory every worker shares.
     processes : int, optional
         Local worker processes (default :data:`DEFAULT_PROCESSES`); ``0`` runs in this
         process. Ignored with a ``client``.
