@@ -87,10 +87,7 @@ def to_pythreejs(design: Design, what: str = "solid") -> Any:
         raise TabbyError(f"what must be 'solid' or 'design', got {what!r}")
     surface = design.surface
     mesh = _buffer_mesh(
-        surface.vertices,
-        surface.faces,
-        trimesh.Trimesh(surface.vertices, surface.faces, process=False).vertex_normals,
-        color=_SOLID_COLOR,
+        surface.vertices, surface.faces, surface.mesh.vertex_normals, color=_SOLID_COLOR
     )
     parts = [design.shadow(p) for p in design.placements]
     if parts:

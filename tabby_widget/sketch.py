@@ -145,6 +145,7 @@ class SketchPad:
         self._listeners: list[Listener] = []
         self._widget: Any = None
         self._canvas: Any = None
+        self._status: Any = None
         self._drawing: list[tuple[float, float]] | None = None
         self._clicks: list[tuple[float, float]] = []
         self.mode = "freehand"
@@ -456,7 +457,7 @@ class SketchPad:
                 canvas.stroke_line(x0 + k * ppm, y0, x0 + k * ppm, y0 - (6 if k % 5 == 0 else 3))
             canvas.fill_text(f"{length} mm", x0 + length * ppm + 4, y0 + 4)
             canvas.stroke_style = "black"
-        if self._widget is not None:
+        if self._status is not None:
             self._status.value = "; ".join(self._report) or (
                 f"{self._element!r}" if self._element is not None else "draw a closed shape"
             )
@@ -477,6 +478,7 @@ class SketchPad:
         canvas.on_mouse_down(self._on_down)
         canvas.on_mouse_move(self._on_move)
         canvas.on_mouse_up(self._on_up)
+        canvas.on_mouse_out(self._on_up)  # leaving the canvas ends the stroke
         self._canvas = canvas
         mode = ipw.ToggleButtons(options=["freehand", "polygon"], value=self.mode)
         symmetry = ipw.BoundedIntText(value=self.symmetry, min=1, max=24, description="symmetry")
