@@ -114,3 +114,16 @@ def test_braille_dots_count_and_spacing() -> None:
 def test_bad_braille(kwargs: dict, message: str) -> None:
     with pytest.raises(tw.ElementError, match=message):
         braille_element(**kwargs)
+
+
+def test_a_debossed_label_builds_a_watertight_solid() -> None:
+    surface = tw.Surface(tw.samples.plate(width=30.0, depth=16.0, resolution=1.0))
+    design = tw.Design(surface)
+    label = text_element("A8", height=6.0)
+    design.place(label, at=(0.0, 0.0, 1.5))
+    design.texture(kind="deboss", depth=0.4)
+    solid = design.build()
+    assert solid.is_watertight and solid.is_volume
+    plate = 30.0 * 16.0 * 3.0
+    # the cut removes about area x depth (the counters of A and 8 stay standing)
+    assert plate - solid.volume == pytest.approx(label.area * 0.4, rel=0.1)
