@@ -149,3 +149,16 @@ def test_chaikin_rounds_a_square_towards_its_inscribed_shape() -> None:
     smooth = chaikin(square, passes=3)
     assert len(smooth) == 32
     assert 0.8 < shapely.Polygon(smooth).area < 1.0
+
+
+def test_a_sketched_star_with_a_hole_builds_as_a_bump() -> None:
+    pad = SketchPad(symmetry=5, grid=0.1)
+    pad.add_stroke(spike())
+    star = pad.add_stroke(circle(0.5))  # inside: a hole at the centre
+    assert _holes(star.geometry) == 1
+    design = tw.Design(tw.Surface(tw.samples.plate(width=20.0, depth=20.0, resolution=1.0)))
+    design.place(star, at=(0.0, 0.0, 1.5))
+    design.texture(kind="bump", height=0.5)
+    solid = design.build()
+    assert solid.is_watertight and solid.is_volume
+    assert solid.volume - 20.0 * 20.0 * 3.0 == pytest.approx(star.area * 0.5, rel=0.1)
