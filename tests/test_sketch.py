@@ -65,7 +65,7 @@ def test_snap_puts_every_vertex_on_the_grid() -> None:
         pad.add_polygon([[0.33, 0.31], [1.17, 0.4], [0.9, 1.23]])
         xy = shapely.get_coordinates(pad.geometry) / grid
         np.testing.assert_allclose(xy, np.round(xy), atol=1e-9)
-        assert pad.element.geometry.is_valid
+        assert pad.element is not None and shapely.is_valid(pad.element.geometry)
 
 
 def test_undo_and_clear_restore_earlier_results() -> None:
@@ -120,6 +120,7 @@ def test_strokes_replay_exactly_and_the_record_reads_back() -> None:
     again = SketchPad.from_dict(state)
     assert again.element == pad.element and again.strokes == pad.strokes
     assert SketchPad.from_strokes(pad.strokes, **pad.settings()).element == pad.element
+    assert pad.element is not None
     assert tw.Element.from_dict(pad.element.to_dict()) == pad.element
 
 

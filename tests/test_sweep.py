@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -110,7 +111,7 @@ def test_bad_axes_are_refused(design: tw.Design) -> None:
 def test_process_pool_and_dask_give_equal_rows(design: tw.Design, tmp_path: Path) -> None:
     from dask.distributed import Client
 
-    axes = {"kind": ["bump"], "height": [0.3, 0.7]}
+    axes: dict[str, Any] = {"kind": ["bump"], "height": [0.3, 0.7]}
     pool = sweep(design, out_dir=tmp_path / "pool", processes=2, thumbnails=True, **axes)
     with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as c:
         dask = sweep(design, client=c, out_dir=tmp_path / "dask", thumbnails=True, **axes)
