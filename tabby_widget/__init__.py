@@ -31,11 +31,14 @@ from .errors import (
     ProtocolError,
     TabbyError,
 )
+from .interop import render_png
 from .limits import Limits, limits
 from .patterns import Pattern, PatternError, Spec
 from .regions import Region, RegionError, RegionSelector
+from .sketch import SketchPad
 from .suggest import Suggestion
 from .surface import Surface, SurfacePoint
+from .sweep import SweepTable, sweep
 
 if TYPE_CHECKING:
     from .widget import TabbyWidget
@@ -66,15 +69,19 @@ __all__ = [
     "Region",
     "RegionError",
     "RegionSelector",
+    "SketchPad",
     "Spec",
     "Suggestion",
     "Surface",
     "SurfacePoint",
+    "SweepTable",
     "TabbyError",
     "TabbyWidget",
     "Texture",
     "limits",
+    "render_png",
     "samples",
+    "sweep",
 ]
 
 

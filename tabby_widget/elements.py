@@ -236,6 +236,30 @@ class Element:
         return cls._make(_centred(_normalize(polygon)), str(name))
 
     @classmethod
+    def text(cls, text: str, height: float = 5.0, font: Any = None) -> Element:
+        """A label from font outlines (DejaVu Sans by default); counters become holes.
+
+        Parameters
+        ----------
+        text : str
+          One line of text.
+        height : float
+          Height of the label's ink (its bounding box), in mesh units.
+        font : str, path or matplotlib FontProperties, optional
+          A .ttf/.otf file or a font family name.
+        """
+        from .text import text_element
+
+        return text_element(text, height, font)
+
+    @classmethod
+    def braille(cls, text: str, **options: Any) -> Element:
+        """Braille-like dots (grade-1 letters or Unicode braille patterns) as one element."""
+        from .text import braille_element
+
+        return braille_element(text, **options)
+
+    @classmethod
     def from_svg(cls, source: str | PathLike[str], size: float = 10.0) -> Element:
         """An element from the filled shapes of an SVG drawing.
 
