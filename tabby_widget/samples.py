@@ -21,6 +21,10 @@ single pole vertex on the axis) and consecutive rings are zipped together.
 ``cone``                  a solid cone (or frustum) standing on its base
 ``lampshade``             a thin open conical shell with annular rims (genus 1)
 ``phone_case``            a rounded slab like the back of a phone case
+``blob``                  a sphere displaced by smooth noise (a pebble, a scan)
+``animal``                a bunny-like body, a smooth union of ellipsoids
+``torus_knot``            a tube along a (2, 3) torus knot (genus 1)
+``chess_head``            a pawn-like head: ball, knob, neck, collar, base (revolution)
 ========================= ============================================================
 """
 
@@ -29,13 +33,19 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+import manifold3d as m3d
 import numpy as np
+import shapely
 import trimesh
+from shapely import affinity
 
 from ._checks import number
 from .errors import MeshError
 
 __all__ = [
+    "animal",
+    "blob",
+    "chess_head",
     "cone",
     "cylinder_grip",
     "get",
@@ -44,6 +54,7 @@ __all__ = [
     "phone_case",
     "plate",
     "sphere",
+    "torus_knot",
 ]
 
 
@@ -302,6 +313,306 @@ def phone_case(
     return _mesh(vertices, faces, "phone_case", params)
 
 
+def blob(
+    radius: float = 22.0,
+    amplitude: float = 0.22,
+    seed: int = 0,
+    resolution: float = 1.0,
+) -> trimesh.Trimesh:
+    """A lumpy closed body like a pebble or a scan: a sphere displaced by smooth noise.
+
+    Each vertex of an icosphere of ``radius`` moves along its direction ``d`` to the
+    distance ``radius * (1 + amplitude * n(d))``, where ``n`` is a sum of six plane waves
+    ``sin(w . d + phase)`` with random directions, frequencies 1.2-2.2 (a few bumps over
+    the body) and phases drawn from ``numpy.random.default_rng(seed)``, normalised to
+    ``|n| <= 1``. Star-shaped, so never self-intersecting; no symmetry axis.
+
+    Parameters
+    ----------
+    radius : float
+        Mean radius, mm.
+    amplitude : float
+        Largest relative displacement, in ``[0, 0.5]``.
+    seed : int
+        Noise seed; the same seed gives the same body.
+    resolution : float
+        Longest wanted edge of the underlying icosphere, mm (at most level 7).
+
+    Returns
+    -------
+    mesh : trimesh.Trimesh
+        ``20 * 4**level`` faces: 20,480 by default.
+    """
+    radius = number(radius, "radius", MeshError)
+    amp = number(amplitude, "amplitude", MeshError, allow_zero=True)
+    if amp > 0.5:
+        raise MeshError(f"amplitude must be at most 0.5, got {amp:g}")
+    s = _seed(seed)
+    h = number(resolution, "resolution", MeshError)
+    base = sphere(radius=1.0, resolution=h / radius)
+    d = np.asarray(base.vertices)
+    rng = np.random.default_rng(s)
+    w = rng.normal(size=(6, 3))
+    w *= rng.uniform(1.2, 2.2, size=(6, 1)) / np.linalg.norm(w, axis=1, keepdims=True)
+    noise = np.sin(d @ w.T + rng.uniform(0.0, 2.0 * math.pi, size=6)).sum(axis=1)
+    noise /= np.abs(noise).max()
+    vertices = _centred(d * (radius * (1.0 + amp * noise))[:, None])
+    params = {"radius": radius, "amplitude": amp, "seed": s, "resolution": h}
+    return _mesh(vertices, np.asarray(base.faces), "blob", params)
+
+
+def animal(scale: float = 1.0, resolution: float = 0.9) -> trimesh.Trimesh:
+    """A bunny-like body: a smooth union of ellipsoids (body, haunches, head, ears, tail,
+    paws, feet), about 50 mm long and 46 mm tall at ``scale = 1``.
+
+    The surface is the zero level of the parts' blended distance fields (a polynomial
+    smooth maximum, blend width 3 mm), meshed by manifold3d's marching tetrahedra
+    (:meth:`manifold3d.Manifold.level_set`), so it has no creases where the parts meet.
+    The field is evaluated with numpy on the level set's own grid first, so meshing
+    costs one table look-up per grid point. Genus 0 with no symmetry axis (only the
+    left-right mirror plane ``y = 0``). The haunches (centred near ``(-11, +-7, -5)`` mm
+    after centring, facing ``+-y``) are the broad, gently curved parts to texture.
+
+    Parameters
+    ----------
+    scale : float
+        Uniform size factor.
+    resolution : float
+        Largest edge of the marching grid, mm (triangles are about this size or smaller).
+
+    Returns
+    -------
+    mesh : trimesh.Trimesh
+        About 28,000 faces by default.
+    """
+    k = number(scale, "scale", MeshError)
+    h = number(resolution, "resolution", MeshError)
+    lo = np.array([-25.0, -15.0, -17.0]) * k
+    hi = np.array([28.0, 15.0, 33.0]) * k
+    # the level set samples a body-centred cubic grid: the corners of cells of
+    # ``step`` and their centres; tabulate the field on the half-step grid once
+    n = np.floor((hi - lo) / h + 1.0)
+    step = (hi - lo) / (n - 1)
+    shape = [2 * int(c) + 1 for c in n]  # half steps, from -1 to 2 n - 1
+    idx = np.stack(np.meshgrid(*[np.arange(c) for c in shape], indexing="ij"), -1)
+    idx = idx.reshape(-1, 3)
+    bcc = (idx[:, 0] % 2 == idx[:, 1] % 2) & (idx[:, 1] % 2 == idx[:, 2] % 2)
+    table = np.full(len(idx), np.nan)
+    table[bcc] = _animal_field((lo + 0.5 * step * (idx[bcc] - 1)) / k) * k
+    values = table.tolist()
+    x0, y0, z0 = (float(c) for c in lo)
+    ix, iy, iz = (float(c) for c in 2.0 / step)
+    ny, nz = shape[1], shape[2]
+    size = len(values)
+
+    def sdf(x: float, y: float, z: float) -> float:
+        fi, fj, fk = (x - x0) * ix + 1.0, (y - y0) * iy + 1.0, (z - z0) * iz + 1.0
+        i, j, m = int(fi + 0.5), int(fj + 0.5), int(fk + 0.5)
+        flat = (i * ny + j) * nz + m
+        if abs(fi - i) + abs(fj - j) + abs(fk - m) < 1e-6 and 0 <= flat < size:
+            v = values[flat]
+            if v == v:  # tabulated (not nan)
+                return v
+        return float(_animal_field(np.array([[x, y, z]]) / k)[0] * k)
+
+    solid = m3d.Manifold.level_set(sdf, [*lo, *hi], h)
+    mesh = solid.to_mesh()
+    vertices = _centred(np.asarray(mesh.vert_properties[:, :3], dtype=np.float64))
+    params = {"scale": k, "resolution": h}
+    return _mesh(vertices, np.asarray(mesh.tri_verts, dtype=np.int64), "animal", params)
+
+
+#: The animal's parts: centre (mm), semi-axes (mm), tilt about y (degrees).
+_ANIMAL_PARTS = (
+    ((2.0, 0.0, 0.0), (17.0, 11.0, 12.0), 0.0),  # body
+    ((-9.0, 7.0, -3.0), (11.0, 6.0, 10.0), 0.0),  # haunches
+    ((-9.0, -7.0, -3.0), (11.0, 6.0, 10.0), 0.0),
+    ((18.0, 0.0, 11.0), (8.5, 7.0, 7.5), 0.0),  # head
+    ((15.0, 3.5, 23.0), (2.6, 1.8, 8.5), -15.0),  # ears
+    ((15.0, -3.5, 23.0), (2.6, 1.8, 8.5), -15.0),
+    ((-19.0, 0.0, 3.0), (4.0, 4.0, 4.0), 0.0),  # tail
+    ((13.0, 5.0, -11.0), (5.5, 3.2, 3.0), 0.0),  # paws
+    ((13.0, -5.0, -11.0), (5.5, 3.2, 3.0), 0.0),
+    ((-10.0, 7.5, -12.5), (8.0, 3.8, 2.6), 0.0),  # hind feet
+    ((-10.0, -7.5, -12.5), (8.0, 3.8, 2.6), 0.0),
+)
+#: Blend width of the animal's smooth union, mm.
+_ANIMAL_BLEND = 3.0
+
+
+def _animal_field(p: np.ndarray) -> np.ndarray:
+    """(k,) blended inside-positive distance of points ``p (k, 3)`` to the animal's parts.
+
+    Each ellipsoid contributes the usual first-order distance estimate
+    ``k0 (1 - k0) / k1`` (``k0 = |q / a|``, ``k1 = |q / a**2|``); parts are combined in
+    order by the polynomial smooth maximum of width :data:`_ANIMAL_BLEND`.
+    """
+    b = _ANIMAL_BLEND
+    best = np.full(len(p), -np.inf)
+    for centre, semi, tilt in _ANIMAL_PARTS:
+        t = math.radians(tilt)
+        d = p - np.asarray(centre)
+        x = math.cos(t) * d[:, 0] - math.sin(t) * d[:, 2]
+        z = math.sin(t) * d[:, 0] + math.cos(t) * d[:, 2]
+        q = np.column_stack([x, d[:, 1], z]) / np.asarray(semi)
+        k0 = np.sqrt((q * q).sum(axis=1))
+        k1 = np.sqrt(((q / np.asarray(semi)) ** 2).sum(axis=1))
+        f = k0 * (1.0 - k0) / np.maximum(k1, 1e-12)
+        g = np.maximum(b - np.abs(best - f), 0.0) / b
+        best = np.maximum(best, f) + 0.25 * b * g * g
+    return best
+
+
+def torus_knot(
+    radius: float = 15.0,
+    winding_radius: float = 7.0,
+    tube: float = 4.0,
+    resolution: float = 0.65,
+) -> trimesh.Trimesh:
+    """A tube of radius ``tube`` along the (2, 3) torus knot (a trefoil).
+
+    The centre line is ``((R + r cos 3t) cos 2t, (R + r cos 3t) sin 2t, r sin 3t)`` for
+    ``R = radius``, ``r = winding_radius``. Rings of vertices follow a rotation-minimising
+    frame, its closing twist spread evenly along the knot, so cells stay square. Genus 1
+    (Euler number 0); everywhere curved, no symmetry axis a loop could follow.
+
+    Parameters
+    ----------
+    radius, winding_radius : float
+        The torus the knot lies on, mm.
+    tube : float
+        Tube radius, mm; small enough that the tube does not touch itself.
+    resolution : float
+        Target edge length, mm.
+
+    Returns
+    -------
+    mesh : trimesh.Trimesh
+        About 36,000 faces by default.
+    """
+    R = number(radius, "radius", MeshError)
+    r = number(winding_radius, "winding_radius", MeshError)
+    a = number(tube, "tube", MeshError)
+    h = number(resolution, "resolution", MeshError)
+    if not r < R:
+        raise MeshError(f"winding_radius ({r:g} mm) must be smaller than radius ({R:g} mm)")
+
+    def curve(t: np.ndarray) -> np.ndarray:
+        return np.column_stack(
+            [
+                (R + r * np.cos(3 * t)) * np.cos(2 * t),
+                (R + r * np.cos(3 * t)) * np.sin(2 * t),
+                r * np.sin(3 * t),
+            ]
+        )
+
+    fine = curve(np.linspace(0.0, 2.0 * math.pi, 4097)[:-1])
+    arc = np.linalg.norm(np.roll(fine, -1, axis=0) - fine, axis=1)
+    n_u = max(12, round(float(arc.sum()) / h))
+    n_v = max(6, round(2.0 * math.pi * a / h))
+    # equal arc-length stations along the knot
+    cum = np.r_[0.0, np.cumsum(arc)]
+    t_fine = np.linspace(0.0, 2.0 * math.pi, 4097)
+    t = np.interp(np.linspace(0.0, cum[-1], n_u + 1)[:-1], cum, t_fine)
+    c = curve(t)
+    tangent = np.roll(c, -1, axis=0) - np.roll(c, 1, axis=0)
+    tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
+    # the tube must stay clear of itself: no two far-apart stations closer than 2 a
+    gap = np.linalg.norm(c[:, None] - c[None], axis=2)
+    idx = np.arange(n_u)
+    apart = np.abs(idx[:, None] - idx[None])
+    apart = np.minimum(apart, n_u - apart) * float(cum[-1]) / n_u > math.pi * a
+    if gap[apart].min() <= 2.2 * a:
+        raise MeshError(f"a tube of {a:g} mm would touch itself on this knot; make it thinner")
+    frame = _rotation_minimising(c, tangent)
+    # close the frame: spread the holonomy angle along the knot
+    b0 = np.cross(tangent[0], frame[0])
+    end = frame[-1] - (frame[-1] @ tangent[0]) * tangent[0]
+    twist = math.atan2(float(end @ b0), float(end @ frame[0]))
+    phase = -twist * np.arange(n_u) / n_u
+    normal = frame
+    binormal = np.cross(tangent, normal)
+    theta = 2.0 * math.pi * np.arange(n_v) / n_v
+    ang = theta[None, :] + phase[:, None]  # (n_u, n_v)
+    ring = np.cos(ang)[..., None] * normal[:, None] + np.sin(ang)[..., None] * binormal[:, None]
+    vertices = _centred((c[:, None] + a * ring).reshape(-1, 3))
+    i, j = np.meshgrid(np.arange(n_u), np.arange(n_v), indexing="ij")
+    p00 = i * n_v + j
+    p10 = ((i + 1) % n_u) * n_v + j
+    p01 = i * n_v + (j + 1) % n_v
+    p11 = ((i + 1) % n_u) * n_v + (j + 1) % n_v
+    faces = np.concatenate(
+        [np.stack([p00, p11, p10], -1).reshape(-1, 3), np.stack([p00, p01, p11], -1).reshape(-1, 3)]
+    )
+    tri = vertices[faces]
+    signed = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum()
+    if signed < 0:
+        faces = faces[:, ::-1]
+    params = {"radius": R, "winding_radius": r, "tube": a, "resolution": h}
+    return _mesh(vertices, faces.astype(np.int64), "torus_knot", params)
+
+
+def chess_head(height: float = 50.0, resolution: float = 0.55) -> trimesh.Trimesh:
+    """A chess-piece-like head (a pawn's): a ball on a slender neck with a collar, a
+    small knob on top and a flared base, as a smooth solid of revolution about z.
+
+    The profile is a union of discs and a trapezoid in the ``(r, z)`` half plane,
+    rounded with a 1.5 mm fillet wherever two parts meet (a shapely opening and
+    closing), then revolved.
+
+    Parameters
+    ----------
+    height : float
+        Overall height, mm (the other sizes scale with it: the ball is 0.2 x height in
+        radius).
+    resolution : float
+        Target edge length, mm.
+
+    Returns
+    -------
+    mesh : trimesh.Trimesh
+        About 35,000 faces by default.
+    """
+    H = number(height, "height", MeshError)
+    h = number(resolution, "resolution", MeshError)
+    u = H / 50.0  # the profile below is drawn for a 50 mm piece
+    parts = [
+        shapely.Point(0.0, 12.0).buffer(10.0, quad_segs=64),  # the head
+        shapely.Point(0.0, 23.0).buffer(3.0, quad_segs=32),  # the knob
+        shapely.Polygon([(0, -19), (7.5, -19), (4.2, 4), (0, 4)]),  # the neck
+        shapely.Point(0.0, 1.5)
+        .buffer(1.0, quad_segs=16)
+        .union(shapely.box(0, 0.5, 7.5, 2.5)),  # the collar
+        shapely.box(0, -25, 12.0, -21),  # the base
+        shapely.Polygon([(0, -21), (12.0, -21), (8.0, -17), (0, -17)]),
+    ]
+    fillet = 1.5
+    # round the whole (mirrored) outline so the axis stays a clean cut
+    whole = shapely.union_all(parts)
+    whole = whole.union(affinity.scale(whole, xfact=-1.0, origin=(0.0, 0.0)))
+    shape = whole.buffer(fillet, quad_segs=16).buffer(-2 * fillet, quad_segs=16)
+    shape = shape.buffer(fillet, quad_segs=16)
+    half = shape.intersection(shapely.box(0.0, -30.0, 20.0, 30.0))
+    # the outline from the bottom of the axis round to the top, solid on the left
+    pts = np.asarray(half.exterior.coords)[:-1]
+    on_axis = np.flatnonzero(np.abs(pts[:, 0]) < 1e-9)
+    bottom = on_axis[np.argmin(pts[on_axis, 1])]
+    top = on_axis[np.argmax(pts[on_axis, 1])]
+    if not half.exterior.is_ccw:
+        pts = pts[::-1]
+        bottom, top = len(pts) - 1 - bottom, len(pts) - 1 - top
+    order = np.r_[np.arange(bottom, len(pts)), np.arange(0, bottom)]
+    walk = pts[order]
+    walk = walk[: int(np.flatnonzero(order == top)[0]) + 1]
+    line = shapely.LineString(walk)
+    n = max(8, math.ceil(line.length / (0.85 * h)))
+    prof = np.array([line.interpolate(d).coords[0] for d in np.linspace(0, line.length, n + 1)])
+    prof[0, 0] = prof[-1, 0] = 0.0
+    vertices, faces = _revolve(prof * u, closed=False, spacing=h)
+    params = {"height": H, "resolution": h}
+    return _mesh(_centred(vertices), faces, "chess_head", params)
+
+
 #: The samples by name, in display order.
 SAMPLES: dict[str, Callable[..., trimesh.Trimesh]] = {
     "plate": plate,
@@ -310,6 +621,10 @@ SAMPLES: dict[str, Callable[..., trimesh.Trimesh]] = {
     "cone": cone,
     "lampshade": lampshade,
     "phone_case": phone_case,
+    "blob": blob,
+    "animal": animal,
+    "torus_knot": torus_knot,
+    "chess_head": chess_head,
 }
 
 
@@ -418,8 +733,8 @@ def _grid_faces(nu: int, nv: int) -> np.ndarray:
     -------
     faces : (2 * nu * nv, 3) int64
     """
-    i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
-    i, j = i.reshape(-1), j.reshape(-1)
+    gi, gj = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
+    i, j = gi.reshape(-1), gj.reshape(-1)
     p00 = i * (nv + 1) + j
     p10 = p00 + (nv + 1)
     p01 = p00 + 1
@@ -585,3 +900,42 @@ def _zip(ia: np.ndarray, ta: np.ndarray, ib: np.ndarray, tb: np.ndarray) -> np.n
             out[t] = (ia[i % na], ib[(j + 1) % nb], ib[j % nb])
             j += 1
     return out
+
+
+def _seed(value: object) -> int:
+    """A noise seed: a whole number (floats like ``3.0`` from a saved recipe accepted)."""
+    v = number(value, "seed", MeshError, positive=False)
+    if v != int(v) or v < 0:
+        raise MeshError(f"seed must be a whole number >= 0, got {value!r}")
+    return int(v)
+
+
+def _centred(vertices: np.ndarray) -> np.ndarray:
+    """``vertices (n, 3)`` moved so their bounding box is centred on the origin."""
+    v = np.asarray(vertices, dtype=np.float64)
+    return v - 0.5 * (v.min(axis=0) + v.max(axis=0))
+
+
+def _rotation_minimising(points: np.ndarray, tangents: np.ndarray) -> np.ndarray:
+    """(n, 3) unit normals of a rotation-minimising frame along a closed polyline.
+
+    The double-reflection method (Wang et al. 2008): each normal is the previous one
+    reflected across the bisector plane of the step and then across that of the
+    tangents. The frame does not close in general (``n[-1]`` is not ``n[0]`` carried one
+    more step); the caller spreads the remaining twist.
+    """
+    n = len(points)
+    t0 = tangents[0]
+    seed = np.eye(3)[int(np.argmin(np.abs(t0)))]
+    r = np.empty((n, 3))
+    r[0] = seed - (seed @ t0) * t0
+    r[0] /= np.linalg.norm(r[0])
+    for i in range(n - 1):
+        v1 = points[i + 1] - points[i]
+        c1 = v1 @ v1
+        rl = r[i] - (2.0 / c1) * (v1 @ r[i]) * v1
+        tl = tangents[i] - (2.0 / c1) * (v1 @ tangents[i]) * v1
+        v2 = tangents[i + 1] - tl
+        c2 = v2 @ v2
+        r[i + 1] = rl - (2.0 / c2) * (v2 @ rl) * v2 if c2 > 1e-300 else rl
+    return r
