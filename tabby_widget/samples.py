@@ -366,7 +366,7 @@ def animal(scale: float = 1.0, resolution: float = 0.9) -> trimesh.Trimesh:
     paws, feet), about 50 mm long and 46 mm tall at ``scale = 1``.
 
     The surface is the zero level of the parts' blended distance fields (a polynomial
-    smooth maximum, blend width 3 mm), meshed by manifold3d's marching tetrahedra
+    smooth maximum, blend width 4.5 mm), meshed by manifold3d's marching tetrahedra
     (:meth:`manifold3d.Manifold.level_set`), so it has no creases where the parts meet.
     The field is evaluated with numpy on the level set's own grid first, so meshing
     costs one table look-up per grid point. Genus 0 with no symmetry axis (only the
@@ -437,15 +437,16 @@ _ANIMAL_PARTS = (
     ((-10.0, -7.5, -12.5), (8.0, 3.8, 2.6), 0.0),
 )
 #: Blend width of the animal's smooth union, mm.
-_ANIMAL_BLEND = 3.0
+_ANIMAL_BLEND = 4.5
 
 
 def _animal_field(p: np.ndarray) -> np.ndarray:
     """(k,) blended inside-positive distance of points ``p (k, 3)`` to the animal's parts.
 
     Each ellipsoid contributes the usual first-order distance estimate
-    ``k0 (1 - k0) / k1`` (``k0 = |q / a|``, ``k1 = |q / a**2|``); parts are combined in
-    order by the polynomial smooth maximum of width :data:`_ANIMAL_BLEND`.
+    ``k0 (1 - k0) / k1`` (``k0 = |q / a|``, ``k1 = |q / a**2|``), held at its value for
+    ``k0 = 1/2`` deeper inside (it would fall back to 0 at the centre); parts are
+    combined in order by the polynomial smooth maximum of width :data:`_ANIMAL_BLEND`.
     """
     b = _ANIMAL_BLEND
     best = np.full(len(p), -np.inf)
@@ -457,7 +458,10 @@ def _animal_field(p: np.ndarray) -> np.ndarray:
         q = np.column_stack([x, d[:, 1], z]) / np.asarray(semi)
         k0 = np.sqrt((q * q).sum(axis=1))
         k1 = np.sqrt(((q / np.asarray(semi)) ** 2).sum(axis=1))
-        f = k0 * (1.0 - k0) / np.maximum(k1, 1e-12)
+        # k0 / k1 is constant along rays from the centre: past half way in, hold the
+        # estimate there (k0 (1 - k0) / k1 falls back to 0 at the centre itself)
+        ray = np.divide(k0, k1, out=np.full(len(k0), float(min(semi))), where=k1 > 0)
+        f = np.where(k0 >= 0.5, (1.0 - k0) * ray, 0.5 * ray)
         g = np.maximum(b - np.abs(best - f), 0.0) / b
         best = np.maximum(best, f) + 0.25 * b * g * g
     return best
@@ -556,15 +560,15 @@ def chess_head(height: float = 50.0, resolution: float = 0.55) -> trimesh.Trimes
     """A chess-piece-like head (a pawn's): a ball on a slender neck with a collar, a
     small knob on top and a flared base, as a smooth solid of revolution about z.
 
-    The profile is a union of discs and a trapezoid in the ``(r, z)`` half plane,
-    rounded with a 1.5 mm fillet wherever two parts meet (a shapely opening and
-    closing), then revolved.
+    The profile is a union of discs, boxes and trapezoids in the ``(r, z)`` half plane,
+    rounded with a fillet of 3% of the height wherever two parts meet (a shapely closing
+    and opening), then revolved. At the default 50 mm: the ball has radius 10 mm
+    (centre 13 mm above the middle), the base radius 12 mm.
 
     Parameters
     ----------
     height : float
-        Overall height, mm (the other sizes scale with it: the ball is 0.2 x height in
-        radius).
+        Overall height, mm (the other sizes scale with it).
     resolution : float
         Target edge length, mm.
 
@@ -575,14 +579,11 @@ def chess_head(height: float = 50.0, resolution: float = 0.55) -> trimesh.Trimes
     """
     H = number(height, "height", MeshError)
     h = number(resolution, "resolution", MeshError)
-    u = H / 50.0  # the profile below is drawn for a 50 mm piece
     parts = [
         shapely.Point(0.0, 12.0).buffer(10.0, quad_segs=64),  # the head
-        shapely.Point(0.0, 23.0).buffer(3.0, quad_segs=32),  # the knob
+        shapely.Point(0.0, 22.0).buffer(3.0, quad_segs=32),  # the knob
         shapely.Polygon([(0, -19), (7.5, -19), (4.2, 4), (0, 4)]),  # the neck
-        shapely.Point(0.0, 1.5)
-        .buffer(1.0, quad_segs=16)
-        .union(shapely.box(0, 0.5, 7.5, 2.5)),  # the collar
+        shapely.box(0, 0.5, 7.5, 2.5),  # the collar
         shapely.box(0, -25, 12.0, -21),  # the base
         shapely.Polygon([(0, -21), (12.0, -21), (8.0, -17), (0, -17)]),
     ]
@@ -592,7 +593,10 @@ def chess_head(height: float = 50.0, resolution: float = 0.55) -> trimesh.Trimes
     whole = whole.union(affinity.scale(whole, xfact=-1.0, origin=(0.0, 0.0)))
     shape = whole.buffer(fillet, quad_segs=16).buffer(-2 * fillet, quad_segs=16)
     shape = shape.buffer(fillet, quad_segs=16)
-    half = shape.intersection(shapely.box(0.0, -30.0, 20.0, 30.0))
+    _, z0, _, z1 = shape.bounds
+    u = H / (z1 - z0)  # drawn 50 units tall
+    shape = affinity.scale(shape, u, u, origin=(0.0, 0.0))
+    half = shape.intersection(shapely.box(0.0, -H, H, H))
     # the outline from the bottom of the axis round to the top, solid on the left
     pts = np.asarray(half.exterior.coords)[:-1]
     on_axis = np.flatnonzero(np.abs(pts[:, 0]) < 1e-9)
@@ -608,7 +612,7 @@ def chess_head(height: float = 50.0, resolution: float = 0.55) -> trimesh.Trimes
     n = max(8, math.ceil(line.length / (0.85 * h)))
     prof = np.array([line.interpolate(d).coords[0] for d in np.linspace(0, line.length, n + 1)])
     prof[0, 0] = prof[-1, 0] = 0.0
-    vertices, faces = _revolve(prof * u, closed=False, spacing=h)
+    vertices, faces = _revolve(prof, closed=False, spacing=h)
     params = {"height": H, "resolution": h}
     return _mesh(_centred(vertices), faces, "chess_head", params)
 

@@ -20,6 +20,8 @@ EULER = {
     "lampshade": 0,
     "phone_case": 2,
 }
+#: Free-form bodies (no symmetry axis but the chess head's), and their Euler numbers.
+FREEFORM = {"blob": 2, "animal": 2, "torus_knot": 0, "chess_head": 2}
 
 
 @cache
@@ -46,7 +48,7 @@ def pappus(profile: np.ndarray) -> float:
 
 
 def test_names() -> None:
-    assert samples.names() == list(EULER)
+    assert samples.names() == list(EULER) + list(FREEFORM)
 
 
 @pytest.mark.parametrize("name", list(EULER))
@@ -74,7 +76,7 @@ def test_sample_is_a_good_closed_solid(name: str) -> None:
     assert np.allclose(lo, -hi, atol=1e-2 * (hi - lo).max())
 
 
-@pytest.mark.parametrize("name", list(EULER))
+@pytest.mark.parametrize("name", list(EULER) + list(FREEFORM))
 def test_sample_is_deterministic_and_records_its_recipe(name: str) -> None:
     a, b = default(name), samples.get(name)
     assert a.vertices.tobytes() == b.vertices.tobytes()
@@ -170,6 +172,110 @@ def test_phone_case() -> None:
     top = mesh.face_normals[:, 2] > 1 - 1e-9
     assert np.allclose(mesh.triangles_center[top, 2], D / 2)
     assert area * 0.99 < mesh.area_faces[top].sum() <= area + 1e-6
+
+
+@pytest.mark.parametrize("name", list(FREEFORM))
+def test_free_form_body_is_a_good_closed_solid(name: str) -> None:
+    mesh = default(name)
+    assert mesh.is_watertight and mesh.is_winding_consistent and mesh.is_volume
+    assert mesh.volume > 0
+    assert mesh.euler_number == FREEFORM[name]
+    assert 20_000 <= len(mesh.faces) <= 60_000
+    assert 40.0 <= mesh.extents.max() <= 60.0  # in mm, like the other samples
+    assert mesh.vertices.dtype == np.float64 and mesh.faces.dtype == np.int64
+    assert len(np.unique(mesh.vertices, axis=0)) == len(mesh.vertices)
+    assert mesh.area_faces.min() > 1e-3 * mesh.area_faces.mean()
+    ratio = aspect_ratios(mesh)  # marching tetrahedra (the animal) make the worst
+    assert ratio.max() < 4.0 and np.percentile(ratio, 95) < 2.2
+    lo, hi = mesh.bounds
+    assert np.allclose(lo, -hi, atol=1e-9)  # centred
+    # smooth enough to texture: 99% of neighbouring faces within 20 degrees (the worst
+    # are the tips of the animal's ears)
+    assert np.percentile(np.degrees(mesh.face_adjacency_angles), 99) < 20.0
+
+
+def test_blob() -> None:
+    r, amp = 22.0, 0.22
+    mesh = samples.blob(radius=r, amplitude=amp)
+    d = samples.sphere(radius=1.0, resolution=1.0 / r).vertices  # the directions
+    # every vertex is c + rho d for one centre c (the blob is re-centred): solve for c
+    # from (v - c) x d = 0, then rho along d
+    v = mesh.vertices
+    cross = np.cross(v, d)  # = c x d
+    rows = np.stack([np.cross(np.eye(3)[k], d) for k in range(3)], axis=2)  # (n, 3, 3)
+    c, *_ = np.linalg.lstsq(rows.reshape(-1, 3), cross.reshape(-1), rcond=None)
+    assert np.abs(np.cross(v - c, d)).max() < 1e-9
+    ratio = np.einsum("ij,ij->i", v - c, d) / r
+    assert ratio.min() >= 1 - amp - 1e-9 and ratio.max() <= 1 + amp + 1e-9
+    assert np.ptp(ratio) > amp  # visibly lumpy
+    other = samples.blob(seed=1)
+    assert other.vertices.tobytes() != samples.blob().vertices.tobytes()
+    assert samples.get("blob", seed=1.0).vertices.tobytes() == other.vertices.tobytes()
+    with pytest.raises(MeshError, match="seed"):
+        samples.blob(seed=1.5)
+    with pytest.raises(MeshError, match="amplitude"):
+        samples.blob(amplitude=0.9)
+
+
+def test_animal() -> None:
+    from tabby_widget.samples import _ANIMAL_PARTS, _animal_field
+
+    mesh = samples.animal()
+    centres = np.array([c for c, _, _ in _ANIMAL_PARTS])
+    assert (_animal_field(centres) > 0).all()  # every part is inside the body
+    # mirror-symmetric about y = 0 as the parts are, to within the 0.9 mm meshing grid
+    # (marching tetrahedra are not mirror-symmetric), with ears on top
+    v = mesh.vertices
+    d, _ = trimesh.proximity.ProximityQuery(mesh).vertex(v[::40] * [1.0, -1.0, 1.0])
+    assert d.max() < 0.5 and np.median(d) < 0.05
+    top = v[np.argmax(v[:, 2])]
+    assert abs(top[1]) > 1.0  # the top is an ear's tip, off the mirror plane
+    assert samples.animal(scale=0.5).volume * 8 == pytest.approx(mesh.volume, rel=0.03)
+    # the haunch (where the designer textures) is smooth: no crease over 12 degrees
+    # within 12 mm of its outermost point
+    sel = (v[:, 0] < -6) & (v[:, 0] > -16) & (v[:, 2] > -8) & (v[:, 2] < 2)
+    seat = v[np.flatnonzero(sel)[np.argmax(v[sel, 1])]]
+    mid = mesh.triangles_center[mesh.face_adjacency].mean(axis=1)
+    near = np.linalg.norm(mid - seat, axis=1) < 12.0
+    assert np.degrees(mesh.face_adjacency_angles[near]).max() < 12.0
+
+
+def test_torus_knot() -> None:
+    R, r, a = 15.0, 7.0, 4.0
+    mesh = samples.torus_knot(radius=R, winding_radius=r, tube=a)
+    t = np.linspace(0, 2 * np.pi, 20001)
+    curve = np.c_[
+        (R + r * np.cos(3 * t)) * np.cos(2 * t),
+        (R + r * np.cos(3 * t)) * np.sin(2 * t),
+        r * np.sin(3 * t),
+    ]
+    curve -= 0.5 * (curve.min(axis=0) + curve.max(axis=0))  # roughly as the mesh is centred
+    lo_c = curve.min(axis=0) - a
+    curve += mesh.bounds[0] - lo_c
+    from scipy.spatial import cKDTree
+
+    d, _ = cKDTree(curve).query(mesh.vertices)
+    assert d == pytest.approx(np.full(len(d), a), abs=0.02)  # a tube of radius a
+    length = np.linalg.norm(np.diff(curve, axis=0), axis=1).sum()
+    assert mesh.volume == pytest.approx(np.pi * a * a * length, rel=0.01)
+    with pytest.raises(MeshError, match="touch itself"):
+        samples.torus_knot(tube=6.0)
+
+
+def test_chess_head() -> None:
+    mesh = samples.chess_head(height=50.0)
+    v = mesh.vertices
+    assert np.ptp(v[:, 2]) == pytest.approx(50.0, abs=1e-6)
+    r = np.linalg.norm(v[:, :2], axis=1)
+    # a solid of revolution about z: a ball of radius 10 on a neck, a knob on top
+    head = (v[:, 2] > 8.0) & (v[:, 2] < 18.0)
+    assert r[head].max() == pytest.approx(10.0, abs=0.05)
+    assert samples.chess_head(height=25.0).volume * 8 == pytest.approx(mesh.volume, rel=0.01)
+    neck = (v[:, 2] > -12.0) & (v[:, 2] < -8.0)
+    assert r[neck].max() < 7.5
+    base = v[:, 2] < -23.0
+    assert r[base].max() == pytest.approx(12.0, abs=0.05)
+    assert mesh.contains([[0.0, 0.0, 23.0]])[0]  # the knob is solid
 
 
 def test_get_with_params_and_errors() -> None:
