@@ -5,13 +5,17 @@ fill policy) and :meth:`Pattern.generate` is a pure function of ``(surface, mask
 returns the placements (:class:`Spec`) it stands for:
 
 ``row`` / ``grid``
-    Geodesic walking from the anchor, one convention (geodesic steps do not commute on
-    curved surfaces): first along ``step_u`` (the spine), then from every spine point along
-    the direction ``step_v`` makes with the spine, transported along it. Elements are
-    oriented by the transported frame. Where the surface (or the region) is a surface of
-    revolution and the row runs within :data:`LOOP_ANGLE` of a parallel, ``loop=True`` rows
-    follow the parallel exactly with ``N = round(C / s)`` elements at equal angles, so the
-    pattern closes with no seam; grid columns then follow the meridian (a geodesic).
+    A lattice grown from the anchor by geodesic steps (:func:`tabby_widget.lattice.grow`),
+    one convention (geodesic steps do not commute on curved surfaces): the anchor's row
+    along ``step_u``, columns along the direction ``step_v`` makes with it, transported;
+    row steps fill in where a column cannot continue. Elements are oriented by the
+    transported frame. Where the lattice meets itself (it wrapped round a closed body,
+    or columns converged) it stops in a seam: no two elements are closer than
+    :data:`SEAM` times the shortest lattice step. Where the surface (or the region) is a
+    surface of revolution and the row runs within :data:`LOOP_ANGLE` of a parallel,
+    ``loop=True`` rows follow the parallel exactly with ``N = round(C / s)`` elements at
+    equal angles, so the pattern closes with no seam; grid columns then follow the
+    meridian (a geodesic walk that stops before its first sample outside the region).
 ``curve``
     Elements along a curve through surface points, spaced by arc length, oriented by the
     tangent; a curve whose ends meet closes with a snapped spacing.
@@ -21,14 +25,11 @@ Fill policy: an element is kept if its centre's face is in the region mask and (
 :func:`boundary_clearance`: the Euclidean distance to the boundary curve, a lower bound on
 the geodesic one, so no kept footprint crosses the boundary; the boundary's KD-tree is
 cached per surface and mask); elements never overlap (nor come closer than ``min_gap``)
-unless the demonstrated spacing itself overlaps; lattice elements whose neighbour spacing
-deviates more than :data:`REGULARITY` from the demonstrated spacing (a lattice that cannot
-stay regular, e.g. towards the poles of a sphere) are dropped.
+unless the demonstrated spacing itself overlaps.
 
-Walks (spine and columns) stop before their first sample outside the region. Each is
-traced in chunks, the first as long as its start's clearance from the boundary suggests,
-each next one (twice as long) on from the last sample with the direction of the traced
-segment there, so no walk is traced far beyond the region.
+Work is capped: :meth:`Pattern.generate` refuses (:class:`PatternError`, with the message
+of :data:`tabby_widget.limits.limits`) a pattern of more than ``max_count`` elements,
+before the work where the region's area or the loop's rings already tell.
 """
 
 from __future__ import annotations
@@ -45,11 +46,13 @@ from scipy.spatial import cKDTree
 from ._checks import number
 from .elements import Element
 from .errors import TabbyError
+from .lattice import grow
+from .limits import Limits, limits
 from .surface import Surface, SurfacePoint
 
 __all__ = [
     "LOOP_ANGLE",
-    "REGULARITY",
+    "SEAM",
     "Pattern",
     "PatternError",
     "Spec",
@@ -59,11 +62,15 @@ __all__ = [
 
 #: A row within this many degrees of a parallel of a surface of revolution closes as a loop.
 LOOP_ANGLE = 15.0
-#: Lattice elements whose neighbour spacing deviates more than this fraction are dropped.
-REGULARITY = 0.05
 #: Rows of a loop grid away from the anchor's row are kept if their snapped spacing is
 #: within this fraction of the demonstrated one.
 LOOP_ROW_TOLERANCE = 0.03
+#: A lattice walk ends at its first sample closer than this fraction of the shortest
+#: lattice step to a sample already laid (it has met the lattice: a seam).
+SEAM = 0.9
+#: A grid whose region holds more than this many times the element limit in lattice cells
+#: is refused before any work; growing stops at this many times the limit.
+_PRECHECK = 1.5
 #: Most elements one pattern generates (a guard against degenerate tiny spacings).
 MAX_ELEMENTS = 20_000
 
@@ -734,24 +741,69 @@ class Pattern:
         return f"{head}{around}, {sp}{prog}"
 
     # ------------------------------------------------------------------ generation
-    def generate(self, surface: Surface, mask: np.ndarray | None = None) -> list[Spec]:
+    def generate(
+        self, surface: Surface, mask: np.ndarray | None = None, max_count: int | None = None
+    ) -> list[Spec]:
         """The placements of this pattern inside the region ``mask`` ((m,) bool, per face).
+
+        Parameters
+        ----------
+        surface : Surface
+        mask : (m,) bool, optional
+          The region, per face; default the whole surface.
+        max_count : int, optional
+          Most elements the pattern may make; default ``tw.limits.max_elements``.
 
         Returns
         -------
         list of Spec
           Ordered by distance (in steps) from the anchor; the anchor first if kept.
+
+        Raises
+        ------
+        PatternError
+          When the pattern would make more than ``max_count`` elements (refused before
+          the work where the region's area already tells, else as soon as it is seen).
         """
         m = _as_mask(surface, mask)
+        cap = limits.max_elements
+        if max_count is not None:
+            cap = _count(max_count, "max_count") or cap
+        self._extra["cap"] = cap
+        budget = self._precheck(surface, m, cap)
+        raw: tuple[Any, ...] | None = None
         if self.kind == "curve":
             raw = self._curve(surface, m)
         else:
-            raw = None
             if self.loop:
                 raw = self._loop(surface, m)
             if raw is None:
-                raw = self._lattice(surface, m)
-        return self._filter(surface, m, *raw)
+                raw = self._grown(surface, m, budget)
+        specs = self._filter(surface, m, *raw)
+        if len(specs) > cap:
+            self._refuse(len(specs))
+        return specs
+
+    def _refuse(self, count: int, more: bool = False) -> None:
+        """Raise the element limit's :class:`PatternError` for ``count`` elements (``more``:
+        at least that many; the work stopped there)."""
+        cap = self._extra.get("cap", limits.max_elements)
+        what = f"this pattern would make {'more than ' if more else ''}{count:,} elements"
+        Limits(max_elements=cap).check("max_elements", count, PatternError, what)
+
+    def _precheck(self, surface: Surface, mask: np.ndarray, cap: int) -> int:
+        """Refuse at once a lattice whose cells alone would far exceed ``cap`` elements in
+        the region's area; return the node budget for growing it."""
+        if self.kind == "grid" and self.step_v is not None:
+            u, v = np.array(self.step_u), np.array(self.step_v)
+            cell = abs(float(u[0] * v[1] - u[1] * v[0]))
+            area = float(surface.face_areas[mask].sum())
+            estimate = area / cell
+            if self.count_u is not None and self.count_v is not None:
+                estimate = min(estimate, self.count_u * self.count_v)
+            if estimate > _PRECHECK * cap:
+                self._refuse(int(estimate))
+        return int(_PRECHECK * cap) + 64
 
     def _base(self, surface: Surface) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Anchor frame at rotation 0, and the anchor element's x axis: x0, y0, n0, ex."""
@@ -768,45 +820,37 @@ class Pattern:
     def _max_steps(self, surface: Surface, spacing: float) -> int:
         return int(min(2.0 * surface.scale / spacing, MAX_ELEMENTS)) + 1
 
-    def _lattice(self, surface: Surface, mask: np.ndarray) -> tuple[Any, ...]:
-        """Geodesic walking: spine along u, then columns along the transported v."""
+    def _grown(self, surface: Surface, mask: np.ndarray, budget: int) -> tuple[Any, ...]:
+        """A lattice grown from the anchor with seams (:func:`~tabby_widget.lattice.grow`)."""
         x0, y0, _n0, _ex = self._base(surface)
         su = np.array(self.step_u)
-        u3 = su[0] * x0 + su[1] * y0
         s_u = float(np.linalg.norm(su))
+        u3 = (su[0] * x0 + su[1] * y0) / s_u
         alpha = math.radians(self.rotation) - _angle2(su)  # element x relative to u
-        bary0 = np.asarray(self.at.bary)
         back, fwd = self._limits(self.count_u, self._max_steps(surface, s_u))
-        p0 = surface.point(self.at)
-        w = _both_ways(surface, [self.at.face], bary0[None], u3[None], s_u, fwd, back, mask)
-        sign = 1 - 2 * w.walk  # the walk is 0 forwards, 1 backwards
-        sp_p = np.concatenate([p0[None], w.points])
-        sp_t = np.concatenate([u3[None] / s_u, sign[:, None] * w.tangents])
-        sp_f = np.concatenate([[self.at.face], w.faces]).astype(np.int64)
-        sp_b = np.concatenate([bary0[None], w.bary])
-        sp_i = np.concatenate([[0], sign * w.step]).astype(np.int64)
-        sp_n = surface.face_normals[sp_f]
-        x_el = _turn(sp_t, sp_n, alpha)
-        ij = np.stack([sp_i, np.zeros_like(sp_i)], axis=1)
-        if self.kind == "row" or self.step_v is None:
-            return sp_p, sp_f, sp_b, x_el, ij, True
-        sv = np.array(self.step_v)
-        s_v = float(np.linalg.norm(sv))
-        phi = _angle2(sv) - _angle2(su)
-        vdir = _turn(sp_t, sp_n, phi)
-        vback, vfwd = self._limits(self.count_v, self._max_steps(surface, s_v))
-        c = _both_ways(surface, sp_f, sp_b, vdir, s_v, vfwd, vback, mask)
-        sign = 1 - 2 * (c.walk % 2)
-        x_c = _turn(sign[:, None] * c.tangents, surface.face_normals[c.faces], alpha - phi)
-        ij_c = np.stack([sp_i[c.walk // 2], sign * c.step], axis=1)
-        return (
-            np.concatenate([sp_p, c.points]),
-            np.concatenate([sp_f, c.faces]),
-            np.concatenate([sp_b, c.bary]),
-            np.concatenate([x_el, x_c]),
-            np.concatenate([ij, ij_c]),
-            True,
+        phi: float | None = None
+        s_v, vback, vfwd = s_u, 0, 0
+        if self.kind == "grid" and self.step_v is not None:
+            sv = np.array(self.step_v)
+            s_v = float(np.linalg.norm(sv))
+            phi = _angle2(sv) - _angle2(su)
+            vback, vfwd = self._limits(self.count_v, self._max_steps(surface, s_v))
+        g = grow(
+            surface,
+            mask,
+            self.at.face,
+            np.asarray(self.at.bary),
+            u3,
+            s_u,
+            phi,
+            s_v,
+            SEAM * self._lattice_min(),
+            (-back, fwd, -vback, vfwd),
+            budget,
+            lambda n: self._refuse(n, more=True),
         )
+        x_el = _turn(g.u, surface.face_normals[g.faces], alpha)
+        return g.points, g.faces, g.bary, x_el, g.ij
 
     def _loop(self, surface: Surface, mask: np.ndarray) -> tuple[Any, ...] | None:
         """Rows along parallels of a surface of revolution, columns along meridians."""
@@ -895,6 +939,8 @@ class Pattern:
         if len(R) == 0:
             return None
         count = nj if self.count_u is None else np.minimum(self.count_u, nj)
+        if count.sum() > _PRECHECK * self._extra.get("cap", limits.max_elements):
+            self._refuse(int(count.sum()))
         whole = (rj == 0) if self.count_u is None else (self.count_u >= nj)
         closed = bool(whole.any())
         row = np.repeat(np.arange(len(R)), count)
@@ -906,13 +952,13 @@ class Pattern:
         x_dir = _rotate_about(rx[row], a, theta)
         # progressions count steps along the row, both ways from the anchor
         kk = np.where(k > nj[row] // 2, k - nj[row], k)
-        return pts, faces, bary, x_dir, np.stack([kk, rj[row]], axis=1), False
+        return pts, faces, bary, x_dir, np.stack([kk, rj[row]], axis=1)
 
     def _curve(self, surface: Surface, mask: np.ndarray) -> tuple[Any, ...]:
         """Elements every ``spacing`` (arc length) along a smooth curve through the points."""
         ctrl = np.array([surface.point(p) for p in self.points])
         s = float(self.spacing)  # type: ignore[arg-type]
-        closed = len(ctrl) > 2 and np.linalg.norm(ctrl[0] - ctrl[-1]) < 0.5 * s
+        closed = bool(len(ctrl) > 2 and np.linalg.norm(ctrl[0] - ctrl[-1]) < 0.5 * s)
         if closed:
             ctrl = ctrl[:-1]
         dense = _catmull_rom(ctrl, closed, s / 8.0)
@@ -924,6 +970,8 @@ class Pattern:
         p_at = surface.point(self.at)
         i0 = int(np.argmin(np.linalg.norm(dense - p_at, axis=1)))
         t0 = float(cum[i0])
+        if total / s > _PRECHECK * self._extra.get("cap", limits.max_elements):
+            self._refuse(math.ceil(total / s))
         if closed:
             n = max(round(total / s), 1)
             s = total / n
@@ -949,7 +997,7 @@ class Pattern:
         alpha = math.atan2(float(np.cross(ta, ex) @ n0), float(ta @ ex))
         x = _turn(tangent[j], nrm, alpha)
         self._extra["closed"] = bool(closed)
-        return pts, faces, bary, x, np.stack([k, 0 * k], axis=1), False
+        return pts, faces, bary, x, np.stack([k, 0 * k], axis=1)
 
     def _filter(
         self,
@@ -960,7 +1008,6 @@ class Pattern:
         bary: np.ndarray,
         x_dir: np.ndarray,
         ij: np.ndarray,
-        check_regular: bool,
     ) -> list[Spec]:
         """Apply the fill policy; record counts for :meth:`label`."""
         faces = np.asarray(faces, dtype=np.int64)
@@ -974,8 +1021,6 @@ class Pattern:
             reach = float(radius.max(initial=0.0))
             clear = boundary_clearance(surface, mask, pts[keep], reach, faces[keep])
             keep[keep] &= clear >= radius[keep]
-        if check_regular and self.kind == "grid" and keep.any():
-            keep &= self._regular(pts, ij, keep)
         # priority: steps from the anchor
         order = np.lexsort((np.abs(ij[:, 1]), np.abs(ij[:, 0]) + np.abs(ij[:, 1])))
         order = order[keep[order]]
@@ -994,37 +1039,6 @@ class Pattern:
         s = self._lattice_min()
         need = 2 * self.element.radius * self.scale + self.min_gap
         return None if s >= need * (1 - 1e-6) else 0.5 * s
-
-    def _regular(self, pts: np.ndarray, ij: np.ndarray, keep: np.ndarray) -> np.ndarray:
-        """(k,) bool: False where a row neighbour's spacing deviates > REGULARITY.
-
-        Of the two elements of such a pair, the one farther from the anchor (in ``|j|``,
-        then ``|i|``) goes. Lattice indices are unique.
-        """
-        s_u = self.spacings[0]
-        ok = np.ones(len(pts), dtype=bool)
-        ij = np.asarray(ij, dtype=np.int64)
-        lo = ij.min(axis=0)
-        width = int(ij[:, 1].max() - lo[1]) + 1
-        key = (ij[:, 0] - lo[0]) * width + (ij[:, 1] - lo[1])
-        order = np.argsort(key, kind="stable")
-        sorted_key = key[order]
-        nxt = key + width  # the index (i + 1, j)
-        pos = np.minimum(np.searchsorted(sorted_key, nxt), len(key) - 1)
-        found = sorted_key[pos] == nxt
-        n = np.flatnonzero(keep & found)
-        m = order[pos[n]]
-        live = keep[m]
-        n, m = n[live], m[live]
-        gap = np.linalg.norm(pts[n] - pts[m], axis=1)
-        bad = np.abs(gap - s_u) / s_u > REGULARITY
-        n, m = n[bad], m[bad]
-        aj, ai = np.abs(ij[n, 1]), np.abs(ij[n, 0])
-        bj, bi = np.abs(ij[m, 1]), np.abs(ij[m, 0])
-        far = (bj > aj) | ((bj == aj) & (bi > ai))
-        ok[m[far]] = False
-        ok[n[~far]] = False
-        return ok
 
 
 def _specs(faces: np.ndarray, bary: np.ndarray, rots: np.ndarray, scales: np.ndarray) -> list[Spec]:

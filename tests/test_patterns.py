@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import json
+import time
 
 import numpy as np
 import pytest
 
 import tabby_widget as tw
 from tabby_widget.patterns import (
+    SEAM,
     Pattern,
     PatternError,
     Spec,
@@ -220,32 +222,95 @@ def test_walk_equals_one_full_trace(cylinder: tw.Surface) -> None:
         assert np.allclose(got, ref, atol=1e-9)
 
 
-def _regular_loop(pat: Pattern, pts: np.ndarray, ij: np.ndarray, keep: np.ndarray) -> np.ndarray:
-    s_u = pat.spacings[0]
-    index = {(int(a), int(b)): n for n, (a, b) in enumerate(ij)}
-    ok = np.ones(len(pts), dtype=bool)
-    for n, (a, b) in enumerate(ij):
-        m = index.get((int(a) + 1, int(b)))
-        if not keep[n] or m is None or not keep[m]:
-            continue
-        if abs(np.linalg.norm(pts[n] - pts[m]) - s_u) / s_u > 0.05:
-            far = (abs(ij[m, 1]), abs(ij[m, 0])) > (abs(b), abs(a))
-            ok[m if far else n] = False
-    return ok
+def test_grown_grid_on_plate_is_the_exact_lattice(plate: tw.Surface) -> None:
+    mask = plate.face_normals[:, 2] > 0.99
+    sp = plate.snap((0.5, 0.25, 1.5))
+    pat = Pattern("grid", EL, sp, step_u=(4.0, 0.0), step_v=(1.0, 3.0))
+    specs = pat.generate(plate, mask)
+    p = centres(plate, specs)
+    # every centre is anchor + i u + j v for whole i, j, each (i, j) once
+    ij = np.linalg.solve(np.array([[4.0, 1.0], [0.0, 3.0]]), (p[:, :2] - [0.5, 0.25]).T).T
+    assert np.abs(ij - np.rint(ij)).max() < 1e-6
+    assert len(np.unique(np.rint(ij), axis=0)) == len(p)
+    # and the lattice fills the top: every lattice point whose footprint fits is there
+    i, j = np.meshgrid(np.arange(-20, 21), np.arange(-20, 21), indexing="ij")
+    q = np.c_[0.5 + 4.0 * i.ravel() + 1.0 * j.ravel(), 0.25 + 3.0 * j.ravel()]
+    inside = (np.abs(q[:, 0]) <= 30 - 1.0) & (np.abs(q[:, 1]) <= 20 - 1.0)
+    assert len(p) == inside.sum()
 
 
-def test_regularity_check_matches_pairwise_rule(plate: tw.Surface) -> None:
-    pat = Pattern("grid", EL, plate.snap((0, 0, 1.5)), step_u=(3.0, 0.0), step_v=(0.0, 3.0))
-    rng = np.random.default_rng(7)
-    i, j = np.meshgrid(np.arange(-6, 7), np.arange(-5, 6), indexing="ij")
-    ij = np.stack([i.ravel(), j.ravel()], axis=1)
-    for _ in range(5):
-        sel = rng.permutation(len(ij))[: len(ij) * 3 // 4]
-        pts = 3.0 * np.c_[ij[sel], np.zeros(len(sel))] + rng.normal(0, 0.12, (len(sel), 3))
-        keep = rng.random(len(sel)) < 0.9
-        assert np.array_equal(
-            pat._regular(pts, ij[sel], keep), _regular_loop(pat, pts, ij[sel], keep)
-        )
+def test_grown_lattice_follows_one_convention() -> None:
+    """On a sphere the anchor's row and column are single geodesics from the anchor, and
+    the other nodes are reached up their columns (steps do not commute there)."""
+    s = tw.Surface(tw.samples.sphere())
+    sp = s.snap((20.0, 0.0, 0.0))
+    x, y, _ = s.tangent_frame(sp)
+    pat = Pattern("grid", EL, sp, step_u=(3.0, 0.0), step_v=(0.0, 3.0))
+    p = centres(s, pat.generate(s))
+    for k in (1, 2, 3, -2):
+        for uv in ([3.0 * k, 0.0], [0.0, 3.0 * k]):
+            want = s.exp_map(sp, x, y, np.array([uv]))[0][0]
+            assert np.linalg.norm(p - want, axis=1).min() < 1e-6
+    # (1, 2) is up the column through (1, 0): the meridian at longitude 3 / R (the row
+    # runs along the equator), 6 mm up; the chart's exp map of (3, 6) is 0.08 mm away
+    r = 20.0
+    up_the_column = r * np.array([np.cos(0.3) * np.cos(0.15), np.cos(0.3) * np.sin(0.15), 0.0])
+    up_the_column[2] = r * np.sin(0.3)
+    assert abs(x @ [0.0, 1.0, 0.0]) > 0.99  # u along the equator, v up the meridian
+    assert np.linalg.norm(p - up_the_column, axis=1).min() < 0.02
+    chart = s.exp_map(sp, x, y, np.array([[3.0, 6.0]]))[0][0]
+    assert np.linalg.norm(chart - up_the_column) > 0.05
+
+
+def _nearest(p: np.ndarray) -> np.ndarray:
+    d = np.linalg.norm(p[:, None] - p[None], axis=2)
+    np.fill_diagonal(d, np.inf)
+    return d.min(axis=1)
+
+
+def test_lattice_stops_in_seams_on_a_closed_body() -> None:
+    s = tw.Surface(tw.samples.sphere())
+    sp = s.snap((20.0, 0.0, 0.0))
+    pat = Pattern("grid", EL, sp, step_u=(4.0, 0.0), step_v=(0.0, -4.0))
+    p = centres(s, pat.generate(s))
+    near = _nearest(p)
+    # it met itself and stopped: nobody closer than SEAM spacings, nobody alone
+    assert near.min() >= SEAM * 4.0 - 1e-9
+    assert near.max() <= 4.0 * (1 + 1e-6)  # every node keeps the neighbour it grew from
+    # and it still covers the ball (lattice cells of 4 x 4 mm over the sphere's area)
+    assert len(p) * 16.0 / s.face_areas.sum() > 0.75
+    # a row round the equator ends where it meets itself: 31 spacings of 4 mm fit into
+    # the 125.6 mm circumference with 1.6 mm to spare, less than SEAM * 4
+    row = Pattern("row", EL, sp, step_u=(4.0, 0.0))
+    q = centres(s, row.generate(s))
+    assert len(q) == 31 and _nearest(q).min() >= SEAM * 4.0 - 1e-9
+    assert np.abs(q[:, 2]).max() < 0.05
+
+
+def test_max_count_caps_the_work(plate: tw.Surface) -> None:
+    mask = plate.face_normals[:, 2] > 0.99
+    sp = plate.snap((0.0, 0.0, 1.5))
+    small = tw.Element.circle(radius=0.1)
+    pat = Pattern("grid", small, sp, step_u=(0.3, 0.0), step_v=(0.0, 0.3))
+    t = time.perf_counter()
+    with pytest.raises(PatternError, match="26,666 elements, over the limit of 10,000"):
+        pat.generate(plate, mask)  # the region's area tells before any work
+    assert time.perf_counter() - t < 0.5
+    n = len(Pattern("grid", EL, sp, step_u=(4.0, 0.0), step_v=(0.0, 4.0)).generate(plate, mask))
+    grid = Pattern("grid", EL, sp, step_u=(4.0, 0.0), step_v=(0.0, 4.0))
+    assert len(grid.generate(plate, mask, max_count=n)) == n
+    with pytest.raises(PatternError, match=f"would make {n} elements, over the limit of {n - 1}"):
+        grid.generate(plate, mask, max_count=n - 1)
+    with tw.limits.override(max_elements=n - 1), pytest.raises(PatternError, match="limits"):
+        grid.generate(plate, mask)
+    # a row has no area to tell: its growth stops once it is well over the limit
+    row = Pattern("row", small, sp, step_u=(0.25, 0.0))
+    with pytest.raises(PatternError, match="would make more than") as err:
+        row.generate(plate, None, max_count=50)
+    laid = int(str(err.value).split("more than ")[1].split(" ")[0])
+    assert 75 < laid < 150  # stopped at 1.5 times the limit, not after 500 steps round
+    with pytest.raises(PatternError, match="max_count"):
+        grid.generate(plate, mask, max_count=0)
 
 
 def test_numbers_validated_like_everywhere_else(plate: tw.Surface) -> None:
