@@ -1,6 +1,10 @@
-"""Benchmark: inference after each demonstration, and filling ~1,000 elements.
+"""Benchmark: inference after each demonstration, and filling ~1,000 elements; then the
+paper's task on the free-form closed bodies.
 
-On a ~100k-face ``cylinder_grip`` (side faces as the region). Times are the median of
+On a ~100k-face ``cylinder_grip`` (side faces as the region); then on the ``blob``,
+``animal`` and ``torus_knot`` samples (the region the first placement infers), infer
+with and without fill and the fill alone for three demonstrations 5 mm apart, with the
+figures the issue asks of the result (count, nearest-neighbour spacing, coverage). Times are the median of
 repeats, warm (the tracer, the region's boundary and axis fit are built once first; the
 cold cost of the first inference on a (surface, mask) is printed too), with ratios
 against a baseline measured in the same run: one 3 mm geodesic trace (potpourri3d) from
@@ -19,6 +23,7 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 import tabby_widget as tw
 from tabby_widget.patterns import Pattern
@@ -112,6 +117,76 @@ def main() -> None:
     print(f"{'case':52s} {'ms':>8s} {'x baseline':>11s}")
     for name, ms in rows:
         print(f"{name:52s} {ms:8.2f} {ms / base:11.0f}")
+    print("\nfree-form bodies, the paper's task (5 mm, r = 1.2 mm):")
+    notes = []
+    for name, ms, figures in freeform(repeat if not args.smoke else 1):
+        print(f"{name:52s} {ms:8.2f} {ms / base:11.0f}")
+        if figures:
+            notes.append(f"  {name.split(':')[0]}: {figures}")
+    print("\n".join(notes))
+
+
+#: Where each free-form body gets its demonstration (a point near it, snapped).
+FREEFORM = {
+    "blob": lambda v: v[np.argmax(v[:, 0])],
+    "animal": lambda v: haunch(v),
+    "torus_knot": lambda v: v[np.argmax(v[:, 0])],
+}
+
+
+def haunch(v: np.ndarray) -> np.ndarray:
+    """The animal's +y haunch: the outermost vertex in +y over the hind leg."""
+    sel = (v[:, 0] < -6) & (v[:, 0] > -16) & (v[:, 2] > -8) & (v[:, 2] < 2)
+    return v[np.flatnonzero(sel)[np.argmax(v[sel, 1])]]
+
+
+def freeform(repeat: int) -> list[tuple[str, float, str]]:
+    """Rows (case, ms, figures) for the paper's task on the free-form bodies."""
+    return [row for name in FREEFORM for row in body_rows(name, repeat)]
+
+
+def body_rows(name: str, repeat: int) -> list[tuple[str, float, str]]:
+    """Infer (no fill, with fill) and fill times on one free-form body, warm."""
+    el = tw.Element.circle(radius=1.2)
+    s = tw.Surface(tw.samples.get(name))
+    design = tw.Design(s)
+    first = design.place(el, at=FREEFORM[name](s.vertices))
+    assert design.region is not None
+    mask = design.region.mask
+    x, y, _ = s.tangent_frame(first.at)
+    right, below = s.exp_map(first.at, x, y, np.array([[5.0, 0.0], [0.0, -5.0]]))[0]
+    demos = [
+        placement(s, 1, s.point(first.at), el),
+        placement(s, 2, right, el),
+        placement(s, 3, below, el),
+    ]
+    best = infer(s, demos, mask)[0]
+    pat = best.pattern
+    specs = pat.generate(s, mask)
+    c = s.points(np.array([q.at.face for q in specs]), np.array([q.at.bary for q in specs]))
+    nn = cKDTree(c).query(c, k=2)[0][:, 1] / 5.0 - 1.0
+    cover = len(c) * 25.0 / float(s.face_areas[mask].sum())
+    figures = (
+        f"{best.label}: {len(c)} elements, median |nn - s| {100 * np.median(np.abs(nn)):.1f}%,"
+        f" {100 * np.mean(np.abs(nn) <= 0.1):.0f}% within 10%, cells cover {100 * cover:.0f}%"
+    )
+    return [
+        (
+            f"{name}: infer, 3 placements, no fill",
+            median_ms(lambda: infer(s, demos, mask, fill=False), repeat),
+            "",
+        ),
+        (
+            f"{name}: infer, 3 placements, with fill",
+            median_ms(lambda: infer(s, demos, mask), repeat),
+            figures,
+        ),
+        (
+            f"{name}: fill the grid ({len(specs)} elements)",
+            median_ms(lambda: pat.generate(s, mask), repeat),
+            "",
+        ),
+    ]
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -248,7 +248,7 @@ def _candidates(
     lens = np.linalg.norm(steps, axis=1)
     if lens.min() < SAME_SPOT * size or not np.all(np.isfinite(uv_a)):
         return []
-    base = {"element": el, "at": d0.at, "rotation": d0.rotation, "scale": d0.scale}
+    base: dict[str, Any] = {"element": el, "at": d0.at, "rotation": d0.rotation, "scale": d0.scale}
     rots = np.array([d.rotation for d in demos])
     rots = rots[0] + np.array([_wrap(r - rots[0]) for r in rots])
     scales = np.array([d.scale for d in demos])
