@@ -65,11 +65,12 @@ LOOP_ANGLE = 15.0
 #: Rows of a loop grid away from the anchor's row are kept if their snapped spacing is
 #: within this fraction of the demonstrated one.
 LOOP_ROW_TOLERANCE = 0.03
-#: A lattice walk ends at its first sample closer than this fraction of the shortest
-#: lattice step to a sample already laid (it has met the lattice: a seam).
+#: A lattice node is not laid where it would come closer than this fraction of the
+#: shortest lattice step to a node already laid (the lattice has met itself: a seam).
 SEAM = 0.9
-#: A grid whose region holds more than this many times the element limit in lattice cells
-#: is refused before any work; growing stops at this many times the limit.
+#: A pattern whose region (grids), rings (loops) or length (curves) already tell of more
+#: than this many times the element limit is refused before the work; a growing lattice
+#: stops once it has laid that many nodes.
 _PRECHECK = 1.5
 #: Most elements one pattern generates (a guard against degenerate tiny spacings).
 MAX_ELEMENTS = 20_000
@@ -521,6 +522,20 @@ def _pair(value: Any, name: str) -> tuple[float, float]:
     return a, b
 
 
+def _whole(value: Any, name: str) -> int:
+    """``value`` as a positive whole number, or :class:`PatternError` naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise PatternError(f"{name} must be a positive whole number, got {value!r}")
+    return int(value)
+
+
+def _refuse(count: int, cap: int, more: bool = False) -> None:
+    """Raise the element limit's :class:`PatternError` if ``count`` elements exceed ``cap``
+    (``more``: at least that many, the work stopped there)."""
+    what = f"this pattern would make {'more than ' if more else ''}{count:,} elements"
+    Limits(max_elements=cap).check("max_elements", count, PatternError, what)
+
+
 def _count(value: Any, name: str) -> int | None:
     if value is None:
         return None
@@ -766,34 +781,23 @@ class Pattern:
           the work where the region's area already tells, else as soon as it is seen).
         """
         m = _as_mask(surface, mask)
-        cap = limits.max_elements
-        if max_count is not None:
-            cap = _count(max_count, "max_count") or cap
-        self._extra["cap"] = cap
-        budget = self._precheck(surface, m, cap)
+        cap = limits.max_elements if max_count is None else _whole(max_count, "max_count")
+        self._precheck(surface, m, cap)
         raw: tuple[Any, ...] | None = None
         if self.kind == "curve":
-            raw = self._curve(surface, m)
+            raw = self._curve(surface, m, cap)
         else:
             if self.loop:
-                raw = self._loop(surface, m)
+                raw = self._loop(surface, m, cap)
             if raw is None:
-                raw = self._grown(surface, m, budget)
+                raw = self._grown(surface, m, cap)
         specs = self._filter(surface, m, *raw)
-        if len(specs) > cap:
-            self._refuse(len(specs))
+        _refuse(len(specs), cap)
         return specs
 
-    def _refuse(self, count: int, more: bool = False) -> None:
-        """Raise the element limit's :class:`PatternError` for ``count`` elements (``more``:
-        at least that many; the work stopped there)."""
-        cap = self._extra.get("cap", limits.max_elements)
-        what = f"this pattern would make {'more than ' if more else ''}{count:,} elements"
-        Limits(max_elements=cap).check("max_elements", count, PatternError, what)
-
-    def _precheck(self, surface: Surface, mask: np.ndarray, cap: int) -> int:
-        """Refuse at once a lattice whose cells alone would far exceed ``cap`` elements in
-        the region's area; return the node budget for growing it."""
+    def _precheck(self, surface: Surface, mask: np.ndarray, cap: int) -> None:
+        """Refuse at once a grid whose lattice cells alone would far exceed ``cap``
+        elements in the region's area."""
         if self.kind == "grid" and self.step_v is not None:
             u, v = np.array(self.step_u), np.array(self.step_v)
             cell = abs(float(u[0] * v[1] - u[1] * v[0]))
@@ -802,8 +806,7 @@ class Pattern:
             if self.count_u is not None and self.count_v is not None:
                 estimate = min(estimate, self.count_u * self.count_v)
             if estimate > _PRECHECK * cap:
-                self._refuse(int(estimate))
-        return int(_PRECHECK * cap) + 64
+                _refuse(int(estimate), cap)
 
     def _base(self, surface: Surface) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Anchor frame at rotation 0, and the anchor element's x axis: x0, y0, n0, ex."""
@@ -820,7 +823,7 @@ class Pattern:
     def _max_steps(self, surface: Surface, spacing: float) -> int:
         return int(min(2.0 * surface.scale / spacing, MAX_ELEMENTS)) + 1
 
-    def _grown(self, surface: Surface, mask: np.ndarray, budget: int) -> tuple[Any, ...]:
+    def _grown(self, surface: Surface, mask: np.ndarray, cap: int) -> tuple[Any, ...]:
         """A lattice grown from the anchor with seams (:func:`~tabby_widget.lattice.grow`)."""
         x0, y0, _n0, _ex = self._base(surface)
         su = np.array(self.step_u)
@@ -846,13 +849,13 @@ class Pattern:
             s_v,
             SEAM * self._lattice_min(),
             (-back, fwd, -vback, vfwd),
-            budget,
-            lambda n: self._refuse(n, more=True),
+            int(_PRECHECK * cap) + 64,
+            lambda n: _refuse(n, cap, more=True),
         )
         x_el = _turn(g.u, surface.face_normals[g.faces], alpha)
         return g.points, g.faces, g.bary, x_el, g.ij
 
-    def _loop(self, surface: Surface, mask: np.ndarray) -> tuple[Any, ...] | None:
+    def _loop(self, surface: Surface, mask: np.ndarray, cap: int) -> tuple[Any, ...] | None:
         """Rows along parallels of a surface of revolution, columns along meridians."""
         axis = revolution_axis(surface, mask)
         if axis is None:
@@ -939,8 +942,8 @@ class Pattern:
         if len(R) == 0:
             return None
         count = nj if self.count_u is None else np.minimum(self.count_u, nj)
-        if count.sum() > _PRECHECK * self._extra.get("cap", limits.max_elements):
-            self._refuse(int(count.sum()))
+        if count.sum() > _PRECHECK * cap:
+            _refuse(int(count.sum()), cap)
         whole = (rj == 0) if self.count_u is None else (self.count_u >= nj)
         closed = bool(whole.any())
         row = np.repeat(np.arange(len(R)), count)
@@ -954,7 +957,7 @@ class Pattern:
         kk = np.where(k > nj[row] // 2, k - nj[row], k)
         return pts, faces, bary, x_dir, np.stack([kk, rj[row]], axis=1)
 
-    def _curve(self, surface: Surface, mask: np.ndarray) -> tuple[Any, ...]:
+    def _curve(self, surface: Surface, mask: np.ndarray, cap: int) -> tuple[Any, ...]:
         """Elements every ``spacing`` (arc length) along a smooth curve through the points."""
         ctrl = np.array([surface.point(p) for p in self.points])
         s = float(self.spacing)  # type: ignore[arg-type]
@@ -970,8 +973,8 @@ class Pattern:
         p_at = surface.point(self.at)
         i0 = int(np.argmin(np.linalg.norm(dense - p_at, axis=1)))
         t0 = float(cum[i0])
-        if total / s > _PRECHECK * self._extra.get("cap", limits.max_elements):
-            self._refuse(math.ceil(total / s))
+        if total / s > _PRECHECK * cap:
+            _refuse(math.ceil(total / s), cap)
         if closed:
             n = max(round(total / s), 1)
             s = total / n
