@@ -15,17 +15,18 @@ returns the placements (:class:`Spec`) it stands for:
     surface of revolution and the row runs within :data:`LOOP_ANGLE` of a parallel,
     ``loop=True`` rows follow the parallel exactly with ``N = round(C / s)`` elements at
     equal angles, so the pattern closes with no seam; grid columns then follow the
-    meridian (a geodesic walk that stops before its first sample outside the region).
+    meridian (a geodesic walk, :func:`tabby_widget.walks.walks`, that stops before its
+    first sample outside the region).
 ``curve``
     Elements along a curve through surface points, spaced by arc length, oriented by the
     tangent; a curve whose ends meet closes with a snapped spacing.
 
-Fill policy: an element is kept if its centre's face is in the region mask and (``fill=
-'drop'``) its centre is at least ``radius * scale`` from the region boundary (measured by
-:func:`boundary_clearance`: the Euclidean distance to the boundary curve, a lower bound on
-the geodesic one, so no kept footprint crosses the boundary; the boundary's KD-tree is
-cached per surface and mask); elements never overlap (nor come closer than ``min_gap``)
-unless the demonstrated spacing itself overlaps.
+Fill policy (:mod:`tabby_widget.fill`): an element is kept if its centre's face is in
+the region mask and (``fill='drop'``) its centre is at least ``radius * scale`` from the
+region boundary (measured by :func:`boundary_clearance`: the Euclidean distance to the
+boundary curve, a lower bound on the geodesic one, so no kept footprint crosses the
+boundary); elements never overlap (nor come closer than ``min_gap``) unless the
+demonstrated spacing itself overlaps.
 
 Work is capped: :meth:`Pattern.generate` refuses (:class:`PatternError`, with the message
 of :data:`tabby_widget.limits.limits`) a pattern of more than ``max_count`` elements,
@@ -34,21 +35,20 @@ before the work where the region's area or the loop's rings already tell.
 
 from __future__ import annotations
 
-import hashlib
 import math
-import weakref
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ._checks import number
 from .elements import Element
 from .errors import TabbyError
+from .fill import boundary_clearance, cache, digest, no_overlap
 from .lattice import grow
 from .limits import Limits, limits
 from .surface import Surface, SurfacePoint
+from .walks import both_ways
 
 __all__ = [
     "LOOP_ANGLE",
@@ -72,8 +72,8 @@ SEAM = 0.9
 #: than this many times the element limit is refused before the work; a growing lattice
 #: stops once it has laid that many nodes.
 _PRECHECK = 1.5
-#: Most elements one pattern generates (a guard against degenerate tiny spacings).
-MAX_ELEMENTS = 20_000
+#: Most steps one walk takes (a guard against degenerate tiny spacings).
+MAX_STEPS = 20_000
 
 KINDS = ("row", "grid", "curve")
 FILLS = ("drop", "clip")
@@ -100,22 +100,6 @@ class Spec:
     scale: float
 
 
-# ---------------------------------------------------------------------- caches
-_CACHE: weakref.WeakKeyDictionary[Surface, dict[Any, Any]] = weakref.WeakKeyDictionary()
-
-
-def _cache(surface: Surface) -> dict[Any, Any]:
-    c = _CACHE.get(surface)
-    if c is None:
-        c = {}
-        _CACHE[surface] = c
-    return c
-
-
-def _digest(mask: np.ndarray) -> str:
-    return hashlib.blake2b(np.packbits(mask).tobytes(), digest_size=16).hexdigest()
-
-
 def _as_mask(surface: Surface, mask: Any) -> np.ndarray:
     if mask is None:
         return np.ones(len(surface.faces), dtype=bool)
@@ -128,137 +112,6 @@ def _as_mask(surface: Surface, mask: Any) -> np.ndarray:
     return m
 
 
-@dataclass(frozen=True)
-class _Boundary:
-    """A region's boundary segments and a KD-tree over samples along them."""
-
-    tree: cKDTree
-    sample_segment: np.ndarray  # (s,) segment of each sample
-    start: np.ndarray  # (k, 3) segment starts
-    delta: np.ndarray  # (k, 3) segment vectors
-    length2: np.ndarray  # (k,) squared segment lengths
-    spacing: float  # largest sample spacing along a segment
-    face_bound: np.ndarray  # (m,) lower bound per face (filled lazily, nan = not yet)
-
-
-def _boundary(surface: Surface, mask: np.ndarray) -> _Boundary | None:
-    """The region's boundary as segments with a KD-tree over samples along them, or None.
-
-    The boundary is every edge shared by a face inside and a face outside the mask, plus
-    vertices where inside and outside faces meet only at a corner. Cached per (surface,
-    mask); None when the region has no boundary (the whole of a closed surface).
-    """
-    cache = _cache(surface)
-    key = ("boundary", _digest(mask))
-    if key in cache:
-        return cache[key]
-    f = surface.faces
-    nv = len(surface.vertices)
-    inside = np.zeros(nv, dtype=bool)
-    outside = np.zeros(nv, dtype=bool)
-    inside[f[mask].ravel()] = True
-    outside[f[~mask].ravel()] = True
-    on = inside & outside
-    result = None
-    if on.any():
-        near = on[f].sum(axis=1) >= 2  # only these faces can have a boundary edge
-
-        def edge_keys(faces: np.ndarray) -> np.ndarray:
-            e = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-            e = np.sort(e[on[e].all(axis=1)], axis=1)
-            return np.unique(e[:, 0].astype(np.int64) * nv + e[:, 1])
-
-        keys = np.intersect1d(edge_keys(f[near & mask]), edge_keys(f[near & ~mask]), True)
-        ea, eb = keys // nv, keys % nv
-        corner = np.setdiff1d(np.flatnonzero(on), np.r_[ea, eb])
-        ea, eb = np.r_[ea, corner], np.r_[eb, corner]
-        a = surface.vertices[ea]
-        d = surface.vertices[eb] - a
-        ln = np.sqrt((d * d).sum(axis=1))
-        pos = ln[ln > 0]
-        delta = 0.5 * float(np.median(pos)) if len(pos) else 1e-3 * surface.scale
-        k = np.maximum(np.ceil(ln / delta).astype(np.int64), 1)
-        seg = np.repeat(np.arange(len(a)), k + 1)
-        start = np.cumsum(k + 1) - (k + 1)
-        frac = (np.arange(len(seg)) - start[seg]) / k[seg]
-        samples = a[seg] + frac[:, None] * d[seg]
-        result = _Boundary(
-            cKDTree(samples), seg, a, d, (d * d).sum(axis=1), delta, np.full(len(f), np.nan)
-        )
-    cache[key] = result
-    return result
-
-
-#: Nearest boundary samples examined per point by :func:`boundary_clearance`.
-_NEIGHBOURS = 16
-
-
-def boundary_clearance(
-    surface: Surface,
-    mask: np.ndarray,
-    points: np.ndarray,
-    upto: float = np.inf,
-    faces: np.ndarray | None = None,
-) -> np.ndarray:
-    """(k,) lower bound on the geodesic distance of ``points (k, 3)`` to the region boundary,
-    capped at ``upto``.
-
-    The Euclidean distance to the boundary curve, which no path on the surface can beat,
-    so a footprint of geodesic radius up to this value never crosses the boundary (where
-    the surface folds back within that radius it is conservative). Exact (point to
-    boundary segments) wherever the nearest samples along the boundary prove it, else the
-    distance to the nearest sample less half the sample spacing. ``inf`` everywhere when
-    the region has no boundary. A finite ``upto`` makes far points cheap (KD-tree queries
-    are slow when many samples are nearly equidistant, e.g. from a cylinder's rims), and
-    with the points' ``faces`` a bound per face (cached) settles most points at once.
-    """
-    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    b = _boundary(surface, mask)
-    if b is None:
-        return np.full(len(p), np.inf)
-    if faces is None or not np.isfinite(upto) or len(p) == 0:
-        return _clearance(b, p, upto)
-    faces = np.asarray(faces, dtype=np.int64)
-    bound = b.face_bound[faces]
-    new = np.unique(faces[np.isnan(bound)])
-    if len(new):
-        tri = surface.vertices[surface.faces[new]]
-        centre = tri.mean(axis=1)
-        reach = np.sqrt(((tri - centre[:, None]) ** 2).sum(axis=2)).max(axis=1)
-        cap = max(2.0 * upto, 0.05 * surface.scale)
-        b.face_bound[new] = _clearance(b, centre, cap) - reach
-        bound = b.face_bound[faces]
-    out = np.full(len(p), float(upto))
-    todo = np.flatnonzero(bound < upto)
-    out[todo] = _clearance(b, p[todo], upto)
-    return out
-
-
-def _clearance(b: _Boundary, p: np.ndarray, upto: float) -> np.ndarray:
-    """:func:`boundary_clearance` of points ``p (k, 3)`` from the boundary ``b``."""
-    half = 0.5 * b.spacing
-    d1, _ = b.tree.query(p, distance_upper_bound=upto + half)
-    out = np.minimum(np.maximum(d1 - half, 0.0), upto)
-    near = np.flatnonzero(d1 - half < upto)
-    if len(near) == 0:
-        return out
-    q = p[near]
-    k = min(_NEIGHBOURS, b.tree.n)
-    dist, idx = b.tree.query(q, k=k)
-    dist, idx = dist.reshape(len(q), k), idx.reshape(len(q), k)
-    seg = b.sample_segment[idx]  # (n, k)
-    a, d, l2 = b.start[seg], b.delta[seg], b.length2[seg]
-    w = q[:, None, :] - a
-    t = np.clip(np.einsum("nkc,nkc->nk", w, d) / np.maximum(l2, 1e-300), 0.0, 1.0)
-    r = w - t[..., None] * d
-    exact = np.sqrt(np.einsum("nkc,nkc->nk", r, r).min(axis=1))
-    # the nearest segment has a sample within spacing/2 of its nearest point: if that
-    # is closer than the k-th sample, the nearest segment was among those examined
-    proven = (dist[:, -1] > exact + half) | (k == b.tree.n)
-    out[near[proven]] = np.minimum(exact[proven], upto)
-    return out
-
-
 def revolution_axis(surface: Surface, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """The axis of revolution of the region, as ``(centre (3,), direction (3,))``, or None.
 
@@ -268,11 +121,11 @@ def revolution_axis(surface: Surface, mask: np.ndarray) -> tuple[np.ndarray, np.
     Faces whose normals are parallel to the axis (flat caps) carry no information and are
     ignored. Cached per (surface, mask).
     """
-    cache = _cache(surface)
-    key = ("axis", _digest(mask))
-    if key in cache:
-        return cache[key]
-    cache[key] = result = _fit_axis(surface, mask)
+    store = cache(surface)
+    key = ("axis", digest(mask))
+    if key in store:
+        return store[key]
+    store[key] = result = _fit_axis(surface, mask)
     return result
 
 
@@ -359,156 +212,6 @@ def _rotation_of(surface: Surface, faces: np.ndarray, x_dir: np.ndarray) -> np.n
 
 def _angle2(a: tuple[float, float] | np.ndarray) -> float:
     return math.atan2(a[1], a[0])
-
-
-_NO_LIMIT = 2**63 - 1
-#: A walk is first traced for its start's clearance from the boundary (at most this many
-#: steps), then for twice as many steps while it stays inside.
-_GUESS_STEPS = 32
-
-
-@dataclass(frozen=True)
-class _Samples:
-    """Samples of several walks, ordered by walk then step."""
-
-    points: np.ndarray  # (k, 3)
-    tangents: np.ndarray  # (k, 3) unit, along the walk
-    faces: np.ndarray  # (k,)
-    bary: np.ndarray  # (k, 3)
-    walk: np.ndarray  # (k,) index of the walk
-    step: np.ndarray  # (k,) 1, 2, ... along it
-
-
-def _polyline_samples(
-    polys: list[np.ndarray], spacing: float, counts: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Points at arc lengths ``spacing * (1..counts[w])`` along every polyline ``polys[w]``.
-
-    Returns
-    -------
-    points (k, 3), unit tangents (k, 3), walk (k,), step (k,)
-      Ordered by polyline then step; a polyline shorter than its count has fewer samples.
-    """
-    sizes = np.array([len(p) for p in polys], dtype=np.int64)
-    allp = np.concatenate(polys)
-    owner = np.repeat(np.arange(len(polys)), sizes)
-    seg = allp[1:] - allp[:-1]
-    ln = np.sqrt((seg * seg).sum(axis=1))
-    keep = (ln > 1e-12) & (owner[1:] == owner[:-1])
-    seg, ln, start, owner = seg[keep], ln[keep], allp[:-1][keep], owner[:-1][keep]
-    nseg = np.bincount(owner, minlength=len(polys))
-    first = np.cumsum(nseg) - nseg
-    cum = np.cumsum(ln) - ln  # arc length at each segment's start, over all polylines
-    total = np.bincount(owner, weights=ln, minlength=len(polys))
-    want = np.where(nseg > 0, counts, 0)
-    walk = np.repeat(np.arange(len(polys)), want)
-    step = np.arange(len(walk)) - np.repeat(np.cumsum(want) - want, want) + 1
-    t = spacing * step
-    ok = t <= total[walk] * (1 + 1e-9)
-    walk, step, t = walk[ok], step[ok], t[ok]
-    if len(t) == 0:
-        return np.zeros((0, 3)), np.zeros((0, 3)), walk, step
-    base = cum[first[walk]]
-    i = np.searchsorted(cum, base + t, side="right") - 1
-    i = np.clip(i, first[walk], first[walk] + nseg[walk] - 1)
-    frac = ((t - (cum[i] - base)) / ln[i])[:, None]
-    return start[i] + frac * seg[i], seg[i] / ln[i][:, None], walk, step
-
-
-def _walks(
-    surface: Surface,
-    faces: np.ndarray,
-    bary: np.ndarray,
-    directions: np.ndarray,
-    spacing: float,
-    limits: np.ndarray,
-    mask: np.ndarray,
-) -> _Samples:
-    """Samples every ``spacing`` along the geodesics leaving ``(faces[w], bary[w])`` in
-    ``directions[w]``, at most ``limits[w]`` of them, stopping before the first sample whose
-    face is outside ``mask``.
-
-    Each geodesic is traced in chunks: first for the steps its start's clearance from the
-    region boundary suggests (a couple more), then on from its last sample, with the
-    direction of the traced segment there, for twice as many steps each time, while it is
-    still inside.
-    """
-    limits = np.asarray(limits, dtype=np.int64)
-    unit = directions / np.linalg.norm(directions, axis=1, keepdims=True)
-    face = np.asarray(faces, dtype=np.int64).copy()
-    bary = np.array(bary, dtype=np.float64)
-    starts = surface.points(face, bary)
-    clear = boundary_clearance(surface, mask, starts, _GUESS_STEPS * spacing, face)
-    chunk = np.minimum(np.floor(clear / spacing) + 2, limits).astype(np.int64)
-    done_steps = np.zeros(len(face), dtype=np.int64)
-    trace = surface.tracer.bound_tracer.trace_geodesic_from_face
-    active = np.flatnonzero(limits > 0)
-    parts: list[tuple[np.ndarray, ...]] = []
-    while len(active):
-        n = chunk[active]
-        polys = [
-            np.asarray(
-                trace(int(face[w]), bary[w], unit[w] * (spacing * (chunk[w] + 0.5)), _NO_LIMIT)
-            )
-            for w in active
-        ]
-        pts, tan, local, step = _polyline_samples(polys, spacing, n)
-        pts, fcs, bar = surface.closest(pts)
-        out = ~mask[fcs]
-        first_out = np.full(len(active), _NO_LIMIT, dtype=np.int64)
-        np.minimum.at(first_out, local[out], step[out])
-        got = np.bincount(local, minlength=len(active))
-        take = step < first_out[local]
-        parts.append(
-            (
-                pts[take],
-                tan[take],
-                fcs[take],
-                bar[take],
-                active[local[take]],
-                done_steps[active[local[take]]] + step[take],
-            )
-        )
-        done_steps[active] += got
-        more = (first_out == _NO_LIMIT) & (got == n) & (done_steps[active] < limits[active])
-        # carry on from each walk's last sample
-        last = np.flatnonzero(np.r_[local[1:] != local[:-1], True]) if len(local) else local
-        cont = active[more]
-        sel = last[more[local[last]]] if len(last) else last
-        face[cont], bary[cont], unit[cont] = fcs[sel], bar[sel], tan[sel]
-        chunk[cont] = np.minimum(2 * chunk[cont], limits[cont] - done_steps[cont])
-        active = cont
-    if not parts:
-        z = np.zeros((0, 3))
-        e = np.zeros(0, dtype=np.int64)
-        return _Samples(z, z, e, z, e, e)
-    cat = [np.concatenate(c) for c in zip(*parts, strict=True)]
-    order = np.lexsort((cat[5], cat[4]))
-    return _Samples(*(c[order] for c in cat))
-
-
-def _both_ways(
-    surface: Surface,
-    faces: Any,
-    bary: np.ndarray,
-    directions: np.ndarray,
-    spacing: float,
-    forwards: int,
-    backwards: int,
-    mask: np.ndarray,
-) -> _Samples:
-    """:func:`_walks` from every start along ``directions`` (walk ``2k``, up to
-    ``forwards`` steps) and against them (walk ``2k + 1``, up to ``backwards``)."""
-    k = len(directions)
-    return _walks(
-        surface,
-        np.repeat(np.asarray(faces, dtype=np.int64), 2),
-        np.repeat(bary, 2, axis=0),
-        np.stack([directions, -directions], axis=1).reshape(2 * k, 3),
-        spacing,
-        np.tile([forwards, backwards], k),
-        mask,
-    )
 
 
 # ---------------------------------------------------------------------- the pattern
@@ -821,7 +524,7 @@ class Pattern:
         return 0, count - 1
 
     def _max_steps(self, surface: Surface, spacing: float) -> int:
-        return int(min(2.0 * surface.scale / spacing, MAX_ELEMENTS)) + 1
+        return int(min(2.0 * surface.scale / spacing, MAX_STEPS)) + 1
 
     def _grown(self, surface: Surface, mask: np.ndarray, cap: int) -> tuple[Any, ...]:
         """A lattice grown from the anchor with seams (:func:`~tabby_widget.lattice.grow`)."""
@@ -903,7 +606,7 @@ class Pattern:
             back, fwd = self._limits(self.count_v, self._max_steps(surface, abs(vm)))
             bary0 = np.asarray(self.at.bary)
             d = m_dir * math.copysign(1.0, vm)
-            w = _both_ways(surface, [self.at.face], bary0[None], d[None], abs(vm), fwd, back, mask)
+            w = both_ways(surface, [self.at.face], bary0[None], d[None], abs(vm), fwd, back, mask)
             for way in (0, 1):
                 sel = w.walk == way
                 sgn = 1 - 2 * way
@@ -1027,7 +730,7 @@ class Pattern:
         # priority: steps from the anchor
         order = np.lexsort((np.abs(ij[:, 1]), np.abs(ij[:, 0]) + np.abs(ij[:, 1])))
         order = order[keep[order]]
-        kept = _no_overlap(pts[order], radius[order], self.min_gap, self._overlap_limit())
+        kept = no_overlap(pts[order], radius[order], self.min_gap, self._overlap_limit())
         sel = order[kept]
         sel = sel[np.lexsort((np.abs(ij[sel, 1]), np.abs(ij[sel, 0]) + np.abs(ij[sel, 1])))]
         self._extra["count"] = len(sel)
@@ -1074,33 +777,6 @@ def _specs(faces: np.ndarray, bary: np.ndarray, rots: np.ndarray, scales: np.nda
         fields["at"], fields["rotation"], fields["scale"] = sp, r, k
         out.append(spec)
     return out
-
-
-def _no_overlap(pts: np.ndarray, radius: np.ndarray, gap: float, dup: float | None) -> np.ndarray:
-    """Greedy (in the given order) selection of points whose footprints stay apart.
-
-    Two elements conflict when their centres are closer than ``r_a + r_b + gap``, or, if
-    ``dup`` is given (the demonstration overlaps), closer than ``dup``.
-    """
-    n = len(pts)
-    if n < 2:
-        return np.ones(n, dtype=bool)
-    tree = cKDTree(pts)
-    reach = dup if dup is not None else 2 * float(radius.max()) + gap
-    pairs = tree.query_pairs(reach * (1 - 1e-9), output_type="ndarray")
-    if len(pairs) == 0:
-        return np.ones(n, dtype=bool)
-    if dup is None:
-        d = np.linalg.norm(pts[pairs[:, 0]] - pts[pairs[:, 1]], axis=1)
-        lim = (radius[pairs[:, 0]] + radius[pairs[:, 1]] + gap) * (1 - 1e-6)
-        pairs = pairs[d < lim]
-    keep = np.ones(n, dtype=bool)
-    pairs = np.sort(pairs, axis=1)
-    pairs = pairs[np.argsort(pairs[:, 0], kind="stable")]
-    for a, b in pairs:
-        if keep[a]:
-            keep[b] = False
-    return keep
 
 
 def _catmull_rom(ctrl: np.ndarray, closed: bool, step: float) -> np.ndarray:

@@ -14,11 +14,10 @@ from tabby_widget.patterns import (
     Pattern,
     PatternError,
     Spec,
-    _polyline_samples,
-    _walks,
     boundary_clearance,
     revolution_axis,
 )
+from tabby_widget.walks import polyline_samples, walks
 
 EL = tw.Element.circle(radius=1.0)
 
@@ -210,10 +209,10 @@ def test_walk_equals_one_full_trace(cylinder: tw.Surface) -> None:
     x, y, _ = cylinder.tangent_frame(sp)
     dirs = np.array([np.cos(a) * x + np.sin(a) * y for a in (0.4, 1.3, 2.0, -1.1)])
     n, s = 60, 2.7
-    w = _walks(cylinder, np.full(4, sp.face), np.tile(sp.bary, (4, 1)), dirs, s, [n] * 4, side)
+    w = walks(cylinder, np.full(4, sp.face), np.tile(sp.bary, (4, 1)), dirs, s, [n] * 4, side)
     for k, d in enumerate(dirs):
         poly = np.asarray(cylinder.tracer.trace_geodesic_from_face(sp.face, sp.bary, d * s * n))
-        ref, _, _, _ = _polyline_samples([poly], s, np.array([n]))
+        ref, _, _, _ = polyline_samples([poly], s, np.array([n]))
         ref, faces, _ = cylinder.closest(ref)
         out = np.flatnonzero(~side[faces])
         ref = ref[: out[0]] if len(out) else ref
