@@ -387,30 +387,37 @@ def animal(scale: float = 1.0, resolution: float = 0.9) -> trimesh.Trimesh:
     """
     k = number(scale, "scale", MeshError)
     h = number(resolution, "resolution", MeshError)
-    lo = np.array([-25.0, -15.0, -17.0]) * k
-    hi = np.array([28.0, 15.0, 33.0]) * k
+    lo = np.array([-24.0, -14.5, -16.5]) * k  # the body's box and 1 mm or more
+    hi = np.array([27.5, 14.5, 32.0]) * k
     # the level set samples a body-centred cubic grid: the corners of cells of
     # ``step`` and their centres; tabulate the field on the half-step grid once
     n = np.floor((hi - lo) / h + 1.0)
     step = (hi - lo) / (n - 1)
-    shape = [2 * int(c) + 1 for c in n]  # half steps, from -1 to 2 n - 1
-    idx = np.stack(np.meshgrid(*[np.arange(c) for c in shape], indexing="ij"), -1)
-    idx = idx.reshape(-1, 3)
-    bcc = (idx[:, 0] % 2 == idx[:, 1] % 2) & (idx[:, 1] % 2 == idx[:, 2] % 2)
-    table = np.full(len(idx), np.nan)
-    table[bcc] = _animal_field((lo + 0.5 * step * (idx[bcc] - 1)) / k) * k
+    # half-step indices 0 .. 2 n: cell corners at the odd ones, centres at the even ones
+    # (the centres reach half a step beyond the bounds)
+    shape = [2 * int(c) + 1 for c in n]
+    table = np.full(shape, np.nan)
+    for first in (1, 0):
+        axes = [lo[a] + 0.5 * step[a] * (np.arange(first, shape[a], 2) - 1) for a in range(3)]
+        grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+        part = table[first::2, first::2, first::2]
+        part[...] = _animal_field(grid.reshape(-1, 3) / k).reshape(part.shape) * k
+    table = table.reshape(-1)
     values = table.tolist()
     x0, y0, z0 = (float(c) for c in lo)
     ix, iy, iz = (float(c) for c in 2.0 / step)
-    ny, nz = shape[1], shape[2]
-    size = len(values)
+    nx, ny, nz = shape
 
     def sdf(x: float, y: float, z: float) -> float:
         fi, fj, fk = (x - x0) * ix + 1.0, (y - y0) * iy + 1.0, (z - z0) * iz + 1.0
         i, j, m = int(fi + 0.5), int(fj + 0.5), int(fk + 0.5)
-        flat = (i * ny + j) * nz + m
-        if abs(fi - i) + abs(fj - j) + abs(fk - m) < 1e-6 and 0 <= flat < size:
-            v = values[flat]
+        if (
+            abs(fi - i) + abs(fj - j) + abs(fk - m) < 1e-6
+            and 0 <= i < nx
+            and 0 <= j < ny
+            and 0 <= m < nz
+        ):
+            v = values[(i * ny + j) * nz + m]
             if v == v:  # tabulated (not nan)
                 return v
         return float(_animal_field(np.array([[x, y, z]]) / k)[0] * k)
