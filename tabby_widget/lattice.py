@@ -2,13 +2,13 @@
 
 The rule behind ``row`` and ``grid`` patterns. Lattice index ``(i, j)`` is the point
 ``i`` steps along ``u`` and ``j`` along ``v`` from the anchor ``(0, 0)``. The lattice
-grows in rounds, a wavefront in ``|i| + |j|``: every node laid in one round proposes its
-four neighbours (two for a row) for the next, each reached by one geodesic step from it
-(potpourri3d), its frame carried along the step. One convention, because geodesic steps
-do not commute on curved surfaces (DESIGN.md section 3): a node ``(i, j)`` is reached
-from ``(i, j - sign j)`` (up its column) when that node was laid, else from its
-neighbour along the row; on the anchor's row, from ``(i - sign i, 0)``. Where nothing
-stops it, this is exactly the spine-then-columns walk of a geodesic grid.
+grows in rounds, a wavefront out from the anchor: every node laid in one round proposes
+those of its four neighbours (two for a row) not proposed before, each reached by one
+geodesic step from it (potpourri3d), its frame carried along the step. One convention,
+because geodesic steps do not commute on curved surfaces (DESIGN.md section 3): a node
+off the anchor's row is reached along its column when a column neighbour was laid, else
+along its row; so where nothing stops it, this is exactly the spine-then-columns walk of
+a geodesic grid.
 
 A proposed node is not laid, and never proposed again, when its step ends outside the
 region, or when it comes closer than ``reach`` to a node already laid: the lattice has
@@ -114,94 +114,176 @@ def grow(
     normals = surface.face_normals
     i_lo, i_hi, j_lo, j_hi = bounds
     bary0 = np.asarray(bary, dtype=np.float64)
-    pts = surface.points(np.array([face]), bary0[None])
-    fcs = np.array([face], dtype=np.int64)
-    bar = bary0[None]
-    dirs = _tangents(np.asarray(u, dtype=np.float64)[None], normals[fcs])
-    ijs: list[tuple[int, int]] = [(0, 0)]
-    tried: set[tuple[int, int]] = {(0, 0)}
-    steps = [(1, 0), (-1, 0)] if v_angle is None else [(1, 0), (-1, 0), (0, 1), (0, -1)]
-    frontier = [0]
-    while frontier:
-        # the next round's targets, each with its parent by the convention
-        targets: dict[tuple[int, int], int] = {}
-        for n in frontier:
-            i, j = ijs[n]
-            for di, dj in steps:
-                t = (i + di, j + dj)
-                if t in tried or not (i_lo <= t[0] <= i_hi and j_lo <= t[1] <= j_hi):
-                    continue
-                if t not in targets or _prefer(t, (i, j)):
-                    targets[t] = n
-        if not targets:
+    nodes = _Nodes(
+        surface.points(np.array([face]), bary0[None]),
+        np.array([face], dtype=np.int64),
+        bary0[None],
+        _tangents(np.asarray(u, dtype=np.float64)[None], normals[[face]]),
+        np.zeros((1, 2), dtype=np.int64),
+    )
+    near = _Near(reach)
+    near.add(nodes.points[:1])
+    moves = np.array([[1, 0], [-1, 0]] if v_angle is None else [[1, 0], [-1, 0], [0, 1], [0, -1]])
+    frontier = np.zeros(1, dtype=np.int64)
+    width = j_hi - j_lo + 1
+    tried = np.array([(0 - i_lo) * width + (0 - j_lo)], dtype=np.int64)  # sorted keys
+    while len(frontier):
+        # this round's targets: the frontier's neighbours not tried before, each from its
+        # conventional parent
+        fij = nodes.ij[frontier]
+        tij = (fij[:, None, :] + moves[None]).reshape(-1, 2)
+        par = np.repeat(frontier, len(moves))
+        step = np.tile(moves, (len(frontier), 1))
+        ok = (tij[:, 0] >= i_lo) & (tij[:, 0] <= i_hi) & (tij[:, 1] >= j_lo) & (tij[:, 1] <= j_hi)
+        key = (tij[:, 0] - i_lo) * width + (tij[:, 1] - j_lo)
+        at_key = np.minimum(np.searchsorted(tried, key), len(tried) - 1)
+        ok &= tried[at_key] != key
+        tij, par, step, key = tij[ok], par[ok], step[ok], key[ok]
+        if len(tij) == 0:
             break
-        order = sorted(targets, key=lambda t: (abs(t[1]), abs(t[0]), t[1], t[0]))
-        tried.update(order)
-        tgt = np.array(order, dtype=np.int64)
-        par = np.array([targets[t] for t in order], dtype=np.int64)
-        dij = tgt - np.array([ijs[q] for q in par.tolist()], dtype=np.int64)
-        along_u = dij[:, 1] == 0
-        step = np.where(
+        # up the column where the target is off the anchor's row, else along the row
+        preferred = np.where(tij[:, 1] != 0, step[:, 0] == 0, step[:, 1] == 0)
+        first = np.lexsort((~preferred, key))
+        sorted_keys = key[first]
+        head = np.r_[True, sorted_keys[1:] != sorted_keys[:-1]]
+        unique_keys, pick = sorted_keys[head], first[head]
+        tij, par, step = tij[pick], par[pick], step[pick]
+        tried = np.insert(tried, np.searchsorted(tried, unique_keys), unique_keys)
+        order = np.lexsort((tij[:, 0], tij[:, 1], np.abs(tij[:, 0]), np.abs(tij[:, 1])))
+        tij, par, step = tij[order], par[order], step[order]
+        along_u = step[:, 1] == 0
+        pdir = nodes.u[par]
+        vec = np.where(
             along_u[:, None],
-            dij[:, :1] * dirs[par] * s_u,
-            dij[:, 1:] * _turn(dirs[par], normals[fcs[par]], v_angle or 0.0) * s_v,
+            step[:, :1] * pdir * s_u,
+            step[:, 1:] * _turn(pdir, normals[nodes.faces[par]], v_angle or 0.0) * s_v,
         )
-        ends = np.empty((len(order), 3))
-        moves = np.empty((len(order), 3))
-        for k, (f, q) in enumerate(zip(fcs[par].tolist(), par.tolist(), strict=True)):
-            poly = np.asarray(trace(f, bar[q], step[k], _NO_LIMIT))
-            ends[k] = poly[-1]
-            moves[k] = _last_move(poly, step[k])
-        at, faces, bcs = surface.closest(ends)
+        tail = np.empty((3, len(tij), 3))  # the last three points of every trace
+        pf, pb = nodes.faces[par].tolist(), nodes.bary[par]
+        for k in range(len(tij)):
+            poly = trace(pf[k], pb[k], vec[k], _NO_LIMIT)
+            tail[:, k] = poly[-3:] if len(poly) > 2 else poly[[0, 0, -1]]
+        at, faces, bcs = surface.closest(tail[2])
         live = np.flatnonzero(mask[faces])
-        # a seam: closer than ``reach`` to a node laid before, or earlier in this round
-        if len(live):
-            d, _ = cKDTree(pts).query(at[live], distance_upper_bound=reach)
-            live = live[~(d < reach)]
+        live = live[near.free(at[live])]  # a seam: the lattice has met itself here
+        if len(live) == 0:
+            break
+        nf = normals[faces[live]]
+        travel = _tangents(_last_move(tail[:, live], vec[live]), nf)
+        # the u direction at the new node, from the direction the step arrived in
+        du, dv = step[live, :1], step[live, 1:]
+        new_u = np.where(
+            along_u[live, None], du * travel, _turn(dv * travel, nf, -(v_angle or 0.0))
+        )
+        frontier = nodes.extend(at[live], faces[live], bcs[live], new_u, tij[live])
+        near.add(at[live])
+        if nodes.count > max_nodes:
+            refuse(nodes.count)
+            break
+    return nodes.grown()
+
+
+class _Nodes:
+    """Growable arrays of the laid nodes (capacity doubles, so appending is amortised)."""
+
+    def __init__(
+        self, points: np.ndarray, faces: np.ndarray, bary: np.ndarray, u: np.ndarray, ij: np.ndarray
+    ) -> None:
+        self.count = len(points)
+        self._arrays = [points, faces, bary, u, ij]
+
+    @property
+    def points(self) -> np.ndarray:
+        return self._arrays[0]
+
+    @property
+    def faces(self) -> np.ndarray:
+        return self._arrays[1]
+
+    @property
+    def bary(self) -> np.ndarray:
+        return self._arrays[2]
+
+    @property
+    def u(self) -> np.ndarray:
+        return self._arrays[3]
+
+    @property
+    def ij(self) -> np.ndarray:
+        return self._arrays[4]
+
+    def extend(self, *rows: np.ndarray) -> np.ndarray:
+        """Append rows (one array per field); returns the new nodes' indices."""
+        n, k = self.count, len(rows[0])
+        if n + k > len(self._arrays[0]):
+            size = max(2 * (n + k), 64)
+            grown = []
+            for a in self._arrays:
+                b = np.empty((size, *a.shape[1:]), dtype=a.dtype)
+                b[:n] = a[:n]
+                grown.append(b)
+            self._arrays = grown
+        for a, r in zip(self._arrays, rows, strict=True):
+            a[n : n + k] = r
+        self.count = n + k
+        return np.arange(n, n + k)
+
+    def grown(self) -> Grown:
+        n = self.count
+        p, f, b, u, ij = (a[:n].copy() for a in self._arrays)
+        return Grown(p, f, b, u, ij)
+
+
+class _Near:
+    """Which new points are at least ``reach`` from every point added so far.
+
+    A KD-tree over most points, rebuilt as they grow by an eighth, and one over the
+    recent rest, rebuilt each call: a few rebuilds in all instead of one per round.
+    """
+
+    def __init__(self, reach: float) -> None:
+        self.reach = reach
+        self.old: cKDTree | None = None
+        self.n_old = 0
+        self.recent: list[np.ndarray] = []
+        self.n_recent = 0
+        self.all = np.zeros((0, 3))
+
+    def add(self, p: np.ndarray) -> None:
+        self.recent.append(p)
+        self.n_recent += len(p)
+        if self.n_recent > max(256, self.n_old // 8):
+            self.all = np.concatenate([self.all, *self.recent])
+            self.old, self.n_old = cKDTree(self.all), len(self.all)
+            self.recent, self.n_recent = [], 0
+
+    def free(self, p: np.ndarray) -> np.ndarray:
+        """(k,) bool for points ``p (k, 3)`` in order: none closer than ``reach`` to an
+        added point or to an earlier free one of ``p``."""
+        ok = np.ones(len(p), dtype=bool)
+        if len(p) == 0:
+            return ok
+        for tree in (self.old, cKDTree(np.concatenate(self.recent)) if self.recent else None):
+            if tree is not None:
+                d, _ = tree.query(p, distance_upper_bound=self.reach)
+                ok &= ~(d < self.reach)
+        live = np.flatnonzero(ok)
         if len(live) > 1:
-            pairs = cKDTree(at[live]).query_pairs(reach, output_type="ndarray")
+            pairs = cKDTree(p[live]).query_pairs(self.reach, output_type="ndarray")
             if len(pairs):
                 drop = np.zeros(len(live), dtype=bool)
                 for a, b in np.sort(pairs, axis=1)[np.lexsort(pairs.T[::-1])].tolist():
                     if not drop[a]:
                         drop[b] = True
-                live = live[~drop]
-        if len(live) == 0:
-            break
-        nf = normals[faces[live]]
-        travel = _tangents(moves[live], nf)
-        du, dv = dij[live, :1], dij[live, 1:]
-        # the u direction at the new node, from the direction the step arrived in
-        new_u = np.where(
-            along_u[live, None], du * travel, _turn(dv * travel, nf, -(v_angle or 0.0))
-        )
-        frontier = list(range(len(pts), len(pts) + len(live)))
-        pts = np.concatenate([pts, at[live]])
-        fcs = np.concatenate([fcs, faces[live]])
-        bar = np.concatenate([bar, bcs[live]])
-        dirs = np.concatenate([dirs, new_u])
-        ijs.extend(order[k] for k in live.tolist())
-        if len(pts) > max_nodes:
-            refuse(len(pts))
-            break
-    return Grown(pts, fcs, bar, dirs, np.array(ijs, dtype=np.int64).reshape(-1, 2))
+                ok[live[drop]] = False
+        return ok
 
 
-def _prefer(target: tuple[int, int], parent: tuple[int, int]) -> bool:
-    """Whether ``parent`` is the conventional predecessor of ``target``."""
-    ti, tj = target
-    if tj != 0:
-        return parent == (ti, tj - (1 if tj > 0 else -1))
-    return parent == (ti - (1 if ti > 0 else -1), 0)
-
-
-def _last_move(poly: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-    """The direction of travel at the end of a traced polyline ``(k, 3)``: its last
-    segment longer than ``1e-6`` of the step (a trace ending on a vertex or an edge can
-    repeat the point, or nearly)."""
-    tiny = 1e-12 * float(fallback @ fallback)
-    for k in range(len(poly) - 1, 0, -1):
-        seg = poly[k] - poly[k - 1]
-        if seg @ seg > tiny:
-            return seg
-    return fallback
+def _last_move(tail: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """(k, 3) directions of travel at the ends of traces, from their last three points
+    ``tail (3, k, 3)``: the last segment, or the one before where a trace ending on a
+    vertex or an edge repeats its end point (nearly); ``fallback (k, 3)`` if both are."""
+    tiny = 1e-12 * np.einsum("ij,ij->i", fallback, fallback)[:, None]
+    last, before = tail[2] - tail[1], tail[1] - tail[0]
+    out = np.where((last * last).sum(axis=1, keepdims=True) > tiny, last, before)
+    return np.where((out * out).sum(axis=1, keepdims=True) > tiny, out, fallback)
