@@ -28,6 +28,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .surface import Surface
+from .walks import both_ways
 
 __all__ = ["Grown", "grow"]
 
@@ -110,6 +111,8 @@ def grow(
     -------
     Grown
     """
+    if v_angle is None:
+        return _row(surface, mask, face, bary, u, s_u, reach, bounds[:2], max_nodes, refuse)
     trace = surface.tracer.bound_tracer.trace_geodesic_from_face
     normals = surface.face_normals
     i_lo, i_hi, j_lo, j_hi = bounds
@@ -181,6 +184,64 @@ def grow(
             refuse(nodes.count)
             break
     return nodes.grown()
+
+
+def _row(
+    surface: Surface,
+    mask: np.ndarray,
+    face: int,
+    bary: np.ndarray,
+    u: np.ndarray,
+    s_u: float,
+    reach: float,
+    bounds: tuple[int, int],
+    max_nodes: int,
+    refuse: Callable[[int], None],
+) -> Grown:
+    """:func:`grow` for a row: its two walks are single geodesics, traced in a few long
+    chunks (:func:`~tabby_widget.walks.both_ways`), then laid step by step both ways at
+    once; each direction ends at its first sample closer than ``reach`` to one laid."""
+    bary0 = np.asarray(bary, dtype=np.float64)
+    n0 = surface.face_normals[face]
+    u0 = _tangents(np.asarray(u, dtype=np.float64)[None], n0[None])[0]
+    fwd, back = min(bounds[1], max_nodes), min(-bounds[0], max_nodes)  # no longer walks
+    w = both_ways(surface, [face], bary0[None], u0[None], s_u, fwd, back, mask)
+    sign = 1 - 2 * w.walk  # the walk is 0 forwards (i > 0), 1 backwards
+    pts = np.concatenate([surface.points(np.array([face]), bary0[None]), w.points])
+    # laid in rounds of |i|, the backward step first (the order grow uses)
+    order = np.r_[0, 1 + np.lexsort((sign, w.step))]
+    pairs = cKDTree(pts).query_pairs(reach, output_type="ndarray")
+    laid = np.zeros(len(pts), dtype=bool)
+    laid[0] = True
+    if len(pairs) == 0:
+        laid[:] = True
+    else:
+        rank = np.empty(len(order), dtype=np.int64)
+        rank[order] = np.arange(len(order))
+        earlier: list[list[int]] = [[] for _ in range(len(pts))]
+        for a, b in pairs.tolist():
+            later, first = (a, b) if rank[a] > rank[b] else (b, a)
+            earlier[later].append(first)
+        alive = [True, True]
+        for q in order[1:].tolist():
+            walk = int(w.walk[q - 1])
+            if alive[walk] and not any(laid[e] for e in earlier[q]):
+                laid[q] = True
+            else:
+                alive[walk] = False
+    keep = order[laid[order]]
+    if len(keep) > max_nodes:
+        refuse(len(keep))  # at least that many: the walks stopped at max_nodes steps
+    rest = keep[1:] - 1
+    ij = np.zeros((len(keep), 2), dtype=np.int64)
+    ij[1:, 0] = sign[rest] * w.step[rest]
+    return Grown(
+        pts[keep],
+        np.r_[face, w.faces[rest]].astype(np.int64),
+        np.concatenate([bary0[None], w.bary[rest]]),
+        np.concatenate([u0[None], sign[rest, None] * w.tangents[rest]]),
+        ij,
+    )
 
 
 class _Nodes:

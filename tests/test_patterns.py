@@ -307,7 +307,7 @@ def test_max_count_caps_the_work(plate: tw.Surface) -> None:
     with pytest.raises(PatternError, match="would make more than") as err:
         row.generate(plate, None, max_count=50)
     laid = int(str(err.value).split("more than ")[1].split(" ")[0])
-    assert 75 < laid < 150  # stopped at 1.5 times the limit, not after 500 steps round
+    assert 75 < laid < 300  # stopped at 1.5 times the limit each way, not 500 steps round
     with pytest.raises(PatternError, match="max_count"):
         grid.generate(plate, mask, max_count=0)
 
