@@ -13,6 +13,9 @@ the anchor.
 Run::
 
     PYTHONPATH=. python benchmarks/bench_suggest.py [--smoke]
+
+To time older code on the same bodies: ``--export DIR`` with this code, then run this
+script with the older package first on ``PYTHONPATH`` and ``--meshes DIR``.
 """
 
 from __future__ import annotations
@@ -21,8 +24,10 @@ import argparse
 import statistics
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
+import trimesh
 from scipy.spatial import cKDTree
 
 import tabby_widget as tw
@@ -48,7 +53,21 @@ def placement(surface: tw.Surface, pid: int, at, element: tw.Element) -> tw.Plac
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--smoke", action="store_true", help="small mesh, few repeats (CI)")
+    ap.add_argument(
+        "--meshes",
+        metavar="DIR",
+        help="read the free-form bodies from DIR/<name>.npz (to time older code on them)",
+    )
+    ap.add_argument(
+        "--export", metavar="DIR", help="write the free-form bodies to DIR/<name>.npz and stop"
+    )
     args = ap.parse_args()
+    if args.export:
+        Path(args.export).mkdir(parents=True, exist_ok=True)
+        for name in FREEFORM:
+            mesh = tw.samples.get(name)
+            np.savez(Path(args.export) / f"{name}.npz", v=mesh.vertices, f=mesh.faces)
+        return
     res, repeat = (1.0, 3) if args.smoke else (0.5, 15)
     t = time.perf_counter()
     s = tw.Surface(tw.samples.cylinder_grip(resolution=res))
@@ -119,7 +138,7 @@ def main() -> None:
         print(f"{name:52s} {ms:8.2f} {ms / base:11.0f}")
     print("\nfree-form bodies, the paper's task (5 mm, r = 1.2 mm):")
     notes = []
-    for name, ms, figures in freeform(repeat if not args.smoke else 1):
+    for name, ms, figures in freeform(repeat if not args.smoke else 1, args.meshes):
         print(f"{name:52s} {ms:8.2f} {ms / base:11.0f}")
         if figures:
             notes.append(f"  {name.split(':')[0]}: {figures}")
@@ -140,15 +159,21 @@ def haunch(v: np.ndarray) -> np.ndarray:
     return v[np.flatnonzero(sel)[np.argmax(v[sel, 1])]]
 
 
-def freeform(repeat: int) -> list[tuple[str, float, str]]:
+def freeform(repeat: int, meshes: str | None = None) -> list[tuple[str, float, str]]:
     """Rows (case, ms, figures) for the paper's task on the free-form bodies."""
-    return [row for name in FREEFORM for row in body_rows(name, repeat)]
+    return [row for name in FREEFORM for row in body_rows(name, repeat, meshes)]
 
 
-def body_rows(name: str, repeat: int) -> list[tuple[str, float, str]]:
-    """Infer (no fill, with fill) and fill times on one free-form body, warm."""
+def body_rows(name: str, repeat: int, meshes: str | None) -> list[tuple[str, float, str]]:
+    """Infer (no fill, with fill) and fill times on one free-form body, warm; and the
+    result's figures: count, nearest-neighbour spacing (3D), overlapping footprints,
+    coverage in lattice cells (elements x 25 mm2 over the region's area)."""
     el = tw.Element.circle(radius=1.2)
-    s = tw.Surface(tw.samples.get(name))
+    if meshes:
+        data = np.load(Path(meshes) / f"{name}.npz")
+        s = tw.Surface(trimesh.Trimesh(data["v"], data["f"], process=False))
+    else:
+        s = tw.Surface(tw.samples.get(name))
     design = tw.Design(s)
     first = design.place(el, at=FREEFORM[name](s.vertices))
     assert design.region is not None
@@ -165,10 +190,12 @@ def body_rows(name: str, repeat: int) -> list[tuple[str, float, str]]:
     specs = pat.generate(s, mask)
     c = s.points(np.array([q.at.face for q in specs]), np.array([q.at.bary for q in specs]))
     nn = cKDTree(c).query(c, k=2)[0][:, 1] / 5.0 - 1.0
+    overlaps = len(cKDTree(c).query_pairs(2 * 1.2))
     cover = len(c) * 25.0 / float(s.face_areas[mask].sum())
     figures = (
         f"{best.label}: {len(c)} elements, median |nn - s| {100 * np.median(np.abs(nn)):.1f}%,"
-        f" {100 * np.mean(np.abs(nn) <= 0.1):.0f}% within 10%, cells cover {100 * cover:.0f}%"
+        f" {100 * np.mean(np.abs(nn) <= 0.1):.0f}% within 10%, {overlaps} overlaps,"
+        f" cells cover {100 * cover:.0f}%"
     )
     return [
         (
