@@ -26,6 +26,47 @@ EXPECTED: dict[str, list[str]] = {
         "watertight: True",
         "wrote out/quickstart.3mf",
     ],
+    "02_bike_grip.ipynb": [
+        "accepted: row of 24 around",
+        "the loop has no seam",
+        "rotation step: 15.0° per element",
+        "48 bumps, watertight: True",
+    ],
+    "03_lampshade.ipynb": [
+        "23 holes, watertight: True",
+        "Euler number 0 -> -46 (2 per hole: -46)",
+        "closed cavities: 128 (one under every spot)",
+    ],
+    "05_study_tasks.ipynb": [
+        "total",  # the table of step times
+        *(
+            f"3x3 on {part}: 9 elements, 12 neighbour pairs"
+            for part in ("plate", "cylinder_grip", "sphere", "cone", "chess_head", "animal")
+        ),
+    ],
+    "06_sketch_and_text.ipynb": [
+        "5-fold symmetry:",
+        "debossed star: watertight: True",
+        "5 glyphs",
+        "braille: 14 dots",
+        "embossed label and dots: watertight: True",
+    ],
+    "07_replay_and_sweep.ipynb": [
+        "replay from file: byte-identical: True",
+        "replay from code: byte-identical: True",
+        "<SweepTable 6 variants>",
+        "bump volumes grow with height at both spacings",
+        "<SweepTable 3 variants>",
+    ],
+}
+
+#: Least number of still pictures (PNG outputs, kept by a static viewer) per notebook.
+PICTURES: dict[str, int] = {
+    "02_bike_grip.ipynb": 1,
+    "03_lampshade.ipynb": 3,
+    "05_study_tasks.ipynb": 6,
+    "06_sketch_and_text.ipynb": 2,
+    "07_replay_and_sweep.ipynb": 1,
 }
 
 
@@ -76,6 +117,10 @@ def test_notebook_runs(path: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPat
     assert not stderr.strip(), f"{path.name} wrote to stderr:\n{stderr}"
     for expected in EXPECTED.get(path.name, []):
         assert expected in stdout, f"{path.name}: {expected!r} not in the outputs:\n{stdout}"
+    pictures = sum(
+        "image/png" in out.get("data", {}) for cell in nb.cells for out in cell.get("outputs", [])
+    )
+    assert pictures >= PICTURES.get(path.name, 0), f"{path.name}: {pictures} pictures"
     if path.name == "01_quickstart.ipynb":
         exported = tmp_path / "notebooks" / "out" / "quickstart.3mf"
         assert exported.is_file() and exported.stat().st_size > 1000
