@@ -113,6 +113,7 @@ def grow(
     """
     if v_angle is None:
         return _row(surface, mask, face, bary, u, s_u, reach, bounds[:2], max_nodes, refuse)
+    phi = float(v_angle)
     trace = surface.tracer.bound_tracer.trace_geodesic_from_face
     normals = surface.face_normals
     i_lo, i_hi, j_lo, j_hi = bounds
@@ -126,10 +127,10 @@ def grow(
     )
     near = _Near(reach)
     near.add(nodes.points[:1])
-    moves = np.array([[1, 0], [-1, 0]] if v_angle is None else [[1, 0], [-1, 0], [0, 1], [0, -1]])
+    moves = np.array([[1, 0], [-1, 0], [0, 1], [0, -1]])
     frontier = np.zeros(1, dtype=np.int64)
     width = j_hi - j_lo + 1
-    tried = np.array([(0 - i_lo) * width + (0 - j_lo)], dtype=np.int64)  # sorted keys
+    tried = np.array([-i_lo * width - j_lo], dtype=np.int64)  # sorted keys of (i, j)
     while len(frontier):
         # this round's targets: the frontier's neighbours not tried before, each from its
         # conventional parent
@@ -159,7 +160,7 @@ def grow(
         vec = np.where(
             along_u[:, None],
             step[:, :1] * pdir * s_u,
-            step[:, 1:] * _turn(pdir, normals[nodes.faces[par]], v_angle or 0.0) * s_v,
+            step[:, 1:] * _turn(pdir, normals[nodes.faces[par]], phi) * s_v,
         )
         tail = np.empty((3, len(tij), 3))  # the last three points of every trace
         pf, pb = nodes.faces[par].tolist(), nodes.bary[par]
@@ -175,9 +176,7 @@ def grow(
         travel = _tangents(_last_move(tail[:, live], vec[live]), nf)
         # the u direction at the new node, from the direction the step arrived in
         du, dv = step[live, :1], step[live, 1:]
-        new_u = np.where(
-            along_u[live, None], du * travel, _turn(dv * travel, nf, -(v_angle or 0.0))
-        )
+        new_u = np.where(along_u[live, None], du * travel, _turn(dv * travel, nf, -phi))
         frontier = nodes.extend(at[live], faces[live], bcs[live], new_u, tij[live])
         near.add(at[live])
         if nodes.count > max_nodes:
