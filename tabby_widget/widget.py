@@ -2,42 +2,47 @@
 
 Data flows one way::
 
-    browser gesture -> intent message -> one Design operation -> design state
-        -> traits (mesh, shadows, placements, selection, error) -> the view draws them
+    browser gesture -> intent -> one Design operation -> design state
+        -> traits (mesh, shadows, placements, palette, pattern, texture, error) -> the view
 
-The view owns no design state. It sends *intents* (``pick`` a surface point, ``undo``,
-``redo``, ``remove`` or ``select`` a placement, ``region`` to make the segment at a point
-the design's region, ``accept`` or ``reject`` the suggested pattern); :class:`TabbyWidget`
-validates each one, runs exactly one Design operation and answers
-``{"type": "ack" | "error", "id", "message"}``. ``cycle`` is the one intent that is not a
-design operation: it changes which suggestion the view shows (:attr:`suggestion_index`).
-The widget subscribes to the design, so operations run from Python cells refresh the view
-just the same. A refused intent leaves the design as it was and puts a readable message in
+The view owns no design state. Each gesture becomes one *intent* (see
+:mod:`tabby_widget.intents`), sent as an anywidget command (``experimental.invoke``):
+:meth:`TabbyWidget.intent` validates it, runs exactly one Design operation and answers
+``{"type": "ack" | "error", "id", "message"}`` (a download also returns the file's bytes as
+a binary buffer). ``cycle`` and ``choose`` change view state only (which suggestion is
+shown, what a click places); ``build`` runs in a background thread, so the kernel keeps
+answering while the solid is made, and publishes it when done. The widget subscribes to the
+design, so operations run from Python cells refresh the view just the same. A refused
+intent leaves the design as it was and puts a readable message in
 :attr:`TabbyWidget.error`; nothing raises out of the message handler.
 """
 
 from __future__ import annotations
 
 import difflib
-import itertools
+import inspect
 import logging
 import math
+import threading
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
-from typing import Any, Literal, cast
+from typing import Any
 
 import anywidget
 import numpy as np
 import traitlets
+import trimesh
+from anywidget.experimental import command
 
+from . import io as mesh_io
 from .design import Design, Placement
 from .elements import Element
-from .errors import ProtocolError, TabbyError
+from .errors import ExportError, ProtocolError, TabbyError
+from .intents import INTENT_FIELDS, MAX_ID_LENGTH, Intent, parse_intent
 from .surface import Surface, SurfacePoint
 
-__all__ = ["TabbyWidget", "parse_intent"]
+__all__ = ["INTENT_FIELDS", "TabbyWidget", "parse_intent"]
 
 logger = logging.getLogger(__name__)
 
@@ -46,150 +51,6 @@ _BUILD_HINT = (
     "Build it from the repository root with `make setup` (or `cd js && npm ci && npm run build`), "
     "or install tabby-widget from a wheel, which ships it; then restart the kernel."
 )
-
-#: Fields each intent carries (``id`` is optional: replies to a message without one have
-#: ``"id": None``).
-INTENT_FIELDS: dict[str, frozenset[str]] = {
-    "pick": frozenset({"type", "id", "point", "face"}),
-    "undo": frozenset({"type", "id"}),
-    "redo": frozenset({"type", "id"}),
-    "remove": frozenset({"type", "id", "target"}),
-    "select": frozenset({"type", "id", "target"}),
-    "accept": frozenset({"type", "id", "index"}),
-    "reject": frozenset({"type", "id"}),
-    "cycle": frozenset({"type", "id", "step"}),
-    "region": frozenset({"type", "id", "point", "face"}),
-}
-_REQUIRED: dict[str, frozenset[str]] = {
-    "pick": frozenset({"type", "point", "face"}),
-    "undo": frozenset({"type"}),
-    "redo": frozenset({"type"}),
-    "remove": frozenset({"type", "target"}),
-    "select": frozenset({"type", "target"}),
-    "accept": frozenset({"type", "index"}),
-    "reject": frozenset({"type"}),
-    "cycle": frozenset({"type", "step"}),
-    "region": frozenset({"type", "point", "face"}),
-}
-_MAX_ID_LENGTH = 100
-
-IntentType = Literal[
-    "pick", "undo", "redo", "remove", "select", "accept", "reject", "cycle", "region"
-]
-
-
-@dataclass(frozen=True)
-class Intent:
-    """A validated message from the view."""
-
-    type: IntentType
-    id: str | None = None
-    point: tuple[float, float, float] | None = None
-    face: int | None = None
-    target: int | None = None
-    #: ``accept``: which suggestion (an index into :attr:`Design.suggestions`).
-    index: int | None = None
-    #: ``cycle``: -1 (previous suggestion) or 1 (next).
-    step: int | None = None
-
-
-def _describe(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else f"{text[:57]}..."
-
-
-def _integer(name: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ProtocolError(f"{name} must be an integer, got {_describe(value)}")
-    return value
-
-
-def _point(kind: str, point: Any) -> tuple[float, float, float]:
-    if not isinstance(point, (list, tuple)) or len(point) != 3:
-        size = f"{len(point)} values" if isinstance(point, (list, tuple)) else _describe(point)
-        raise ProtocolError(f"{kind} point must be three numbers (x, y, z), got {size}")
-    coords: list[float] = []
-    for x in point:
-        if isinstance(x, bool) or not isinstance(x, (int, float)):
-            raise ProtocolError(f"{kind} point must be three numbers, got {_describe(point)}")
-        try:
-            value = float(x)
-        except OverflowError:  # an integer beyond float range
-            value = math.inf
-        if not math.isfinite(value):
-            raise ProtocolError(f"{kind} point must be finite, got {_describe(point)}")
-        coords.append(value)
-    return coords[0], coords[1], coords[2]
-
-
-def parse_intent(
-    content: Any, buffers: Sequence[Any] = (), *, face_count: int, suggestion_count: int = 0
-) -> Intent:
-    """Check one message from the view and return it as an :class:`Intent`.
-
-    ``suggestion_count`` is how many pattern suggestions the design offers (an ``accept``
-    must name one of them).
-
-    Raises
-    ------
-    ProtocolError
-        With a message saying what is wrong (not a dict, unknown type, a missing or
-        unexpected field, a number that is not finite, a face not on the surface, ...).
-    """
-    if not isinstance(content, dict):
-        raise ProtocolError(f"a view message must be a JSON object, got {type(content).__name__}")
-    if buffers:
-        raise ProtocolError("view messages carry no binary buffers")
-    kind = content.get("type")
-    if not isinstance(kind, str) or kind not in INTENT_FIELDS:
-        known = ", ".join(sorted(INTENT_FIELDS))
-        raise ProtocolError(f"unknown view message type {_describe(kind)} (known: {known})")
-    intent_type = cast(IntentType, kind)
-    keys = set(content)
-    unexpected = keys - INTENT_FIELDS[kind]
-    if unexpected:
-        names = ", ".join(sorted(_describe(k) for k in itertools.islice(unexpected, 5)))
-        raise ProtocolError(f"unexpected field(s) {names} in a {kind!r} message")
-    missing = _REQUIRED[kind] - keys
-    if missing:
-        raise ProtocolError(f"a {kind!r} message needs {', '.join(sorted(missing))}")
-
-    request_id = content.get("id")
-    if request_id is not None and (
-        not isinstance(request_id, str) or not 0 < len(request_id) <= _MAX_ID_LENGTH
-    ):
-        raise ProtocolError(f"message id must be a short string, got {_describe(request_id)}")
-
-    if kind in ("pick", "region"):
-        coords = _point(kind, content["point"])
-        face = _integer(f"{kind} face", content["face"])
-        if not 0 <= face < face_count:
-            raise ProtocolError(
-                f"{kind} face {face} is not on this surface (it has {face_count} faces)"
-            )
-        return Intent(intent_type, request_id, coords, face)
-    if kind in ("remove", "select"):
-        target = content["target"]
-        if target is not None or kind == "remove":
-            target = _integer(f"{kind} target", target)
-            if target < 0:
-                raise ProtocolError(f"{kind} target must be a placement id, got {target}")
-        return Intent(intent_type, request_id, target=target)
-    if kind == "accept":
-        index = _integer("accept index", content["index"])
-        if suggestion_count <= 0:
-            raise ProtocolError("there is no suggested pattern to accept")
-        if not 0 <= index < suggestion_count:
-            raise ProtocolError(
-                f"accept index {index} names no suggestion (there are {suggestion_count})"
-            )
-        return Intent(intent_type, request_id, index=index)
-    if kind == "cycle":
-        step = _integer("cycle step", content["step"])
-        if step not in (-1, 1):
-            raise ProtocolError(f"cycle step must be -1 or 1, got {step}")
-        return Intent(intent_type, request_id, step=step)
-    return Intent(intent_type, request_id)
 
 
 def _nice(x: float) -> float:
@@ -241,25 +102,77 @@ def _summary(index: int, suggestion: Any) -> dict[str, Any]:
     }
 
 
+def _presets(size: float) -> dict[str, Element]:
+    """The palette's built-in elements, sized for a part of this size (``Surface.scale``)."""
+    r = _nice(0.02 * size)
+    return {
+        "circle": Element.circle(radius=r),
+        "square": Element.rectangle(width=1.8 * r, height=1.8 * r),
+        "hexagon": Element.polygon(n=6, radius=r),
+        "star": Element.star(points=5, outer=1.2 * r, inner=0.55 * r),
+    }
+
+
+def _shape(element: Element) -> dict[str, Any]:
+    """What the view needs to bend an element onto the surface while it is dragged.
+
+    ``uv`` (float32 pairs) and ``faces`` (uint32 triples) are its triangulation, refined to
+    edges of about a sixth of its size so that it bends with the surface; ``outline`` is
+    its rings (float32 pairs, ``rings`` their lengths), for the palette's icons.
+    """
+    uv, faces = element.triangulate(max_edge=element.size / 6)
+    rings = element.outline()
+    return {
+        "name": element.name,
+        "size": float(element.size),
+        "uv": _f32(uv),
+        "faces": _u32(faces),
+        "outline": _f32(np.concatenate(rings) if rings else np.empty((0, 2))),
+        "rings": [len(r) for r in rings],
+    }
+
+
+#: The one amount each texture kind takes from the panel.
+_AMOUNT = {"bump": "height", "deboss": "depth", "hole": "depth", "hollow": "thickness"}
+_MIME = {"stl": "model/stl", "3mf": "model/3mf"}
+
+
+def _checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str) -> bytes:
+    """The file bytes ``export`` would write, after the same read-back check."""
+    data = mesh_io.encode(mesh, suffix)
+    back = mesh_io.decode(data, suffix)
+    if not (back.is_watertight and back.is_winding_consistent and back.volume > 0):
+        raise ExportError(
+            f"{name} was not made: the {suffix[1:].upper()} file would not read back as a "
+            "watertight solid (float32 rounding merged or split vertices)"
+        )
+    return data
+
+
 class TabbyWidget(anywidget.AnyWidget):
     """An interactive 3D view of a :class:`~tabby_widget.Design`.
 
-    Click the surface to place :attr:`element` there (or, while a placement is selected,
-    a copy of it with its rotation and scale); click a placement to select it. Ctrl/Cmd+Z
-    undoes, Shift+Ctrl/Cmd+Z redoes, Delete removes the selected placement, Escape clears
-    the selection. Drag to orbit, scroll to zoom, right-drag to pan.
+    Drag an element from the palette onto the part to place it (its shadow follows the
+    pointer, and the region it would fill is tinted); click the surface to place the
+    chosen element, or, while a placement is selected, a copy of it; click a placement to
+    select it, drag it to move it, turn or scale it with its handles (or Alt / Shift +
+    wheel). Ctrl/Cmd+C and Ctrl/Cmd+V copy the selection and paste it at the cursor;
+    Delete removes it; Escape clears it; Ctrl/Cmd+Z undoes, Shift+Ctrl/Cmd+Z redoes.
+    Drag to orbit, scroll to zoom, right-drag to pan.
 
-    Regions and patterns: hovering shows the candidate region under the cursor (a
-    segment of the surface); Alt+click (or the Region button, then a click) makes it the
-    design's region. The design's suggested patterns are drawn translucent; Tab accepts
-    the one shown, Escape rejects it, ``[`` and ``]`` show the previous / next one.
+    Regions and patterns: hovering shows the candidate region under the cursor; Alt+click
+    (or the Region button, then a click) makes it the design's region. Suggested patterns
+    are drawn translucent; Tab accepts the one shown, Escape rejects it, ``[`` and ``]``
+    show the others. The panel adjusts the selection, the accepted pattern, the region and
+    the texture; Build makes the solid and shows it; STL / 3MF download it.
 
     Parameters
     ----------
     design : Design
         The design to show and edit; the widget and Python code act on the same object.
     element : Element, optional
-        What a click places. Default: a circle of radius 2% of the surface's size.
+        What a click places (it joins the palette). Default: the palette's circle, of
+        radius 2% of the surface's size.
     height : int
         Height of the 3D view in CSS pixels.
     """
@@ -297,8 +210,26 @@ class TabbyWidget(anywidget.AnyWidget):
     suggestion_index = traitlets.Int(-1, help="which suggestion the view shows, -1 if none").tag(
         sync=True
     )
+    shapes = traitlets.List(
+        traitlets.Dict(),
+        help="element shapes the view bends into drag shadows: {name, size, uv, faces, outline, rings}",
+    ).tag(sync=True)
+    palette = traitlets.List(
+        traitlets.Dict(), help="the palette: {name, shape (index into shapes)}"
+    ).tag(sync=True)
+    element_name = traitlets.Unicode("", help="the palette element a click places").tag(sync=True)
+    pattern = traitlets.Dict(
+        None, allow_none=True, help="the accepted pattern the panel adjusts, or None"
+    ).tag(sync=True)
+    texture = traitlets.Dict(help="the texture: {kind, amount (mm), amount_name}").tag(sync=True)
+    busy = traitlets.Unicode("", help="what the kernel is working on in the background").tag(
+        sync=True
+    )
+    solid_vertices = traitlets.Bytes(b"", help="the built solid's vertices, float32").tag(sync=True)
+    solid_faces = traitlets.Bytes(b"", help="the built solid's triangles, uint32").tag(sync=True)
+    solid_info = traitlets.Unicode("", help="what the last build made, in words").tag(sync=True)
 
-    #: Traits that only the kernel writes; updates of them from the browser are ignored.
+    #: Traits only the kernel writes; updates of them from the browser are ignored.
     _KERNEL_OWNED = frozenset(
         {
             "mesh_vertices",
@@ -317,6 +248,15 @@ class TabbyWidget(anywidget.AnyWidget):
             "suggestion_faces",
             "suggestions",
             "suggestion_index",
+            "shapes",
+            "palette",
+            "element_name",
+            "pattern",
+            "texture",
+            "busy",
+            "solid_vertices",
+            "solid_faces",
+            "solid_info",
         }
     )
     _KEYWORDS = ("element", "height")
@@ -351,21 +291,29 @@ class TabbyWidget(anywidget.AnyWidget):
             )
         if isinstance(height, bool) or not isinstance(height, int):
             raise TypeError(f"height must be an integer number of pixels, got {height!r}")
+        if element is not None:
+            self._checked_element(element)
         surface = design.surface
-        chosen = self._checked_element(
-            element if element is not None else Element.circle(radius=_nice(0.02 * surface.scale))
-        )
         super().__init__(height=height)
         self._design = design
-        self._element = chosen
+        self._palette: dict[str, Element] = _presets(surface.scale)
+        self._shape_cache: dict[Element, dict[str, Any]] = {}
+        self._element = self._palette["circle"]
+        self._element_name = "circle"
         # An element given explicitly is what the next click places, even while a
         # placement is selected; after that, clicks paste copies of the selection.
         self._fresh_element = element is not None
+        if element is not None:
+            self._element_name = self._add(element, None)
+            self._element = element
+        self._build_lock = threading.Lock()
+        self._built_state: Any = None
+        #: Runs a background job (a thread; tests replace it to run jobs inline).
+        self._spawn: Callable[[Callable[[], None]], None] = _thread
         self.mesh_vertices = _f32(surface.vertices)
         self.mesh_faces = _u32(surface.faces)
         self._publishes = 0
         self._unsubscribe = design.subscribe(self._on_design_change)
-        self.on_msg(self._on_msg)
         self._publish()
 
     # ------------------------------------------------------------------ constructors
@@ -406,7 +354,36 @@ class TabbyWidget(anywidget.AnyWidget):
     @element.setter
     def element(self, value: Element) -> None:
         self._element = self._checked_element(value)
+        self._element_name = self._add(value, None)
         self._fresh_element = True
+        self._publish_palette()
+
+    @property
+    def elements(self) -> dict[str, Element]:
+        """The palette: name -> element, in the order the view shows them."""
+        return dict(self._palette)
+
+    def add_element(self, element: Element, name: str | None = None) -> str:
+        """Add ``element`` to the view's palette (to drag onto the part); returns its name.
+
+        ``name`` defaults to the element's own name; a name already in the palette gets a
+        number ("logo 2"), unless it is the same element.
+        """
+        self._checked_element(element)
+        if name is not None and (not isinstance(name, str) or not name.strip()):
+            raise TypeError(f"name must be a non-empty string, got {name!r}")
+        chosen = self._add(element, name)
+        self._publish_palette()
+        return chosen
+
+    def _add(self, element: Element, name: str | None) -> str:
+        base = (name or element.name or "element").strip()
+        chosen, n = base, 1
+        while chosen in self._palette and self._palette[chosen] != element:
+            n += 1
+            chosen = f"{base} {n}"
+        self._palette[chosen] = element
+        return chosen
 
     @staticmethod
     def _checked_element(value: Any) -> Element:
@@ -428,6 +405,36 @@ class TabbyWidget(anywidget.AnyWidget):
         except Exception:  # the design must not fail because its view did
             logger.exception("tabby_widget: could not publish the design to the view")
 
+    def _shapes_of(
+        self, elements: Sequence[Element]
+    ) -> tuple[list[dict[str, Any]], dict[Element, int]]:
+        """The shapes trait for these elements (deduplicated, palette first) and their index."""
+        index: dict[Element, int] = {}
+        shapes: list[dict[str, Any]] = []
+        for el in elements:
+            if el in index:
+                continue
+            shape = self._shape_cache.get(el)
+            if shape is None:
+                shape = _shape(el)
+                if len(self._shape_cache) > 256:  # bounded: elements come and go
+                    self._shape_cache.clear()
+                self._shape_cache[el] = shape
+            index[el] = len(shapes)
+            shapes.append(shape)
+        return shapes, index
+
+    def _publish_palette(self) -> dict[Element, int]:
+        """The palette, the current element and every shape; returns the shape index."""
+        placed = [p.element for p in self._design.placements]
+        shapes, index = self._shapes_of([*self._palette.values(), *placed])
+        with self.hold_sync():
+            if shapes != self.shapes:
+                self.shapes = shapes
+            self.palette = [{"name": k, "shape": index[el]} for k, el in self._palette.items()]
+            self.element_name = self._element_name
+        return index
+
     def _publish(self) -> None:
         """Send the design's current state to the view (one comm message)."""
         design = self._design
@@ -436,38 +443,40 @@ class TabbyWidget(anywidget.AnyWidget):
         face_parts: list[np.ndarray] = []
         summaries: list[dict[str, Any]] = []
         n_vertices = n_faces = 0
-        for p in placements:
-            try:
-                v, f = design.shadow(p)
-            except TabbyError:
-                logger.warning("tabby_widget: no shadow for placement #%d", p.id, exc_info=True)
-                v, f = np.empty((0, 3)), np.empty((0, 3), dtype=np.int64)
-            vertex_parts.append(np.asarray(v, dtype=np.float64).reshape(-1, 3))
-            face_parts.append(np.asarray(f, dtype=np.int64).reshape(-1, 3) + n_vertices)
-            summaries.append(
-                {
-                    "id": p.id,
-                    "point": [float(x) for x in p.point],
-                    "normal": [float(x) for x in p.normal],
-                    "rotation": float(p.rotation),
-                    "scale": float(p.scale),
-                    "element": p.element.name,
-                    "size": float(p.size),
-                    "shadow": [n_faces, len(f)],
-                }
-            )
-            n_vertices += len(v)
-            n_faces += len(f)
-        vertices = np.concatenate(vertex_parts) if vertex_parts else np.empty((0, 3))
-        faces = np.concatenate(face_parts) if face_parts else np.empty((0, 3), dtype=np.int64)
-        selected = design.selected
-        found = self._suggestion_list()
-        suggestions = [_summary(i, x) for i, x in enumerate(found)]
-        index = self.suggestion_index
-        if suggestions != self.suggestions or not 0 <= index < len(suggestions):
-            index = 0 if suggestions else -1
-        self._publishes += 1
         with self.hold_sync():
+            shape_index = self._publish_palette()
+            for p in placements:
+                try:
+                    v, f = design.shadow(p)
+                except TabbyError:
+                    logger.warning("tabby_widget: no shadow for placement #%d", p.id, exc_info=True)
+                    v, f = np.empty((0, 3)), np.empty((0, 3), dtype=np.int64)
+                vertex_parts.append(np.asarray(v, dtype=np.float64).reshape(-1, 3))
+                face_parts.append(np.asarray(f, dtype=np.int64).reshape(-1, 3) + n_vertices)
+                summaries.append(
+                    {
+                        "id": p.id,
+                        "point": [float(x) for x in p.point],
+                        "normal": [float(x) for x in p.normal],
+                        "rotation": float(p.rotation),
+                        "scale": float(p.scale),
+                        "element": self._palette_name(p.element),
+                        "shape": shape_index[p.element],
+                        "size": float(p.size),
+                        "shadow": [n_faces, len(f)],
+                    }
+                )
+                n_vertices += len(v)
+                n_faces += len(f)
+            vertices = np.concatenate(vertex_parts) if vertex_parts else np.empty((0, 3))
+            faces = np.concatenate(face_parts) if face_parts else np.empty((0, 3), dtype=np.int64)
+            selected = design.selected
+            found = self._suggestion_list()
+            suggestions = [_summary(i, x) for i, x in enumerate(found)]
+            index = self.suggestion_index
+            if suggestions != self.suggestions or not 0 <= index < len(suggestions):
+                index = 0 if suggestions else -1
+            self._publishes += 1
             self.shadows_vertices = _f32(vertices)
             self.shadows_faces = _u32(faces)
             self.placements = summaries
@@ -480,7 +489,50 @@ class TabbyWidget(anywidget.AnyWidget):
             self.region_mask = self._region_mask()
             self.suggestions = suggestions
             self._show_suggestion(index, found[index] if index >= 0 else None)
+            self.pattern = self._pattern_summary()
+            self.texture = self._texture_summary()
+            if self._built_state is not None and self._built_state is not design.state:
+                self.solid_info = "the solid shown is out of date: Build again"
             self.error = ""
+
+    def _palette_name(self, element: Element) -> str:
+        for name, el in self._palette.items():
+            if el == element:
+                return name
+        return element.name
+
+    def _pattern_summary(self) -> dict[str, Any] | None:
+        handle = _optional(self._design, "pattern")
+        pattern = getattr(handle, "pattern", None)
+        if handle is None or pattern is None:
+            return None
+        try:
+            spacings = pattern.spacings
+            return {
+                "label": str(handle.label),
+                "kind": str(pattern.kind),
+                "spacing": float(spacings[0]),
+                "spacing_v": float(spacings[1]) if len(spacings) > 1 else None,
+                "count": pattern.count_u,
+                "rotation": float(pattern.rotation),
+                "scale": float(pattern.scale),
+                "fill": str(pattern.fill),
+                "element": self._palette_name(pattern.element),
+                "placements": len(handle.placements),
+            }
+        except (AttributeError, TypeError, IndexError, TabbyError):
+            logger.warning("tabby_widget: could not summarise the accepted pattern", exc_info=True)
+            return None
+
+    def _texture_summary(self) -> dict[str, Any]:
+        tex = self._design.texture_settings
+        name = _AMOUNT.get(tex.kind, "height")
+        amount = tex.params.get(name)
+        return {
+            "kind": tex.kind,
+            "amount_name": name,
+            "amount": float(amount) if isinstance(amount, (int, float)) else None,
+        }
 
     # The pieces below are optional parts of the core (regions and pattern suggestions):
     # each is read with a guard, so that the view works, with less in it, without them.
@@ -552,13 +604,20 @@ class TabbyWidget(anywidget.AnyWidget):
         super().set_state({k: v for k, v in sync_data.items() if k not in ignored})
 
     # ------------------------------------------------------------------ view -> kernel
-    def _on_msg(self, _widget: Any, content: Any, buffers: Sequence[Any]) -> None:
-        """Handle one message from the view. Never raises: failures go to :attr:`error`."""
+    @command
+    def intent(self, content: Any, buffers: Sequence[Any]) -> tuple[dict[str, Any], list[bytes]]:
+        """Handle one intent from the view (an anywidget command). Never raises.
+
+        Returns the reply ``{"type": "ack" | "error", "id", "message"}`` and the binary
+        buffers that go with it (a download's file bytes; otherwise none).
+        """
         request_id = None
         if isinstance(content, dict):
             rid = content.get("id")
-            if isinstance(rid, str) and len(rid) <= _MAX_ID_LENGTH:
+            if isinstance(rid, str) and len(rid) <= MAX_ID_LENGTH:
                 request_id = rid
+        out: list[bytes] = []
+        extra: dict[str, Any] = {}
         try:
             intent = parse_intent(
                 content,
@@ -566,49 +625,64 @@ class TabbyWidget(anywidget.AnyWidget):
                 face_count=len(self._design.surface.faces),
                 suggestion_count=len(self.suggestions),
             )
-            message = self._apply(intent)
+            if intent.type == "download":
+                message, data, extra = self._download(intent.format or "stl")
+                out = [data]
+            else:
+                message = self._apply(intent)
         except TabbyError as exc:
-            self._reply("error", request_id, str(exc))
-            return
+            self.error = str(exc)
+            return {"type": "error", "id": request_id, "message": str(exc)}, []
         except Exception as exc:  # a bug, not the user's doing: say so and keep the comm alive
             logger.exception("tabby_widget: failed to handle a view message")
-            self._reply("error", request_id, f"internal error ({type(exc).__name__}: {exc})")
-            return
-        self.error = ""
-        self._reply("ack", request_id, message)
-
-    def _reply(self, kind: Literal["ack", "error"], request_id: str | None, message: str) -> None:
-        if kind == "error":
+            message = f"internal error ({type(exc).__name__}: {exc})"
             self.error = message
-        try:
-            self.send({"type": kind, "id": request_id, "message": message})
-        except Exception:  # no comm (closed, or a test without a frontend)
-            logger.debug("tabby_widget: could not send a reply", exc_info=True)
+            return {"type": "error", "id": request_id, "message": message}, []
+        self.error = ""
+        return {"type": "ack", "id": request_id, "message": message, **extra}, out
+
+    def _placement(self, pid: int) -> Placement:
+        for p in self._design.placements:
+            if p.id == pid:
+                return p
+        raise ProtocolError(f"there is no placement #{pid}")
+
+    def _palette_element(self, name: str) -> Element:
+        el = self._palette.get(name)
+        if el is None:
+            known = ", ".join(self._palette)
+            raise ProtocolError(f"there is no element {name!r} in the palette (it has {known})")
+        return el
 
     def _apply(self, intent: Intent) -> str:
         """Run the one Design operation an intent asks for; returns what happened, in words."""
         design = self._design
-        if intent.type == "undo":
+        kind = intent.type
+        if kind == "undo":
             design.undo()
             return "undone"
-        if intent.type == "redo":
+        if kind == "redo":
             design.redo()
             return "redone"
-        if intent.type == "remove":
-            if intent.target is None:
-                raise ProtocolError("remove needs the id of a placement")
+        if kind == "remove":
+            assert intent.target is not None
             design.remove(intent.target)
             return f"removed #{intent.target}"
-        if intent.type == "select":
+        if kind == "select":
             current = design.selected
             if (None if current is None else current.id) == intent.target:
                 return "selection unchanged"
             design.select(intent.target)
             return "selection cleared" if intent.target is None else f"selected #{intent.target}"
-        if intent.type in ("accept", "reject", "cycle", "region"):
+        if kind in ("accept", "reject", "cycle", "region"):
             return self._apply_pattern_intent(intent)
-        if intent.point is None or intent.face is None:
-            raise ProtocolError("pick needs a point and a face")
+        if kind in ("choose", "drop", "paste", "move"):
+            return self._apply_element_intent(intent)
+        if kind in ("pattern", "grow", "texture"):
+            return self._apply_panel_intent(intent)
+        if kind == "build":
+            return self._start_build()
+        assert kind == "pick" and intent.point is not None and intent.face is not None
         point = np.array(intent.point)
         hit = self._placement_at(point, intent.face)
         if hit is not None:
@@ -625,6 +699,80 @@ class TabbyWidget(anywidget.AnyWidget):
             return f"placed #{p.id}"
         p = design.paste(at=at)
         return f"pasted a copy of #{source.id} as #{p.id}"
+
+    def _apply_element_intent(self, intent: Intent) -> str:
+        """``choose`` (view state), ``drop`` (place), ``paste`` and ``move``."""
+        design = self._design
+        if intent.type == "choose":
+            assert intent.element is not None
+            self._element = self._palette_element(intent.element)
+            self._element_name = intent.element
+            self._fresh_element = True
+            self._publish_palette()
+            return f"a click places {intent.element}"
+        if intent.type == "drop":
+            assert (
+                intent.element is not None and intent.point is not None and intent.face is not None
+            )
+            el = self._palette_element(intent.element)
+            at = self._surface_point(np.array(intent.point), intent.face)
+            p = design.place(el, at=at)
+            self._element, self._element_name, self._fresh_element = el, intent.element, False
+            return f"placed {intent.element} #{p.id}"
+        if intent.type == "paste":
+            assert (
+                intent.source is not None and intent.point is not None and intent.face is not None
+            )
+            src = self._placement(intent.source)
+            at = self._surface_point(np.array(intent.point), intent.face)
+            current = design.selected
+            if current is not None and current.id == src.id:
+                p = design.paste(at=at)
+            else:  # the copied placement is no longer selected: one place of a copy of it
+                p = design.place(src.element, at=at, rotation=src.rotation, scale=src.scale)
+            return f"pasted a copy of #{src.id} as #{p.id}"
+        assert intent.type == "move" and intent.target is not None
+        old = self._placement(intent.target)
+        to: SurfacePoint = old.at
+        if intent.point is not None and intent.face is not None:
+            to = self._surface_point(np.array(intent.point), intent.face)
+        kwargs: dict[str, Any] = {"rotation": intent.rotation, "scale": intent.scale}
+        if intent.element is not None:
+            if "element" not in inspect.signature(design.move).parameters:
+                raise ProtocolError(
+                    "changing a placement's element needs Design.move(..., element=), "
+                    "which this version of tabby_widget does not have"
+                )
+            kwargs["element"] = self._palette_element(intent.element)
+        design.move(old.id, to, **kwargs)
+        return f"moved #{old.id}"
+
+    def _apply_panel_intent(self, intent: Intent) -> str:
+        """``pattern`` (update_pattern), ``grow`` (grow/shrink_region) and ``texture``."""
+        design = self._design
+        if intent.type == "pattern":
+            assert intent.changes is not None
+            changes = dict(intent.changes)
+            if "element" in changes:
+                changes["element"] = self._palette_element(changes["element"])
+            made = design.update_pattern(-1, **changes)
+            return f"pattern updated: {len(made)} placements"
+        if intent.type == "grow":
+            assert intent.rings is not None
+            if intent.rings > 0:
+                region = design.grow_region(intent.rings)
+            else:
+                region = design.shrink_region(-intent.rings)
+            return f"region of {len(region.faces)} faces"
+        assert intent.type == "texture" and intent.kind is not None
+        current = design.texture_settings
+        if (
+            current.kind == intent.kind
+            and current.params.get(_AMOUNT[intent.kind]) == intent.amount
+        ):
+            return "texture unchanged"
+        design.texture(kind=intent.kind, **{_AMOUNT[intent.kind]: intent.amount})
+        return f"texture: {intent.kind}, {_AMOUNT[intent.kind]} {intent.amount:g} mm"
 
     def _apply_pattern_intent(self, intent: Intent) -> str:
         """``accept``, ``reject`` and ``region`` (design operations) and ``cycle`` (view state)."""
@@ -669,6 +817,64 @@ class TabbyWidget(anywidget.AnyWidget):
             self._publish()
         return message
 
+    # ------------------------------------------------------------------ build, download
+    def _start_build(self) -> str:
+        """Build the solid in the background; the view shows it when it is done."""
+        if not self._design.placements:
+            raise ProtocolError("there is nothing to build: place an element first")
+        if not self._build_lock.acquire(blocking=False):
+            raise ProtocolError("a build is already running")
+        state = self._design.state
+        self.busy = "building the solid…"
+
+        def job() -> None:
+            try:
+                solid = self._design.build()
+                self._show_solid(solid, state)
+            except TabbyError as exc:
+                self._build_failed(str(exc))
+            except Exception as exc:
+                logger.exception("tabby_widget: the build failed")
+                self._build_failed(f"internal error ({type(exc).__name__}: {exc})")
+            finally:
+                self._build_lock.release()
+
+        try:
+            self._spawn(job)
+        except RuntimeError as exc:  # no thread could be started
+            self._build_lock.release()
+            self.busy = ""
+            raise ProtocolError(f"could not start the build: {exc}") from None
+        return "building the solid"
+
+    def _show_solid(self, solid: trimesh.Trimesh, state: Any) -> None:
+        with self.hold_sync():
+            self.solid_vertices = _f32(solid.vertices)
+            self.solid_faces = _u32(solid.faces)
+            self._built_state = state
+            stale = state is not self._design.state
+            self.solid_info = (
+                f"solid: {len(solid.faces):,} faces, {solid.volume:,.0f} mm³, watertight"
+                + (" (the design changed since: Build again)" if stale else "")
+            )
+            self.busy = ""
+
+    def _build_failed(self, message: str) -> None:
+        with self.hold_sync():
+            self.busy = ""
+            self.error = f"the build failed: {message}"
+
+    def _download(self, fmt: str) -> tuple[str, bytes, dict[str, Any]]:
+        """The solid's file bytes, checked as :meth:`Design.export` checks them."""
+        if not self._design.placements:
+            raise ProtocolError("there is nothing to download: place an element first")
+        name = self._design.surface.name or "part"
+        filename = f"{name}-textured.{fmt}"
+        data = _checked_bytes(self._design.build(), f".{fmt}", filename)
+        size = f"{len(data) / 1e6:.1f} MB" if len(data) >= 1e5 else f"{len(data) / 1e3:.0f} kB"
+        return f"{filename}: {size}, watertight", data, {"filename": filename, "mime": _MIME[fmt]}
+
+    # ------------------------------------------------------------------ geometry helpers
     def _surface_point(self, point: np.ndarray, face: int) -> SurfacePoint:
         """The surface point the view picked: ``point`` on triangle ``face`` of the mesh."""
         surface = self._design.surface
@@ -700,3 +906,7 @@ class TabbyWidget(anywidget.AnyWidget):
         if not ok.any():
             return None
         return placements[int(np.argmin(np.where(ok, dist, np.inf)))]
+
+
+def _thread(job: Callable[[], None]) -> None:
+    threading.Thread(target=job, name="tabby-build", daemon=True).start()

@@ -29,15 +29,29 @@ class Harness:
     def __init__(self, surface: tw.Surface, **kwargs: Any) -> None:
         self.design = tw.Design(surface)
         self.widget = TabbyWidget(self.design, **kwargs)
+        self.capture()
+
+    def capture(self) -> None:
+        """Collect what the widget sends (replies and their buffers) instead of sending it."""
         self.replies: list[dict[str, Any]] = []
-        self.widget.send = lambda content, buffers=None: self.replies.append(content)
+        self.buffers: list[list[Any]] = []
+        self.widget._spawn = lambda job: job()  # builds run inline, so tests see their end
+
+        def send(content: Any, buffers: Any = None) -> None:
+            self.replies.append(content)
+            self.buffers.append(list(buffers or []))
+
+        self.widget.send = send  # type: ignore[method-assign]
 
     def send(self, content: Any, buffers: list[Any] | None = None) -> dict[str, Any]:
-        """Deliver one message as the comm would; returns the reply."""
+        """Deliver one intent as the comm would (an anywidget command); returns the reply."""
         before = len(self.replies)
-        self.widget._on_msg(self.widget, content, buffers or [])
+        envelope = {"id": "cmd-1", "kind": "anywidget-command", "name": "intent", "msg": content}
+        self.widget._handle_custom_msg(envelope, buffers or [])
         assert len(self.replies) == before + 1, "every message gets exactly one reply"
-        return self.replies[-1]
+        response = self.replies[-1]
+        assert response["kind"] == "anywidget-command-response" and response["id"] == "cmd-1"
+        return response["response"]
 
     def snapshot(self) -> tuple[Any, ...]:
         w = self.widget
@@ -561,8 +575,7 @@ class FakeHarness(Harness):
     def __init__(self, surface: tw.Surface) -> None:
         self.design = FakePatternDesign(surface)
         self.widget = TabbyWidget(self.design)
-        self.replies = []
-        self.widget.send = lambda content, buffers=None: self.replies.append(content)
+        self.capture()
 
 
 @pytest.fixture
@@ -715,7 +728,7 @@ def test_a_design_without_regions_or_suggestions_still_works(grip: tw.Surface) -
     h = Harness(grip)
     h.design = BareDesign(grip)
     h.widget = TabbyWidget(h.design)
-    h.widget.send = lambda content, buffers=None: h.replies.append(content)
+    h.capture()
     w = h.widget
     assert (w.segment_labels, w.region_mask, w.suggestions, w.suggestion_index) == (
         b"",

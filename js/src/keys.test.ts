@@ -58,3 +58,18 @@ describe("keyAction", () => {
     expect(keyAction(key("Enter"), SUGGESTED)).toBeNull();
   });
 });
+
+describe("copy and paste keys", () => {
+  it("copies only with a selection and pastes only with something copied", () => {
+    expect(keyAction(key("c", { ctrlKey: true }), SELECTED)).toBe("copy");
+    expect(keyAction(key("c", { metaKey: true }), SELECTED)).toBe("copy");
+    expect(keyAction(key("c", { ctrlKey: true }), NOTHING)).toBeNull();
+    expect(keyAction(key("v", { ctrlKey: true }), NOTHING)).toBeNull();
+    expect(keyAction(key("v", { ctrlKey: true }), { ...NOTHING, clipboard: true })).toBe("paste");
+    expect(keyAction(key("V", { metaKey: true }), { ...BOTH, clipboard: true })).toBe("paste");
+    // Shift+Ctrl+V is the browser's "paste as plain text": left alone.
+    expect(
+      keyAction(key("V", { ctrlKey: true, shiftKey: true }), { ...BOTH, clipboard: true }),
+    ).toBeNull();
+  });
+});

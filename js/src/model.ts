@@ -29,4 +29,13 @@ export const TRAITS = {
   suggestionFaces: "suggestion_faces",
   suggestions: "suggestions",
   suggestionIndex: "suggestion_index",
+  shapes: "shapes",
+  palette: "palette",
+  element: "element_name",
+  pattern: "pattern",
+  texture: "texture",
+  busy: "busy",
+  solidVertices: "solid_vertices",
+  solidFaces: "solid_faces",
+  solidInfo: "solid_info",
 } as const;

@@ -67,10 +67,28 @@ describe("parseReply", () => {
 describe("parsePlacements", () => {
   it("reads well-formed summaries", () => {
     const out = parsePlacements([
-      { id: 0, point: [1, 2, 3], rotation: 15, scale: 2, element: "circle", shadow: [0, 12] },
+      {
+        id: 0,
+        point: [1, 2, 3],
+        normal: [0, 1, 0],
+        rotation: 15,
+        scale: 2,
+        element: "circle",
+        shape: 1,
+        shadow: [0, 12],
+      },
     ]);
     expect(out).toEqual([
-      { id: 0, point: [1, 2, 3], rotation: 15, scale: 2, element: "circle", shadow: [0, 12] },
+      {
+        id: 0,
+        point: [1, 2, 3],
+        normal: [0, 1, 0],
+        rotation: 15,
+        scale: 2,
+        element: "circle",
+        shape: 1,
+        shadow: [0, 12],
+      },
     ]);
   });
 
@@ -83,7 +101,16 @@ describe("parsePlacements", () => {
       { id: 4, point: [0, 0, 0] },
     ]);
     expect(out).toEqual([
-      { id: 4, point: [0, 0, 0], rotation: 0, scale: 1, element: "", shadow: [0, 0] },
+      {
+        id: 4,
+        point: [0, 0, 0],
+        normal: [0, 0, 1],
+        rotation: 0,
+        scale: 1,
+        element: "",
+        shape: -1,
+        shadow: [0, 0],
+      },
     ]);
     expect(parsePlacements("nope")).toEqual([]);
   });

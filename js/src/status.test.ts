@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { statusText, suggestionText } from "./status";
+import { alternativesText, patternText, statusText, suggestionText } from "./status";
 
 describe("statusText", () => {
   it("counts placements and operations with the right plurals", () => {
@@ -43,5 +43,23 @@ describe("suggestionText", () => {
     expect(suggestionText([], -1)).toContain("no suggested pattern");
     expect(suggestionText([grid, row], -1)).toBe("2 suggested patterns");
     expect(suggestionText([grid], 5)).toBe("1 suggested pattern");
+  });
+});
+
+describe("alternativesText and patternText", () => {
+  const grid = { label: "grid 7 x 5, 4.0 mm", kind: "grid", count: 35 };
+  const row = { label: "row of 12, 3.0 mm", kind: "row", count: 12 };
+
+  it("lists the suggestions not shown", () => {
+    expect(alternativesText([grid, row], 0)).toBe("also: row of 12, 3.0 mm");
+    expect(alternativesText([grid, row], 1)).toBe("also: grid 7 x 5, 4.0 mm");
+    expect(alternativesText([grid], 0)).toBe("");
+  });
+
+  it("names the accepted pattern and says where to adjust it", () => {
+    expect(patternText({ label: "grid 19 x 11, 5.0 mm", placements: 209 })).toBe(
+      "accepted grid 19 x 11, 5.0 mm (209 placements) — adjust in the panel",
+    );
+    expect(patternText(null)).toBe("");
   });
 });

@@ -19,7 +19,9 @@ export function statusText(s: StatusInput): string {
   parts.push(s.selected >= 0 ? `#${s.selected} selected` : "none selected");
   parts.push(plural(s.operations, "operation"));
   if (s.pending > 0) parts.push("working…");
-  else if (s.placements === 0) parts.push("click the surface to place an element");
+  else if (s.placements === 0) {
+    parts.push("drag an element from the palette onto the part, or click the surface to place one");
+  }
   return parts.join(" · ");
 }
 
@@ -45,4 +47,18 @@ export function suggestionText(suggestions: readonly SuggestionLine[], index: nu
   const keys = ["Tab accept", "Esc reject"];
   if (suggestions.length > 1) keys.push("[ ] cycle");
   return `${name}  (${index + 1}/${suggestions.length})  ${keys.join(" · ")}`;
+}
+
+/** The other suggestions than the one shown, e.g. `also: row of 12, 3.0 mm · row of 5 around`. */
+export function alternativesText(suggestions: readonly SuggestionLine[], index: number): string {
+  const others = suggestions
+    .filter((_, i) => i !== index)
+    .map((s) => s.label || `${s.kind || "pattern"} of ${plural(s.count, "element")}`);
+  return others.length > 0 ? `also: ${others.join(" · ")}` : "";
+}
+
+/** The accepted pattern, named, e.g. `grid 19 x 11, 5.0 mm (209 placed) — adjust in the panel`. */
+export function patternText(pattern: { label: string; placements: number } | null): string {
+  if (pattern === null) return "";
+  return `accepted ${pattern.label} (${plural(pattern.placements, "placement")}) — adjust in the panel`;
 }
