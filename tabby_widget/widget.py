@@ -509,7 +509,7 @@ class TabbyWidget(anywidget.AnyWidget):
         try:
             spacings = pattern.spacings
             return {
-                "label": str(handle.label),
+                "label": str(handle.label() if callable(handle.label) else handle.label),
                 "kind": str(pattern.kind),
                 "spacing": float(spacings[0]),
                 "spacing_v": float(spacings[1]) if len(spacings) > 1 else None,

@@ -27,7 +27,7 @@ export const STYLE = `
   justify-content: center; touch-action: none; user-select: none; cursor: grab; }
 .tabby-tile svg { width: 30px; height: 30px; pointer-events: none; }
 .tabby-tile[aria-pressed="true"] svg path { fill: var(--jp-brand-color1, #1976d2); }
-.tabby-stage { position: relative; flex: 1 1 320px; min-width: 240px; overflow: hidden;
+.tabby-stage { position: relative; flex: 100 1 360px; min-width: 240px; overflow: hidden;
   background: var(--jp-layout-color2, #eef0f3); }
 .tabby-stage canvas { display: block; touch-action: none; outline: none; }
 .tabby-stage.tabby-region-mode canvas { cursor: crosshair; }
@@ -36,7 +36,7 @@ export const STYLE = `
   border: 2px solid #fff; box-shadow: 0 0 0 1px #0006; background: #f08c00; touch-action: none; }
 .tabby-handle[data-tool="rotate"] { border-radius: 50%; cursor: grab; }
 .tabby-handle[data-tool="scale"] { cursor: nwse-resize; }
-.tabby-panel { flex: 1 1 220px; max-width: 100%; min-width: 200px; padding: 6px 8px;
+.tabby-panel { flex: 1 1 230px; max-width: 100%; min-width: 210px; padding: 6px 8px;
   border-left: 1px solid var(--jp-border-color2, #ddd); overflow-y: auto; }
 .tabby-panel fieldset { border: 0; border-top: 1px solid var(--jp-border-color2, #ddd);
   margin: 0 0 6px; padding: 4px 0 0; }

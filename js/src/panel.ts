@@ -203,12 +203,33 @@ export class Panel {
     preview?: (value: number) => void,
   ): void {
     const rule = field.rule;
-    this.listen(field.input, "change", () => {
-      const parsed = parseField(field.input.value, rule);
+    // Sent on `change` (leaving the field) and on Enter, once per settled value.
+    let sent = field.input.value;
+    const settle = (): void => {
+      const text = field.input.value;
+      if (text === sent) return;
+      const parsed = parseField(text, rule);
       this.message.textContent = parsed.ok ? "" : parsed.message;
       field.input.setAttribute("aria-invalid", parsed.ok ? "false" : "true");
-      if (parsed.ok) commit(parsed.value);
-    });
+      if (!parsed.ok) return;
+      sent = text;
+      commit(parsed.value);
+    };
+    this.listen(field.input, "change", settle);
+    field.input.addEventListener(
+      "keydown",
+      (e) => {
+        if (e.key === "Enter") settle();
+      },
+      { signal: this.signal },
+    );
+    field.input.addEventListener(
+      "focus",
+      () => {
+        sent = field.input.value;
+      },
+      { signal: this.signal },
+    );
     const slider = field.slider;
     if (!slider) return;
     let timer = 0;

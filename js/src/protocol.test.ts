@@ -2,9 +2,14 @@ import { describe, expect, it } from "vitest";
 import {
   acceptIntent,
   cycleIntent,
+  dropIntent,
+  growIntent,
+  moveIntent,
+  parsePattern,
   parsePlacements,
   parseReply,
   parseSuggestions,
+  pasteIntent,
   pickIntent,
   redoIntent,
   regionIntent,
@@ -12,6 +17,7 @@ import {
   removeIntent,
   requestId,
   selectIntent,
+  textureIntent,
   undoIntent,
 } from "./protocol";
 
@@ -152,5 +158,54 @@ describe("parseSuggestions", () => {
       { index: 2, label: "", kind: "", count: 0 },
     ]);
     expect(parseSuggestions("nope")).toEqual([]);
+  });
+});
+
+describe("workflow intents", () => {
+  it("builds drop, paste and move with checked values", () => {
+    expect(dropIntent("circle", [1, 2, 3], 4, "d")).toEqual({
+      type: "drop",
+      id: "d",
+      element: "circle",
+      point: [1, 2, 3],
+      face: 4,
+    });
+    expect(pasteIntent(7, [1, 2, 3], 4, "p")).toMatchObject({ type: "paste", source: 7, face: 4 });
+    expect(moveIntent(3, { rotation: 45 }, "m")).toEqual({
+      type: "move",
+      id: "m",
+      target: 3,
+      rotation: 45,
+    });
+    expect(moveIntent(3, { at: { point: [0, 0, 1], face: 2 } }, "m")).toEqual({
+      type: "move",
+      id: "m",
+      target: 3,
+      point: [0, 0, 1],
+      face: 2,
+    });
+    expect(() => moveIntent(3, { scale: 0 })).toThrow(RangeError);
+    expect(() => moveIntent(-1, { scale: 1 })).toThrow(RangeError);
+    expect(() => dropIntent("circle", [1, Number.NaN, 3], 4)).toThrow(RangeError);
+    expect(() => growIntent(0)).toThrow(RangeError);
+    expect(() => textureIntent("deboss", -1)).toThrow(RangeError);
+  });
+
+  it("reads the accepted pattern, or null", () => {
+    const p = parsePattern({
+      label: "grid 16 x 7, 5.9 x 7.8 mm",
+      kind: "grid",
+      spacing: 5.9,
+      spacing_v: 7.8,
+      count: null,
+      rotation: 0,
+      scale: 1,
+      fill: "clip",
+      element: "circle",
+      placements: 112,
+    });
+    expect(p).toMatchObject({ kind: "grid", spacingV: 7.8, count: null, fill: "clip" });
+    expect(parsePattern(null)).toBeNull();
+    expect(parsePattern({ kind: "row", spacing: "x" })).toBeNull();
   });
 });

@@ -254,3 +254,153 @@ def test_suggestions_tab_accepts_and_alt_click_selects_a_region(lab: Lab, page: 
 
     errors = [line for line in lab.console if line.startswith("[pageerror]")]
     assert not errors, "\n".join(errors)
+
+
+# Counts the canvas's warm pixels: the drag shadow (saturated orange) and the tint of the
+# region a drop would fill (light orange). The part itself is grey-blue, its region blue.
+WARM_PIXELS = """
+(canvas) => {
+  const c = document.createElement("canvas");
+  c.width = canvas.width;
+  c.height = canvas.height;
+  const ctx = c.getContext("2d");
+  ctx.drawImage(canvas, 0, 0);
+  const data = ctx.getImageData(0, 0, c.width, c.height).data;
+  let shadow = 0;
+  let tint = 0;
+  for (let i = 0; i < data.length; i += 4) {
+    const [r, g, b, a] = [data[i], data[i + 1], data[i + 2], data[i + 3]];
+    if (a < 200 || r < 120 || r - b < 60) continue;
+    if (g > 0.72 * r && b > 0.35 * r) tint++;
+    else if (g < 0.75 * r && b < 0.3 * r) shadow++;
+  }
+  return { shadow, tint };
+}
+"""
+WORKFLOW_CHECK = """import numpy as np
+d = w.design
+p = d.pattern
+mask = d.region.mask
+inside = all(mask[q.at.face] for q in d.placements)
+wider = p.pattern.spacings[0] > 1.05 * OLD
+rows = len({round(float(q.point[2]), 1) for q in p.placements})
+ops = [r["op"] for r in d.log]
+print(f"kind={p.kind} many={len(p.placements) >= 40 and rows >= 5} inside={inside} wider={wider} "
+      f"texture={d.texture_settings.kind} one_update={ops.count('update_pattern') == 1}")"""
+
+
+def _shot(root: Locator, tmp_path: Path, name: str) -> None:
+    """A screenshot of the view for the test's artifacts (and docs/ with TABBY_SCREENSHOT=1)."""
+    path = tmp_path / f"workflow-{name}.png"
+    root.screenshot(path=str(path))
+    if os.environ.get("TABBY_SCREENSHOT") == "1":
+        docs = REPO / "docs"
+        docs.mkdir(exist_ok=True)
+        shutil.copy(path, docs / path.name)
+
+
+def test_the_papers_workflow_in_the_view(lab: Lab, page: Page, tmp_path: Path) -> None:
+    """Drag from the palette, copy/paste by keyboard, Tab, adjust, deboss, build, download."""
+    open_notebook(lab, page, NOTEBOOK.name)
+    run_all_cells(page)
+    root = page.locator(ROOT)
+    expect(root, "the widget never drew its first frame").to_have_attribute(
+        "data-ready", "1", timeout=READY_TIMEOUT_MS
+    )
+    canvas = root.locator('[data-testid="tabby-canvas"]')
+    error = root.locator('[data-testid="tabby-banner"]')
+    x, y = point_on_surface(page, root, canvas)
+    before = canvas.evaluate(WARM_PIXELS)
+    assert before["shadow"] < 20 and before["tint"] < 20, before
+
+    # 1. Drag the circle from the palette onto the grip's side: mid-drag, the browser-bent
+    # shadow and the tint of the region it would fill are drawn; the drop is one place.
+    tile = root.locator('[data-testid="tabby-element-circle"]').bounding_box()
+    assert tile is not None, "no circle in the palette"
+    page.mouse.move(tile["x"] + tile["width"] / 2, tile["y"] + tile["height"] / 2)
+    page.mouse.down()
+    page.mouse.move(x - 30, y, steps=8)
+    page.mouse.move(x, y, steps=4)
+    expect(root, "no drag shadow while dragging").to_have_attribute(
+        "data-preview-faces", re.compile(r"^[1-9]\d*$"), timeout=STATE_TIMEOUT_MS
+    )
+    expect(root, "no region tint while dragging").to_have_attribute(
+        "data-tint-faces", re.compile(r"^[1-9]\d*$")
+    )
+    page.wait_for_timeout(200)
+    mid = canvas.evaluate(WARM_PIXELS)
+    _shot(root, tmp_path, "1-drag")
+    assert mid["shadow"] > 30, f"the drag shadow is not drawn mid-drag: {mid}"
+    assert mid["tint"] > 5 * max(mid["shadow"], 30), f"the region tint is not drawn: {mid}"
+    page.mouse.up()
+    expect(root, "the drop did not place the element").to_have_attribute(
+        "data-placements", "1", timeout=STATE_TIMEOUT_MS
+    )
+    expect(error).to_have_text("")
+    expect(root).to_have_attribute("data-preview-faces", "0", timeout=STATE_TIMEOUT_MS)
+
+    # 2. Copy, then paste twice by keyboard at other points: a row and a column step.
+    page.keyboard.press("Control+c")
+    expect(root).to_have_attribute("data-copied", re.compile(r"^\d+$"))
+    for n, (dx, dy) in enumerate([(34, 0), (0, -34)], start=2):
+        page.mouse.move(x + dx, y + dy)
+        expect(root).to_have_attribute("data-hover", "1", timeout=STATE_TIMEOUT_MS)
+        page.keyboard.press("Control+v")
+        expect(root, f"paste {n - 1} did not place a copy").to_have_attribute(
+            "data-placements", str(n), timeout=STATE_TIMEOUT_MS
+        )
+    expect(error).to_have_text("")
+
+    # 3. Tab accepts the suggested grid; the status names it.
+    expect(root, "no suggestion from the demonstration").to_have_attribute(
+        "data-suggestion", "0", timeout=STATE_TIMEOUT_MS
+    )
+    _shot(root, tmp_path, "2-suggestion")
+    page.keyboard.press("Tab")
+    status = root.locator('[data-testid="tabby-status"]')
+    expect(status, "the accepted pattern is not named").to_contain_text(
+        "adjust in the panel", timeout=60_000
+    )
+    expect(error).to_have_text("")
+
+    # 4. The spacing, changed in the panel (one update_pattern on `change`).
+    spacing = root.locator('[data-testid="tabby-spacing"]')
+    old = float(spacing.input_value())
+    spacing.fill(f"{old * 1.1:.2f}")
+    spacing.press("Enter")
+    expect(root).to_have_attribute("data-pending", "0", timeout=60_000)
+    expect(error).to_have_text("")
+    _shot(root, tmp_path, "3-pattern")
+
+    # 5. Deboss, from the panel.
+    root.locator('[data-testid="tabby-texture-kind"]').select_option("deboss")
+    expect(root).to_have_attribute("data-pending", "0", timeout=60_000)
+    run_cell(
+        page,
+        2,
+        "kind=grid many=True inside=True wider=True texture=deboss one_update=True",
+        code=WORKFLOW_CHECK.replace("OLD", repr(old)),
+    )
+
+    # 6. Build (in the background: the view stays live), see the solid, download it.
+    root.locator('[data-testid="tabby-build"]').click()
+    expect(root, "the built solid never came back").to_have_attribute(
+        "data-solid-faces", re.compile(r"^[1-9]\d*$"), timeout=120_000
+    )
+    expect(root).to_have_attribute("data-showing", "solid")
+    expect(error).to_have_text("")
+    page.mouse.move(0, 0)
+    page.wait_for_timeout(300)
+    _shot(root, tmp_path, "4-solid")
+    with page.expect_download(timeout=120_000) as info:
+        root.locator('[data-testid="tabby-download-stl"]').click()
+    saved = tmp_path / info.value.suggested_filename
+    info.value.save_as(saved)
+    import trimesh
+
+    solid = trimesh.load(saved, force="mesh")
+    solid.merge_vertices()
+    assert saved.suffix == ".stl" and solid.is_watertight and solid.volume > 0, saved
+
+    errors = [line for line in lab.console if line.startswith("[pageerror]")]
+    assert not errors, "\n".join(errors)
