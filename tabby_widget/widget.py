@@ -218,9 +218,9 @@ class TabbyWidget(anywidget.AnyWidget):
         traitlets.Dict(), help="the palette: {name, shape (index into shapes)}"
     ).tag(sync=True)
     element_name = traitlets.Unicode("", help="the palette element a click places").tag(sync=True)
-    pattern = traitlets.Dict(
-        None, allow_none=True, help="the accepted pattern the panel adjusts, or None"
-    ).tag(sync=True)
+    pattern = traitlets.Dict(help="the accepted pattern the panel adjusts ({}: none)").tag(
+        sync=True
+    )
     texture = traitlets.Dict(help="the texture: {kind, amount (mm), amount_name}").tag(sync=True)
     busy = traitlets.Unicode("", help="what the kernel is working on in the background").tag(
         sync=True
@@ -501,11 +501,11 @@ class TabbyWidget(anywidget.AnyWidget):
                 return name
         return element.name
 
-    def _pattern_summary(self) -> dict[str, Any] | None:
+    def _pattern_summary(self) -> dict[str, Any]:
         handle = _optional(self._design, "pattern")
         pattern = getattr(handle, "pattern", None)
         if handle is None or pattern is None:
-            return None
+            return {}
         try:
             spacings = pattern.spacings
             return {
@@ -522,7 +522,7 @@ class TabbyWidget(anywidget.AnyWidget):
             }
         except (AttributeError, TypeError, IndexError, TabbyError):
             logger.warning("tabby_widget: could not summarise the accepted pattern", exc_info=True)
-            return None
+            return {}
 
     def _texture_summary(self) -> dict[str, Any]:
         tex = self._design.texture_settings
@@ -625,6 +625,7 @@ class TabbyWidget(anywidget.AnyWidget):
                 face_count=len(self._design.surface.faces),
                 suggestion_count=len(self.suggestions),
             )
+            self.error = ""  # (a background job started below may set it again)
             if intent.type == "download":
                 message, data, extra = self._download(intent.format or "stl")
                 out = [data]
@@ -638,7 +639,6 @@ class TabbyWidget(anywidget.AnyWidget):
             message = f"internal error ({type(exc).__name__}: {exc})"
             self.error = message
             return {"type": "error", "id": request_id, "message": message}, []
-        self.error = ""
         return {"type": "ack", "id": request_id, "message": message, **extra}, out
 
     def _placement(self, pid: int) -> Placement:

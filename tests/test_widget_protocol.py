@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+import trimesh
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -372,27 +373,12 @@ messages = st.one_of(
     st.fixed_dictionaries(
         {
             "type": st.sampled_from(
-                [
-                    "pick",
-                    "undo",
-                    "redo",
-                    "remove",
-                    "select",
-                    "accept",
-                    "reject",
-                    "cycle",
-                    "region",
-                    "nope",
-                ]
+                [*sorted(set(widget_module.INTENT_FIELDS) - {"build", "download"}), "nope"]
             )
         },
         optional={
-            "id": json_values,
-            "point": json_values,
-            "face": json_values,
-            "target": json_values,
-            "index": json_values,
-            "step": json_values,
+            name: json_values
+            for name in sorted(set().union(*widget_module.INTENT_FIELDS.values()) | {"id"})
         },
     ),
 )
@@ -778,3 +764,254 @@ def test_the_real_core_suggests_and_accepts_through_messages(h: Harness) -> None
     r = h.send({"type": "accept", "id": "a", "index": 0})
     assert r["type"] == "ack", r
     assert len(h.design.placements) > 3
+
+
+# ---------------------------------------------------------------------- the paper's workflow
+
+
+def hit(h: Harness, xyz: tuple[float, float, float]) -> dict[str, Any]:
+    point, face = surface_point(h.design.surface, xyz)
+    return {"point": point, "face": face}
+
+
+def ops(h: Harness) -> list[str]:
+    return [r["op"] for r in h.design.log]
+
+
+def test_the_palette_has_the_presets_and_their_shapes(h: Harness) -> None:
+    w = h.widget
+    names = [e["name"] for e in w.palette]
+    assert names == ["circle", "square", "hexagon", "star"] and w.element_name == "circle"
+    for entry in w.palette:
+        shape = w.shapes[entry["shape"]]
+        el = w.elements[entry["name"]]
+        uv = np.frombuffer(shape["uv"], dtype="<f4").reshape(-1, 2)
+        faces = np.frombuffer(shape["faces"], dtype="<u4").reshape(-1, 3)
+        outline = np.frombuffer(shape["outline"], dtype="<f4").reshape(-1, 2)
+        assert faces.max() < len(uv) and sum(shape["rings"]) == len(outline)
+        # The triangulation covers the element: its area, and no edge over a sixth of it.
+        a, b, c = uv[faces[:, 0]], uv[faces[:, 1]], uv[faces[:, 2]]
+        u, v = b - a, c - a
+        area = 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]).sum()
+        assert area == pytest.approx(el.area, rel=1e-3)
+        edges = np.linalg.norm(np.concatenate([b - a, c - b, a - c]), axis=1)
+        assert edges.max() <= el.size / 6 * 1.01
+        assert shape["size"] == pytest.approx(el.size)
+
+
+def test_add_element_joins_the_palette_under_a_free_name(h: Harness) -> None:
+    w = h.widget
+    logo = tw.Element.star(points=7, outer=2.0, inner=1.0)
+    assert w.add_element(logo, name="logo") == "logo"
+    assert w.add_element(logo, name="logo") == "logo"  # the same element: no copy
+    assert w.add_element(tw.Element.circle(radius=3.0), name="logo") == "logo 2"
+    assert [e["name"] for e in w.palette][-2:] == ["logo", "logo 2"]
+    with pytest.raises(TypeError, match=r"must be a tw\.Element"):
+        w.add_element("logo")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="non-empty string"):
+        w.add_element(logo, name=" ")
+    assert (
+        h.send({"type": "drop", "element": "logo 2", **hit(h, (15.0, 0.0, 0.0))})["type"] == "ack"
+    )
+    assert h.design.placements[0].element == tw.Element.circle(radius=3.0)
+
+
+def test_a_drop_is_one_place_of_the_palette_element(h: Harness) -> None:
+    r = h.send({"type": "drop", "id": "d", "element": "hexagon", **hit(h, (15.0, 0.0, 0.0))})
+    assert r == {"type": "ack", "id": "d", "message": "placed hexagon #1"}
+    assert ops(h) == ["place"] and h.design.placements[0].element == h.widget.elements["hexagon"]
+    summary = h.widget.placements[0]
+    assert summary["element"] == "hexagon"
+    assert h.widget.shapes[summary["shape"]]["name"] == h.widget.elements["hexagon"].name
+
+
+def test_paste_copies_the_placement_copied(h: Harness) -> None:
+    h.send({"type": "drop", "element": "star", **hit(h, (15.0, 0.0, 0.0))})
+    h.send({"type": "move", "target": 1, "rotation": 30.0, "scale": 1.5})
+    r = h.send({"type": "paste", "id": "v", "source": 1, **hit(h, (15.0, 0.0, 6.0))})
+    assert r["message"] == "pasted a copy of #1 as #2" and ops(h)[-1] == "paste"
+    # The copied one is no longer selected: the copy is still of it (one place).
+    r = h.send({"type": "paste", "source": 1, **hit(h, (15.0, 0.0, -6.0))})
+    assert r["type"] == "ack" and ops(h) == ["place", "move", "paste", "place"]
+    a, b, c = h.design.placements
+    assert a.element == b.element == c.element
+    assert (b.rotation, b.scale) == (c.rotation, c.scale) == (30.0, 1.5)
+
+
+def test_move_is_one_op_and_changes_only_what_it_names(h: Harness) -> None:
+    h.send({"type": "drop", "element": "square", **hit(h, (15.0, 0.0, 0.0))})
+    before = h.design.placements[0]
+    r = h.send({"type": "move", "id": "m", "target": 1, **hit(h, (0.0, 15.0, 5.0))})
+    assert r["message"] == "moved #1" and ops(h) == ["place", "move"]
+    moved = h.design.placements[0]
+    assert (
+        np.linalg.norm(moved.point - np.array(surface_point(h.design.surface, (0.0, 15.0, 5.0))[0]))
+        < 1e-9
+    )
+    assert (moved.rotation, moved.scale) == (before.rotation, before.scale)
+    h.send({"type": "move", "target": 1, "rotation": -45.0})
+    turned = h.design.placements[0]
+    assert turned.rotation == -45.0 and turned.at == moved.at and ops(h)[-1] == "move"
+
+
+def test_choose_sets_what_a_click_places(h: Harness) -> None:
+    r = h.send({"type": "choose", "id": "c", "element": "star"})
+    assert r["message"] == "a click places star" and h.widget.element_name == "star"
+    assert ops(h) == []  # view state, not a design operation
+    pick(h, (15.0, 0.0, 0.0))
+    assert h.design.placements[0].element == h.widget.elements["star"]
+
+
+def test_texture_from_the_panel(h: Harness) -> None:
+    r = h.send({"type": "texture", "id": "t", "kind": "deboss", "amount": 0.8})
+    assert r["message"] == "texture: deboss, depth 0.8 mm"
+    tex = h.design.texture_settings
+    assert (tex.kind, tex.params["depth"]) == ("deboss", 0.8) and ops(h) == ["texture"]
+    assert h.widget.texture == {"kind": "deboss", "amount_name": "depth", "amount": 0.8}
+    assert (
+        h.send({"type": "texture", "kind": "deboss", "amount": 0.8})["message"]
+        == "texture unchanged"
+    )
+    h.send({"type": "texture", "kind": "hollow", "amount": 0.5})
+    assert h.design.texture_settings.params["thickness"] == 0.5 and ops(h) == ["texture"] * 2
+
+
+def test_grow_and_shrink_the_region(h: Harness) -> None:
+    pick(h, (15.0, 0.0, 0.0))
+    region = h.design.region
+    assert region is not None
+    n = len(region.faces)
+    r = h.send({"type": "grow", "id": "g", "rings": -2})
+    assert r["type"] == "ack", r
+    assert ops(h)[-1] == "shrink_region" and len(h.design.region.faces) < n  # type: ignore[union-attr]
+    h.send({"type": "grow", "rings": 2})
+    assert ops(h)[-1] == "grow_region"
+
+
+def test_build_runs_in_the_background_and_publishes_the_solid(h: Harness) -> None:
+    jobs: list[Any] = []
+    h.widget._spawn = jobs.append
+    pick(h, (15.0, 0.0, 0.0))
+    r = h.send({"type": "build", "id": "b"})
+    assert r == {"type": "ack", "id": "b", "message": "building the solid"}
+    assert h.widget.busy == "building the solid…" and h.widget.solid_faces == b""
+    # A second build while one runs is refused, and changes nothing.
+    assert "already running" in h.send({"type": "build"})["message"]
+    jobs.pop()()  # the background job finishes
+    w = h.widget
+    assert w.busy == "" and w.solid_info.startswith("solid: ")
+    v = np.frombuffer(w.solid_vertices, dtype="<f4").reshape(-1, 3)
+    f = np.frombuffer(w.solid_faces, dtype="<u4").reshape(-1, 3)
+    solid = trimesh.Trimesh(v, f, process=True)
+    assert solid.is_watertight and solid.volume > h.design.surface.mesh.volume
+    assert h.send({"type": "build"})["type"] == "ack"  # the lock was released
+    pick(h, (15.0, 0.0, 8.0))
+    assert "out of date" in w.solid_info
+
+
+def test_a_failed_build_is_reported(h: Harness, monkeypatch: pytest.MonkeyPatch) -> None:
+    pick(h, (15.0, 0.0, 0.0))
+
+    def refuse() -> None:
+        raise tw.BuildError("the holes cut the part in two")
+
+    monkeypatch.setattr(h.design, "build", refuse)
+    assert h.send({"type": "build"})["type"] == "ack"
+    assert h.widget.error == "the build failed: the holes cut the part in two"
+    assert h.widget.busy == "" and h.widget.solid_faces == b""
+
+
+@pytest.mark.parametrize("fmt", ["stl", "3mf"])
+def test_download_sends_checked_file_bytes(h: Harness, fmt: str) -> None:
+    pick(h, (15.0, 0.0, 0.0))
+    r = h.send({"type": "download", "id": "x", "format": fmt})
+    assert r["type"] == "ack" and r["filename"] == f"{h.design.surface.name}-textured.{fmt}"
+    assert r["mime"] == f"model/{fmt}" and r["message"].endswith("watertight")
+    (data,) = h.buffers[-1]
+    back = tw.io.decode(bytes(data), f".{fmt}")
+    assert back.is_watertight and back.volume == pytest.approx(h.design.build().volume, rel=1e-4)
+
+
+def test_download_refuses_bytes_that_do_not_read_back(
+    h: Harness, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    pick(h, (15.0, 0.0, 0.0))
+    box = trimesh.creation.box()
+    monkeypatch.setattr(
+        tw.io, "decode", lambda data, suffix: trimesh.Trimesh(box.vertices, box.faces[:-1])
+    )
+    r = h.send({"type": "download", "format": "stl"})
+    assert r["type"] == "error" and "would not read back as a watertight solid" in r["message"]
+    assert h.buffers[-1] == []
+
+
+WORKFLOW_BAD: list[tuple[dict[str, Any], str]] = [
+    ({"type": "drop", "element": "circle", "point": [15, 0, 0]}, "needs face"),
+    ({"type": "drop", "element": "nope", "point": [15, 0, 0], "face": 0}, "no element 'nope'"),
+    ({"type": "drop", "element": "", "point": [15, 0, 0], "face": 0}, "palette element's name"),
+    ({"type": "drop", "element": 3, "point": [15, 0, 0], "face": 0}, "palette element's name"),
+    ({"type": "drop", "element": "circle", "point": [math.nan, 0, 0], "face": 0}, "finite"),
+    ({"type": "paste", "source": 99, "point": [15, 0, 0], "face": 0}, "no placement #99"),
+    ({"type": "paste", "source": -1, "point": [15, 0, 0], "face": 0}, "placement id"),
+    ({"type": "move", "target": 99, "rotation": 3.0}, "no placement #99"),
+    ({"type": "move", "target": 1}, "needs a new place, rotation, scale or element"),
+    ({"type": "move", "target": 1, "rotation": math.nan}, "move rotation must be a finite"),
+    ({"type": "move", "target": 1, "rotation": math.inf}, "must be a finite number"),
+    ({"type": "move", "target": 1, "scale": 0.0}, "move scale must be greater than 0"),
+    ({"type": "move", "target": 1, "scale": "2"}, "move scale must be a number"),
+    ({"type": "move", "target": 1, "point": [15, 0, 0]}, "needs both point and face"),
+    ({"type": "move", "target": 1, "element": "star"}, "Design.move(..., element=)"),
+    ({"type": "choose", "element": "nope"}, "no element 'nope' in the palette"),
+    ({"type": "pattern", "changes": {"spacing": 3.0}}, "no accepted pattern"),
+    ({"type": "pattern", "changes": {}}, "non-empty object"),
+    ({"type": "pattern", "changes": {"kind": "row"}}, "cannot change kind"),
+    ({"type": "pattern", "changes": {"spacing": -1}}, "greater than 0"),
+    ({"type": "pattern", "changes": {"count": 0}}, "at least 1"),
+    ({"type": "pattern", "changes": {"fill": "flood"}}, "'drop' or 'clip'"),
+    ({"type": "grow", "rings": 0}, "not 0"),
+    ({"type": "grow", "rings": 10**6}, "between -100 and 100"),
+    ({"type": "grow", "rings": 1.0}, "grow rings must be an integer"),
+    ({"type": "texture", "kind": "emboss", "amount": 1.0}, "texture kind must be one of"),
+    ({"type": "texture", "kind": "bump", "amount": math.nan}, "finite"),
+    ({"type": "texture", "kind": "bump", "amount": -0.5}, "greater than 0"),
+    ({"type": "texture", "kind": "bump"}, "needs amount"),
+    ({"type": "download", "format": "obj"}, "download format must be one of stl, 3mf"),
+    ({"type": "build", "now": True}, "unexpected field(s) 'now'"),
+]
+
+
+@pytest.mark.parametrize(("content", "expected"), WORKFLOW_BAD, ids=[e for _, e in WORKFLOW_BAD])
+def test_bad_workflow_intents_change_nothing(h: Harness, content: Any, expected: str) -> None:
+    pick(h, (15.0, 0.0, 0.0))  # placement #1, selected, and a region
+    before = h.snapshot()
+    extra = (h.widget.palette, h.widget.element_name, h.widget.texture, h.widget.busy)
+    reply = h.send(content)
+    assert reply["type"] == "error", reply
+    assert expected in reply["message"], reply["message"]
+    assert h.snapshot() == before
+    assert (h.widget.palette, h.widget.element_name, h.widget.texture, h.widget.busy) == extra
+
+
+def test_nothing_to_build_or_download_is_refused(h: Harness) -> None:
+    assert "nothing to build" in h.send({"type": "build"})["message"]
+    assert "nothing to download" in h.send({"type": "download", "format": "stl"})["message"]
+    assert h.widget.busy == ""
+
+
+def test_the_real_core_accepts_and_the_panel_adjusts_the_pattern(h: Harness) -> None:
+    r = 15.0
+    for a, z in ((-60.0, 0.0), (-37.3, 0.0), (-60.0, 7.8)):
+        point = (r * math.cos(math.radians(a)), r * math.sin(math.radians(a)), z)
+        assert h.send({"type": "drop", "element": "circle", **hit(h, point)})["type"] == "ack"
+    assert h.widget.suggestions, "no suggestion from a grid demonstration"
+    assert h.send({"type": "accept", "index": 0})["type"] == "ack"
+    p = h.widget.pattern
+    assert p and p["kind"] == "grid" and p["placements"] > 3
+    assert p["label"].startswith("grid ") and p["spacing_v"] is not None
+    reply = h.send({"type": "pattern", "id": "s", "changes": {"spacing": p["spacing"] * 1.1}})
+    assert reply["type"] == "ack" and ops(h)[-1] == "update_pattern"
+    assert h.widget.pattern["spacing"] == pytest.approx(p["spacing"] * 1.1, rel=0.05)
+    h.send({"type": "pattern", "changes": {"element": "hexagon", "fill": "clip"}})
+    handle = h.design.pattern
+    assert handle is not None and handle.pattern.element == h.widget.elements["hexagon"]
+    assert h.widget.pattern["element"] == "hexagon" and h.widget.pattern["fill"] == "clip"
