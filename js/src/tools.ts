@@ -48,6 +48,9 @@ export interface ToolHost {
   notify(message: string): void;
 }
 
+/** Smallest distance (CSS pixels) of a handle from its placement's centre. */
+const HANDLE_GAP = 28;
+
 interface Drag {
   readonly tool: Tool;
   readonly element: string;
@@ -379,22 +382,23 @@ export class Tools {
     }
     const f = tangentFrame(p.normal, p.rotation);
     const r = (shape.size / 2) * p.scale * 1.35;
-    const at = (v: readonly [number, number, number]) =>
-      this.host.scene.project([
-        p.point[0] + r * v[0],
-        p.point[1] + r * v[1],
-        p.point[2] + r * v[2],
-      ]);
+    const c = this.host.scene.project(p.point);
     for (const [h, v] of [
       [rot, f.y],
       [sc, f.x],
     ] as const) {
-      const s = at(v);
-      h.hidden = s === null;
-      if (s) {
-        h.style.left = `${s[0] - stage.left}px`;
-        h.style.top = `${s[1] - stage.top}px`;
-      }
+      const s = this.host.scene.project([
+        p.point[0] + r * v[0],
+        p.point[1] + r * v[1],
+        p.point[2] + r * v[2],
+      ]);
+      h.hidden = s === null || c === null;
+      if (!s || !c) continue;
+      // At least HANDLE_GAP pixels out, so a handle never covers a small element's body.
+      const d = Math.hypot(s[0] - c[0], s[1] - c[1]);
+      const k = d > 0 ? Math.max(1, HANDLE_GAP / d) : 1;
+      h.style.left = `${c[0] + k * (s[0] - c[0]) - stage.left}px`;
+      h.style.top = `${c[1] + k * (s[1] - c[1]) - stage.top}px`;
     }
   }
 

@@ -404,3 +404,68 @@ def test_the_papers_workflow_in_the_view(lab: Lab, page: Page, tmp_path: Path) -
 
     errors = [line for line in lab.console if line.startswith("[pageerror]")]
     assert not errors, "\n".join(errors)
+
+
+MANIPULATION_CHECK = """d = w.design
+ops = [r["op"] for r in d.log]
+p = d.placements[0] if d.placements else None
+print(f"ops={','.join(ops)} rotation={p.rotation if p else None:.0f} big={p is not None and p.scale > 1.2}")"""
+
+
+def test_direct_manipulation_is_one_op_per_gesture(lab: Lab, page: Page) -> None:
+    """Drag the selection to move it, Alt+wheel to turn it, its handle to scale it."""
+    open_notebook(lab, page, NOTEBOOK.name)
+    run_all_cells(page)
+    root = page.locator(ROOT)
+    expect(root).to_have_attribute("data-ready", "1", timeout=READY_TIMEOUT_MS)
+    canvas = root.locator('[data-testid="tabby-canvas"]')
+    x, y = point_on_surface(page, root, canvas)
+    tile = root.locator('[data-testid="tabby-element-square"]').bounding_box()
+    assert tile is not None
+    page.mouse.move(tile["x"] + 20, tile["y"] + 20)
+    page.mouse.down()
+    page.mouse.move(x, y, steps=10)
+    page.mouse.up()
+    expect(root).to_have_attribute("data-placements", "1", timeout=STATE_TIMEOUT_MS)
+    expect(root).to_have_attribute("data-selected", "1", timeout=STATE_TIMEOUT_MS)
+
+    # Drag the selected placement: the shadow follows, one move on release.
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for i in range(1, 13):
+        page.mouse.move(x + 2 * i, y + i)
+    expect(root).to_have_attribute("data-preview-faces", re.compile(r"^[1-9]\d*$"))
+    page.mouse.up()
+    expect(root).to_have_attribute("data-preview-faces", "0", timeout=STATE_TIMEOUT_MS)
+    x, y = x + 24, y + 12
+
+    # Alt+wheel: two notches turn it 30 degrees, one move when the wheel settles.
+    page.mouse.move(x, y)
+    page.keyboard.down("Alt")
+    page.mouse.wheel(0, -100)
+    page.mouse.wheel(0, -100)
+    page.keyboard.up("Alt")
+    page.wait_for_timeout(800)
+    expect(root).to_have_attribute("data-pending", "0", timeout=STATE_TIMEOUT_MS)
+
+    # The scale handle, dragged away from the centre: one move with a larger scale.
+    handle = root.locator('[data-testid="tabby-handle-scale"]')
+    expect(handle).to_be_visible()
+    hb = handle.bounding_box()
+    assert hb is not None
+    hx, hy = hb["x"] + hb["width"] / 2, hb["y"] + hb["height"] / 2
+    page.mouse.move(hx, hy)
+    page.mouse.down()
+    page.mouse.move(hx + (hx - x) * 0.6, hy + (hy - y) * 0.6, steps=8)
+    page.mouse.up()
+    expect(root).to_have_attribute("data-pending", "0", timeout=STATE_TIMEOUT_MS)
+    expect(root.locator('[data-testid="tabby-banner"]')).to_have_text("")
+    # One move per gesture: the drag (position only), the wheel (30 degrees), the handle.
+    run_cell(page, 2, "ops=place,move,move,move rotation=30 big=True", code=MANIPULATION_CHECK)
+
+    # Delete removes it; Escape with nothing selected leaves the notebook alone.
+    root.locator('[data-testid="tabby-status"]').click()
+    page.keyboard.press("Delete")
+    expect(root).to_have_attribute("data-placements", "0", timeout=STATE_TIMEOUT_MS)
+    errors = [line for line in lab.console if line.startswith("[pageerror]")]
+    assert not errors, "\n".join(errors)
