@@ -436,7 +436,12 @@ class TabbyWidget(anywidget.AnyWidget):
         return index
 
     def _publish(self) -> None:
-        """Send the design's current state to the view (one comm message)."""
+        """Send the design's current state to the view, in two comm messages.
+
+        First the placements, their exact shadows, the selection and the region (what a
+        drop or a move waits for), then the suggested patterns, whose inference and
+        footprints take far longer (~0.4 s on a 100k-face part against ~5 ms).
+        """
         design = self._design
         placements = design.placements
         vertex_parts: list[np.ndarray] = []
@@ -471,11 +476,6 @@ class TabbyWidget(anywidget.AnyWidget):
             vertices = np.concatenate(vertex_parts) if vertex_parts else np.empty((0, 3))
             faces = np.concatenate(face_parts) if face_parts else np.empty((0, 3), dtype=np.int64)
             selected = design.selected
-            found = self._suggestion_list()
-            suggestions = [_summary(i, x) for i, x in enumerate(found)]
-            index = self.suggestion_index
-            if suggestions != self.suggestions or not 0 <= index < len(suggestions):
-                index = 0 if suggestions else -1
             self._publishes += 1
             self.shadows_vertices = _f32(vertices)
             self.shadows_faces = _u32(faces)
@@ -487,13 +487,19 @@ class TabbyWidget(anywidget.AnyWidget):
             if not self.segment_labels:
                 self.segment_labels = self._segment_labels()
             self.region_mask = self._region_mask()
-            self.suggestions = suggestions
-            self._show_suggestion(index, found[index] if index >= 0 else None)
             self.pattern = self._pattern_summary()
             self.texture = self._texture_summary()
             if self._built_state is not None and self._built_state is not design.state:
                 self.solid_info = "the solid shown is out of date: Build again"
             self.error = ""
+        found = self._suggestion_list()
+        suggestions = [_summary(i, x) for i, x in enumerate(found)]
+        index = self.suggestion_index
+        if suggestions != self.suggestions or not 0 <= index < len(suggestions):
+            index = 0 if suggestions else -1
+        with self.hold_sync():
+            self.suggestions = suggestions
+            self._show_suggestion(index, found[index] if index >= 0 else None)
 
     def _palette_name(self, element: Element) -> str:
         for name, el in self._palette.items():

@@ -75,6 +75,7 @@ export class Tools {
   private readonly wheel = new WheelGesture();
   private wheelTimer = 0;
   private clipboard: number | null = null;
+  private awaiting = false;
   regionMode = false;
   readonly handles: HTMLDivElement[];
 
@@ -304,6 +305,7 @@ export class Tools {
       this.drag = null;
       this.host.stage.classList.remove("tabby-dragging");
       this.host.tint(null);
+      this.expectKernel();
       this.host.send(intent, () => this.previewIfIdle(null));
     } else {
       this.end();
@@ -338,6 +340,18 @@ export class Tools {
     this.previewIfIdle(null);
   }
 
+  /** The preview is to be replaced by the kernel's next shadows (see `kernelDrew`). */
+  expectKernel(): void {
+    this.awaiting = true;
+  }
+
+  /** New shadows from the kernel: the exact shadow replaces the browser's preview. */
+  kernelDrew(): void {
+    if (!this.awaiting) return;
+    this.awaiting = false;
+    this.previewIfIdle(null);
+  }
+
   private onWheel(e: WheelEvent): void {
     const p = this.host.selected();
     if (!p || !(e.altKey || e.shiftKey)) return;
@@ -367,6 +381,7 @@ export class Tools {
     const burst = this.wheel.take();
     if (!burst) return;
     const change = burst.tool === "rotate" ? { rotation: burst.value } : { scale: burst.value };
+    this.expectKernel();
     this.host.send(moveIntent(burst.target, change), () => this.clearPreview());
   }
 

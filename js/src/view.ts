@@ -101,7 +101,9 @@ export class TabbyView {
         previewSelection: (r, s) => this.tools.previewSelection(r, s),
         commitSelection: (change) => {
           const p = this.selected();
-          if (p) this.send(P.moveIntent(p.id, change), () => this.tools.clearPreview());
+          if (!p) return;
+          this.tools.expectKernel();
+          this.send(P.moveIntent(p.id, change), () => this.tools.clearPreview());
         },
         commitPattern: (changes) => this.send(P.patternIntent(changes)),
         grow: (rings) => this.send(P.growIntent(rings)),
@@ -237,6 +239,7 @@ export class TabbyView {
       this.placements = P.parsePlacements(this.model.get(TRAITS.placements));
       const mesh = this.decode("shadows", TRAITS.shadowsVertices, TRAITS.shadowsFaces);
       const chosen = this.selected();
+      this.tools.kernelDrew();
       this.scene.setShadows(
         mesh,
         shadowGroups(mesh ? mesh.indices.length / 3 : 0, chosen ? chosen.shadow : null),
