@@ -256,18 +256,19 @@ def frame_ms(page: Any, script: str, seconds: float = 2.0) -> float:
 
 
 def dispatch_ms(page: Any, script: str, points: list[tuple[float, float]]) -> float:
-    """Median time of one synchronous pointer event handler, at each point."""
+    """Mean time of one synchronous pointer event handler (the page's clock is coarse, 0.1
+    ms, so the events are timed as one block)."""
     times = page.evaluate(script, points)
-    return float(statistics.median(times))
+    return float(sum(times) / len(times))
 
 
 HOVER = """(points) => {
   const canvas = document.querySelector('[data-testid="tabby-canvas"]');
-  return points.map(([x, y]) => {
-    const t = performance.now();
+  const t = performance.now();
+  for (const [x, y] of points) {
     canvas.dispatchEvent(new PointerEvent("pointermove", { clientX: x, clientY: y, bubbles: true }));
-    return performance.now() - t;
-  });
+  }
+  return [performance.now() - t].concat(new Array(points.length - 1).fill(0));
 }"""
 DRAG = """(points) => {
   const tile = document.querySelector('[data-testid="tabby-element-circle"]');
@@ -275,12 +276,12 @@ DRAG = """(points) => {
   tile.dispatchEvent(new PointerEvent("pointerdown", { clientX: r.x + 5, clientY: r.y + 5,
     button: 0, pointerId: 7, bubbles: true }));
   const canvas = document.querySelector('[data-testid="tabby-canvas"]');
-  const out = points.map(([x, y]) => {
-    const t = performance.now();
+  const t = performance.now();
+  for (const [x, y] of points) {
     canvas.dispatchEvent(new PointerEvent("pointermove", { clientX: x, clientY: y,
       pointerId: 7, bubbles: true }));
-    return performance.now() - t;
-  });
+  }
+  const out = [performance.now() - t].concat(new Array(points.length - 1).fill(0));
   window.lastDrag = points[points.length - 1];
   return out;
 }"""

@@ -54,15 +54,30 @@ export interface Answer {
 
 /** Intents in flight, their answers, and a listener told whenever the count changes. */
 export class Kernel {
-  private readonly invoke: Invoke;
+  private invoke: Invoke;
   private pendingCount = 0;
   private readonly aborts = new AbortController();
 
   constructor(
     invoke: Invoke,
+    private readonly fallback: Invoke,
     private readonly onChange: () => void,
   ) {
     this.invoke = invoke;
+  }
+
+  /**
+   * `invoke`, or, if the host's own says it is not supported (marimo 0.26 hands views an
+   * `experimental.invoke` that only throws), the same command over custom messages.
+   */
+  private async send(intent: Intent, signal: AbortSignal): Promise<[unknown, DataView[]]> {
+    try {
+      return await this.invoke(COMMAND, intent, { signal });
+    } catch (err) {
+      if (this.invoke === this.fallback || !/not supported/i.test(String(err))) throw err;
+      this.invoke = this.fallback;
+      return await this.invoke(COMMAND, intent, { signal });
+    }
   }
 
   get pending(): number {
@@ -76,7 +91,7 @@ export class Kernel {
     const timeout = AbortSignal.timeout(TIMEOUT_MS[intent.type] ?? DEFAULT_TIMEOUT_MS);
     const signal = AbortSignal.any([timeout, this.aborts.signal]);
     try {
-      const [response, buffers] = await this.invoke(COMMAND, intent, { signal });
+      const [response, buffers] = await this.send(intent, signal);
       const reply = parseReply(response) ?? {
         type: "error",
         id: intent.id,

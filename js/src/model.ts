@@ -39,3 +39,26 @@ export const TRAITS = {
   solidFaces: "solid_faces",
   solidInfo: "solid_info",
 } as const;
+
+/** What the view redraws when a trait changes (anything not listed: the status texts). */
+export type Part = "mesh" | "colors" | "shadows" | "suggestion" | "shapes" | "solid" | "status";
+
+export const TRAIT_PARTS: Partial<Record<keyof typeof TRAITS, Part>> = {
+  meshVertices: "mesh",
+  meshFaces: "mesh",
+  shadowsVertices: "shadows",
+  shadowsFaces: "shadows",
+  placements: "shadows",
+  selected: "shadows",
+  segmentLabels: "colors",
+  regionMask: "colors",
+  suggestionVertices: "suggestion",
+  suggestionFaces: "suggestion",
+  suggestions: "suggestion",
+  suggestionIndex: "suggestion",
+  shapes: "shapes",
+  palette: "shapes",
+  element: "shapes",
+  solidVertices: "solid",
+  solidFaces: "solid",
+};

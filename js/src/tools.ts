@@ -14,6 +14,7 @@ import {
   WHEEL_SETTLE_MS,
   WheelGesture,
 } from "./gestures";
+import { Handles } from "./handles";
 import { type KeyAction, keyAction } from "./keys";
 import type { Hit } from "./picking";
 import {
@@ -26,7 +27,7 @@ import {
   regionIntent,
 } from "./protocol";
 import type { Scene3D } from "./scene";
-import { bendShape, type Pose, type Shape, tangentFrame } from "./shadows";
+import { bendShape, type Pose, type Shape } from "./shadows";
 
 /** What the tools need of the view. */
 export interface ToolHost {
@@ -47,9 +48,6 @@ export interface ToolHost {
   keyContext(): { selection: boolean; suggestion: boolean };
   notify(message: string): void;
 }
-
-/** Smallest distance (CSS pixels) of a handle from its placement's centre. */
-const HANDLE_GAP = 28;
 
 interface Drag {
   readonly tool: Tool;
@@ -77,26 +75,13 @@ export class Tools {
   private clipboard: number | null = null;
   private awaiting = false;
   regionMode = false;
-  readonly handles: HTMLDivElement[];
+  private readonly handles: Handles;
 
   constructor(
     private readonly host: ToolHost,
     signal: AbortSignal,
   ) {
-    const handle = (tool: "rotate" | "scale", title: string): HTMLDivElement => {
-      const h = document.createElement("div");
-      h.className = "tabby-handle";
-      h.dataset.tool = tool;
-      h.dataset.testid = `tabby-handle-${tool}`;
-      h.title = title;
-      h.hidden = true;
-      host.stage.append(h);
-      return h;
-    };
-    this.handles = [
-      handle("rotate", "Drag to turn the selected placement (or Alt+wheel)"),
-      handle("scale", "Drag to scale the selected placement (or Shift+wheel)"),
-    ];
+    this.handles = new Handles(host.stage);
     const on = <K extends keyof HTMLElementEventMap>(
       node: HTMLElement | Document,
       type: K,
@@ -108,6 +93,9 @@ export class Tools {
     on(host.stage, "pointerdown", (e) => this.onDown(e), true);
     on(host.stage, "wheel", (e) => this.onWheel(e), true);
     on(document, "pointermove", (e) => this.onMove(e));
+    // Hover on the stage itself: a listener on the document sees the shadow host, not the
+    // canvas, where the view is inside a shadow root (marimo).
+    on(host.stage, "pointermove", (e) => this.onHover(e));
     on(document, "pointerup", (e) => this.onUp(e));
     on(document, "pointercancel", () => this.feed({ kind: "cancel" }));
     on(host.stage, "pointerleave", () => this.onLeave());
@@ -192,6 +180,9 @@ export class Tools {
     if (this.gesture.kind !== "idle") {
       this.feed({ kind: "move", x: e.clientX, y: e.clientY, pointerId: e.pointerId });
     }
+  }
+
+  private onHover(e: PointerEvent): void {
     if (this.drag === null && e.target === this.host.scene.canvas) {
       this.lastHit = this.hitAt(e.clientX, e.clientY);
       this.host.hover(this.lastHit);
@@ -387,34 +378,9 @@ export class Tools {
 
   /** Positions the rotate and scale handles beside the selected placement (every frame). */
   placeHandles(): void {
-    const p = this.drag ? null : this.host.selected();
+    const p = this.drag || this.host.scene.solidShown ? null : this.host.selected();
     const shape = p && this.host.shapeOf(p);
-    const stage = this.host.stage.getBoundingClientRect();
-    const [rot, sc] = this.handles;
-    if (!p || !shape || !rot || !sc || this.host.scene.solidShown) {
-      for (const h of this.handles) h.hidden = true;
-      return;
-    }
-    const f = tangentFrame(p.normal, p.rotation);
-    const r = (shape.size / 2) * p.scale * 1.35;
-    const c = this.host.scene.project(p.point);
-    for (const [h, v] of [
-      [rot, f.y],
-      [sc, f.x],
-    ] as const) {
-      const s = this.host.scene.project([
-        p.point[0] + r * v[0],
-        p.point[1] + r * v[1],
-        p.point[2] + r * v[2],
-      ]);
-      h.hidden = s === null || c === null;
-      if (!s || !c) continue;
-      // At least HANDLE_GAP pixels out, so a handle never covers a small element's body.
-      const d = Math.hypot(s[0] - c[0], s[1] - c[1]);
-      const k = d > 0 ? Math.max(1, HANDLE_GAP / d) : 1;
-      h.style.left = `${c[0] + k * (s[0] - c[0]) - stage.left}px`;
-      h.style.top = `${c[1] + k * (s[1] - c[1]) - stage.top}px`;
-    }
+    this.handles.place(p && shape ? { ...p, size: shape.size } : null, this.host.scene);
   }
 
   private onKey(e: KeyboardEvent): void {

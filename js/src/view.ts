@@ -8,9 +8,9 @@
 import { DecodeError, decodeTriangles, type TriangleArrays } from "./buffers";
 import { element, STYLE, saveBytes, takeFocus } from "./dom";
 import { shadedSurface, shadowGroups } from "./geometry";
-import { type Invoke, Kernel } from "./kernel";
+import { type Invoke, invokeOver, Kernel } from "./kernel";
 import type { KeyAction } from "./keys";
-import { type AnyModel, type Handler, TRAITS } from "./model";
+import { type AnyModel, type Handler, type Part, TRAIT_PARTS, TRAITS } from "./model";
 import { SurfacePaint } from "./paint";
 import {
   type PaletteEntry,
@@ -37,8 +37,6 @@ function str(model: AnyModel, name: string): string {
   const v = model.get(name);
   return typeof v === "string" ? v : "";
 }
-
-type Part = "mesh" | "colors" | "shadows" | "suggestion" | "shapes" | "solid" | "status";
 
 export class TabbyView {
   readonly root: HTMLDivElement;
@@ -89,7 +87,7 @@ export class TabbyView {
     this.stage = element("div", { class: "tabby-stage" });
     this.scene = new Scene3D(this.stage);
     this.paint = new SurfacePaint(this.scene);
-    this.kernel = new Kernel(invoke, () => this.mark("status"));
+    this.kernel = new Kernel(invoke, invokeOver(model), () => this.mark("status"));
     this.tools = new Tools(this, signal);
     this.palette = new PaletteView(
       (name, e) => this.tools.pressPalette(name, e),
@@ -141,27 +139,8 @@ export class TabbyView {
       this.model.on(event, handler);
       this.modelHandlers.push([event, handler]);
     };
-    const parts: Record<string, Part> = {
-      meshVertices: "mesh",
-      meshFaces: "mesh",
-      shadowsVertices: "shadows",
-      shadowsFaces: "shadows",
-      placements: "shadows",
-      selected: "shadows",
-      segmentLabels: "colors",
-      regionMask: "colors",
-      suggestionVertices: "suggestion",
-      suggestionFaces: "suggestion",
-      suggestions: "suggestion",
-      suggestionIndex: "suggestion",
-      shapes: "shapes",
-      palette: "shapes",
-      element: "shapes",
-      solidVertices: "solid",
-      solidFaces: "solid",
-    };
     for (const [key, name] of Object.entries(TRAITS)) {
-      const part = parts[key] ?? "status";
+      const part = TRAIT_PARTS[key as keyof typeof TRAITS] ?? "status";
       if (key !== "height") on(`change:${name}`, () => this.mark(part));
     }
     on(`change:${TRAITS.height}`, () => this.resize());
