@@ -361,6 +361,7 @@ def test_the_papers_workflow_in_the_view(lab: Lab, page: Page, tmp_path: Path) -
     expect(status, "the accepted pattern is not named").to_contain_text(
         "adjust in the panel", timeout=60_000
     )
+    assert _fits(root), "the status or suggestion line is cut at JupyterLab's default width"
     expect(error).to_have_text("")
 
     # 4. The spacing, changed in the panel (one update_pattern on `change`).
@@ -463,9 +464,46 @@ def test_direct_manipulation_is_one_op_per_gesture(lab: Lab, page: Page) -> None
     # One move per gesture: the drag (position only), the wheel (30 degrees), the handle.
     run_cell(page, 2, "ops=place,move,move,move rotation=30 big=True", code=MANIPULATION_CHECK)
 
-    # Delete removes it; Escape with nothing selected leaves the notebook alone.
+    # Delete removes it.
     root.locator('[data-testid="tabby-status"]').click()
     page.keyboard.press("Delete")
     expect(root).to_have_attribute("data-placements", "0", timeout=STATE_TIMEOUT_MS)
+
+    # Two views of one widget stay in sync: a click in the second shows in the first.
+    cell = page.locator(".jp-Notebook .jp-Cell").nth(2)
+    cell.locator(".jp-InputArea-editor").click()
+    page.keyboard.press("Control+a")
+    page.keyboard.insert_text("w")
+    page.keyboard.press("Control+Enter")
+    views = page.locator(ROOT)
+    expect(views).to_have_count(2, timeout=STATE_TIMEOUT_MS)
+    second = views.nth(1)
+    expect(second).to_have_attribute("data-ready", "1", timeout=READY_TIMEOUT_MS)
+    second.scroll_into_view_if_needed()
+    sx, sy = point_on_surface(page, second, second.locator('[data-testid="tabby-canvas"]'))
+    page.mouse.click(sx, sy)
+    for view in (views.nth(0), second):
+        expect(view).to_have_attribute("data-placements", "1", timeout=STATE_TIMEOUT_MS)
+
+    # In a narrow notebook column the panel goes below the canvas, and nothing is cut.
+    page.set_viewport_size({"width": 700, "height": 1000})
+    stage = second.locator(".tabby-stage")
+    panel = second.locator('[data-testid="tabby-panel"]')
+    page.wait_for_timeout(500)
+    sb, pb = stage.bounding_box(), panel.bounding_box()
+    assert sb is not None and pb is not None
+    assert pb["y"] >= sb["y"] + sb["height"] - 1, f"the panel is not below the canvas: {sb} {pb}"
+    assert _fits(second), "the view's text overflows its box at this width"
     errors = [line for line in lab.console if line.startswith("[pageerror]")]
     assert not errors, "\n".join(errors)
+
+
+def _fits(root: Locator) -> bool:
+    """Whether no line of the view's chrome is cut (its content fits its box)."""
+    return bool(
+        root.evaluate(
+            """(root) => [...root.querySelectorAll(
+              ".tabby-status, .tabby-suggestion, .tabby-toolbar, .tabby-panel, .tabby-banner")]
+              .every((el) => el.scrollWidth <= el.clientWidth + 1)"""
+        )
+    )
