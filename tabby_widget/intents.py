@@ -41,6 +41,7 @@ INTENT_FIELDS: dict[str, frozenset[str]] = {
     "texture": frozenset({"kind", "amount"}),
     "build": frozenset(),
     "download": frozenset({"format"}),
+    "stroke": frozenset({"points", "faces"}),
 }
 _REQUIRED: dict[str, frozenset[str]] = {
     **{k: v for k, v in INTENT_FIELDS.items() if k != "move"},
@@ -49,6 +50,8 @@ _REQUIRED: dict[str, frozenset[str]] = {
 MAX_ID_LENGTH = 100
 _MAX_NAME_LENGTH = 200
 _MAX_RINGS = 100
+#: A stroke is thinned in the view to at most this many points.
+MAX_STROKE_POINTS = 500
 TEXTURE_KINDS = ("bump", "deboss", "hole", "hollow")
 EXPORT_FORMATS = ("stl", "3mf")
 #: What the panel may change of an accepted pattern (names as ``Design.update_pattern``).
@@ -73,6 +76,7 @@ IntentType = Literal[
     "texture",
     "build",
     "download",
+    "stroke",
 ]
 
 
@@ -105,6 +109,8 @@ class Intent:
     amount: float | None = None
     #: ``download``: "stl" or "3mf".
     format: str | None = None
+    #: ``stroke``: the line drawn on the surface, as ray hits (point, face), in order.
+    stroke: tuple[tuple[tuple[float, float, float], int], ...] | None = None
 
 
 def _describe(value: Any) -> str:
@@ -303,6 +309,20 @@ def parse_intent(
             )
         fields["kind"] = content["kind"]
         fields["amount"] = _finite("texture amount", content["amount"], positive=True)
+    elif kind == "stroke":
+        points, faces = content["points"], content["faces"]
+        if not isinstance(points, list) or not isinstance(faces, list):
+            raise ProtocolError("a stroke needs lists of points and faces")
+        if not 2 <= len(points) <= MAX_STROKE_POINTS or len(faces) != len(points):
+            raise ProtocolError(
+                f"a stroke needs 2 to {MAX_STROKE_POINTS} points, each with its face; "
+                f"got {len(points)} points and {len(faces)} faces"
+            )
+        hits = [
+            _hit("stroke", {"point": p, "face": f}, face_count)
+            for p, f in zip(points, faces, strict=True)
+        ]
+        fields["stroke"] = tuple((h["point"], h["face"]) for h in hits)
     elif kind == "download":
         if content["format"] not in EXPORT_FORMATS:
             raise ProtocolError(

@@ -688,6 +688,8 @@ class TabbyWidget(anywidget.AnyWidget):
             return self._apply_panel_intent(intent)
         if kind == "build":
             return self._start_build()
+        if kind == "stroke":
+            return self._apply_stroke(intent)
         assert kind == "pick" and intent.point is not None and intent.face is not None
         point = np.array(intent.point)
         hit = self._placement_at(point, intent.face)
@@ -822,6 +824,28 @@ class TabbyWidget(anywidget.AnyWidget):
         if self._publishes == before:  # the design did not tell its listeners
             self._publish()
         return message
+
+    def _apply_stroke(self, intent: Intent) -> str:
+        """A line drawn across the surface: the design offers a curve pattern along it.
+
+        Needs ``Design.suggest_stroke(points, spacing=None)`` (see the module notes of
+        :mod:`tabby_widget.intents`); a core without it refuses with a clear message.
+        """
+        suggest = getattr(self._design, "suggest_stroke", None)
+        if not callable(suggest):
+            raise ProtocolError(
+                "drawing a line needs Design.suggest_stroke(points, spacing=None), which this "
+                "version of tabby_widget does not have"
+            )
+        if self._design.selected is None:
+            raise ProtocolError("select the placement to repeat along the line first")
+        assert intent.stroke is not None
+        points = [self._surface_point(np.array(p), f) for p, f in intent.stroke]
+        before = self._publishes
+        suggest(points)
+        if self._publishes == before:
+            self._publish()
+        return f"a curve along the line ({len(points)} points): Tab accepts it"
 
     # ------------------------------------------------------------------ build, download
     def _start_build(self) -> str:

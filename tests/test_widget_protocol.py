@@ -1015,3 +1015,66 @@ def test_the_real_core_accepts_and_the_panel_adjusts_the_pattern(h: Harness) -> 
     handle = h.design.pattern
     assert handle is not None and handle.pattern.element == h.widget.elements["hexagon"]
     assert h.widget.pattern["element"] == "hexagon" and h.widget.pattern["fill"] == "clip"
+
+
+class StrokeDesign(tw.Design):
+    """A core with the line-stroke operation the view needs (not in the core yet): records
+    the stroke it was given."""
+
+    strokes: list[list[tw.SurfacePoint]]
+
+    def suggest_stroke(self, points: list[tw.SurfacePoint], spacing: float | None = None) -> None:
+        self.strokes = [*getattr(self, "strokes", []), list(points)]
+
+
+def stroke_message(h: Harness, n: int = 6) -> dict[str, Any]:
+    points, faces = [], []
+    for z in np.linspace(-10.0, 10.0, n):
+        p, f = surface_point(h.design.surface, (15.0, 0.0, float(z)))
+        points.append(p)
+        faces.append(f)
+    return {"type": "stroke", "id": "l", "points": points, "faces": faces}
+
+
+def test_a_stroke_goes_to_the_design_as_surface_points(grip: tw.Surface) -> None:
+    h = Harness(grip)
+    h.design = StrokeDesign(grip)
+    h.widget = TabbyWidget(h.design)
+    h.capture()
+    msg = stroke_message(h)
+    assert "select the placement" in h.send(msg)["message"]
+    pick(h, (15.0, 0.0, 0.0))
+    reply = h.send(msg)
+    assert reply["type"] == "ack" and reply["message"].startswith("a curve along the line (6")
+    (stroke,) = h.design.strokes  # type: ignore[attr-defined]
+    assert [sp.face for sp in stroke] == msg["faces"]
+    back = np.array([h.design.surface.point(sp) for sp in stroke])
+    np.testing.assert_allclose(back, np.array(msg["points"]), atol=1e-9)
+
+
+def test_a_stroke_without_the_design_operation_says_what_is_missing(h: Harness) -> None:
+    pick(h, (15.0, 0.0, 0.0))
+    before = h.snapshot()
+    reply = h.send(stroke_message(h))
+    assert reply["type"] == "error" and "Design.suggest_stroke(points" in reply["message"]
+    assert h.snapshot() == before
+
+
+STROKE_BAD: list[tuple[dict[str, Any], str]] = [
+    ({"type": "stroke", "points": [[15, 0, 0]], "faces": [0]}, "2 to 500 points"),
+    ({"type": "stroke", "points": [[15, 0, 0]] * 501, "faces": [0] * 501}, "2 to 500 points"),
+    ({"type": "stroke", "points": [[15, 0, 0]] * 3, "faces": [0, 0]}, "each with its face"),
+    ({"type": "stroke", "points": [[15, 0, math.nan]] * 2, "faces": [0, 0]}, "must be finite"),
+    ({"type": "stroke", "points": [[15, 0, 0]] * 2, "faces": [0, -1]}, "face -1 is not on"),
+    ({"type": "stroke", "points": "line", "faces": [0]}, "lists of points and faces"),
+    ({"type": "stroke", "points": [[15, 0, 0]] * 2}, "needs faces"),
+]
+
+
+@pytest.mark.parametrize(("content", "expected"), STROKE_BAD, ids=[e for _, e in STROKE_BAD])
+def test_bad_strokes_change_nothing(h: Harness, content: Any, expected: str) -> None:
+    pick(h, (15.0, 0.0, 0.0))
+    before = h.snapshot()
+    reply = h.send(content)
+    assert reply["type"] == "error" and expected in reply["message"], reply
+    assert h.snapshot() == before

@@ -6,7 +6,7 @@
 // selected placement moves it, on a handle turns or scales it, on a palette element drops
 // it): the drag shows a preview on every move and commits once, on release.
 
-export type Tool = "move" | "rotate" | "scale" | "place";
+export type Tool = "move" | "rotate" | "scale" | "place" | "line";
 
 export type GestureState =
   | { readonly kind: "idle" }

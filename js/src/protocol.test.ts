@@ -4,6 +4,7 @@ import {
   cycleIntent,
   dropIntent,
   growIntent,
+  MAX_STROKE_POINTS,
   moveIntent,
   parsePattern,
   parsePlacements,
@@ -17,6 +18,7 @@ import {
   removeIntent,
   requestId,
   selectIntent,
+  strokeIntent,
   textureIntent,
   undoIntent,
 } from "./protocol";
@@ -207,5 +209,43 @@ describe("workflow intents", () => {
     expect(p).toMatchObject({ kind: "grid", spacingV: 7.8, count: null, fill: "clip" });
     expect(parsePattern(null)).toBeNull();
     expect(parsePattern({ kind: "row", spacing: "x" })).toBeNull();
+  });
+});
+
+describe("strokeIntent", () => {
+  const hits = (n: number) =>
+    Array.from({ length: n }, (_, i) => ({ point: [i, 0, 0] as const, face: i }));
+
+  it("keeps a short stroke whole, in order", () => {
+    const s = strokeIntent(hits(5), "s");
+    expect(s).toEqual({
+      type: "stroke",
+      id: "s",
+      points: [
+        [0, 0, 0],
+        [1, 0, 0],
+        [2, 0, 0],
+        [3, 0, 0],
+        [4, 0, 0],
+      ],
+      faces: [0, 1, 2, 3, 4],
+    });
+  });
+
+  it("thins a long stroke evenly to the kernel's limit, keeping both ends", () => {
+    const s = strokeIntent(hits(5000));
+    if (s.type !== "stroke") throw new Error("not a stroke");
+    expect(s.points).toHaveLength(MAX_STROKE_POINTS);
+    expect(s.faces[0]).toBe(0);
+    expect(s.faces.at(-1)).toBe(4999);
+    const gaps = s.faces.slice(1).map((f, i) => f - (s.faces[i] ?? 0));
+    expect(Math.max(...gaps) - Math.min(...gaps)).toBeLessThanOrEqual(1);
+  });
+
+  it("refuses a stroke of one point or a non-finite point", () => {
+    expect(() => strokeIntent(hits(1))).toThrow(RangeError);
+    expect(() => strokeIntent([{ point: [0, Number.NaN, 0], face: 0 }, ...hits(2)])).toThrow(
+      RangeError,
+    );
   });
 });

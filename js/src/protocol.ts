@@ -56,6 +56,12 @@ export type Intent =
       readonly amount: number;
     }
   | { readonly type: "build"; readonly id: string }
+  | {
+      readonly type: "stroke";
+      readonly id: string;
+      readonly points: readonly Vec3[];
+      readonly faces: readonly number[];
+    }
   | { readonly type: "download"; readonly id: string; readonly format: ExportFormat };
 
 export type IntentType = Intent["type"];
@@ -212,6 +218,27 @@ export function textureIntent(kind: TextureKind, amount: number, id = requestId(
     throw new RangeError(`texture amount must be a positive number, got ${amount}`);
   }
   return { type: "texture", id, kind, amount };
+}
+
+/** Most points a stroke sends (the kernel's limit; longer strokes are thinned evenly). */
+export const MAX_STROKE_POINTS = 500;
+
+/**
+ * A line drawn across the surface (ray hits in drawing order): the kernel offers a curve
+ * pattern of the selected placement along it.
+ */
+export function strokeIntent(
+  hits: readonly { point: Vec3; face: number }[],
+  id = requestId(),
+): Intent {
+  if (hits.length < 2) throw new RangeError("a stroke needs at least two points");
+  const n = Math.min(hits.length, MAX_STROKE_POINTS);
+  const kept: Hit[] = [];
+  for (let i = 0; i < n; i++) {
+    const h = hits[Math.round((i * (hits.length - 1)) / (n - 1))];
+    if (h) kept.push(checkedHit("stroke", h.point, h.face));
+  }
+  return { type: "stroke", id, points: kept.map((h) => h.point), faces: kept.map((h) => h.face) };
 }
 
 export function buildIntent(id = requestId()): Intent {

@@ -8,6 +8,8 @@ import {
   Color,
   DirectionalLight,
   HemisphereLight,
+  Line,
+  LineBasicMaterial,
   Mesh,
   MeshBasicMaterial,
   MeshStandardMaterial,
@@ -85,6 +87,7 @@ export class Scene3D {
   private readonly suggestion: Mesh<BufferGeometry, MeshStandardMaterial>;
   private readonly preview: Mesh<BufferGeometry, MeshStandardMaterial>;
   private readonly solid: Mesh<BufferGeometry, MeshStandardMaterial>;
+  private readonly stroke: Line<BufferGeometry, LineBasicMaterial>;
   readonly cursor: Mesh<SphereGeometry, MeshBasicMaterial>;
   private frame = 0;
   private needsFraming = false;
@@ -136,6 +139,13 @@ export class Scene3D {
       new MeshStandardMaterial({ color: COLORS.solid, roughness: 0.55, metalness: 0.05 }),
     );
     this.solid.visible = false;
+    // A line being drawn (the Line tool), over everything.
+    this.stroke = new Line(
+      new BufferGeometry(),
+      new LineBasicMaterial({ color: COLORS.selected, depthTest: false }),
+    );
+    this.stroke.renderOrder = 5;
+    this.stroke.visible = false;
     this.cursor = new Mesh(
       new SphereGeometry(1, 16, 12),
       new MeshBasicMaterial({ color: COLORS.cursor }),
@@ -164,6 +174,7 @@ export class Scene3D {
       this.suggestion,
       this.preview,
       this.solid,
+      this.stroke,
       this.cursor,
     );
   }
@@ -242,6 +253,18 @@ export class Scene3D {
     this.preview.geometry.dispose();
     this.preview.geometry = bent ? indexed(bent) : new BufferGeometry();
     this.preview.visible = bent !== null;
+    this.requestRender();
+  }
+
+  /** The line being drawn (null hides it). */
+  setStroke(points: readonly (readonly [number, number, number])[] | null): void {
+    this.stroke.geometry.dispose();
+    const g = new BufferGeometry();
+    if (points && points.length > 1) {
+      g.setAttribute("position", new BufferAttribute(new Float32Array(points.flat()), 3));
+    }
+    this.stroke.geometry = g;
+    this.stroke.visible = points !== null && points.length > 1;
     this.requestRender();
   }
 
@@ -338,6 +361,8 @@ export class Scene3D {
     if (this.frame !== 0) cancelAnimationFrame(this.frame);
     this.controls?.dispose();
     this.surface.geometry.disposeBoundsTree();
+    this.stroke.geometry.dispose();
+    this.stroke.material.dispose();
     for (const m of [this.surface, this.suggestion, this.preview, this.solid, this.cursor]) {
       m.geometry.dispose();
       m.material.dispose();

@@ -34,6 +34,11 @@ export class Chrome {
     "Region",
     "Then click the surface: the candidate region there becomes the region (or Alt+click)",
   );
+  readonly line = button(
+    "tabby-line",
+    "Line",
+    "Then drag across the part: a curve of the selected placement along the line (Tab accepts)",
+  );
   readonly build = button("tabby-build", "Build", "Build the textured solid (kernel)");
   readonly solid = button("tabby-show-solid", "Show solid", "Toggle the built solid / the design");
   readonly stl = button("tabby-download-stl", "STL", "Download the solid as STL");
@@ -62,6 +67,7 @@ export class Chrome {
 
     this.toolbar = element("div", { class: "tabby-toolbar", role: "toolbar" });
     this.region.setAttribute("aria-pressed", "false");
+    this.line.setAttribute("aria-pressed", "false");
     this.solid.setAttribute("aria-pressed", "false");
     this.previous.setAttribute("aria-label", "previous suggestion");
     this.next.setAttribute("aria-label", "next suggestion");
@@ -71,6 +77,7 @@ export class Chrome {
       this.redo,
       this.remove,
       this.region,
+      this.line,
       spacer,
       this.build,
       this.solid,
@@ -119,7 +126,7 @@ export class Chrome {
     this.counts.textContent = parts.join(" · ");
     this.setBusy(s.busy);
     this.setError(s.error);
-    this.remove.disabled = s.selected < 0;
+    this.remove.disabled = this.line.disabled = s.selected < 0;
     this.undo.disabled = !s.canUndo;
     this.redo.disabled = !s.canRedo;
     this.solid.disabled = !s.haveSolid;

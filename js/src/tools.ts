@@ -11,8 +11,6 @@ import {
   IDLE,
   step,
   type Tool,
-  WHEEL_SETTLE_MS,
-  WheelGesture,
 } from "./gestures";
 import { Handles } from "./handles";
 import { type KeyAction, keyAction } from "./keys";
@@ -25,9 +23,11 @@ import {
   pasteIntent,
   pickIntent,
   regionIntent,
+  strokeIntent,
 } from "./protocol";
 import type { Scene3D } from "./scene";
 import { bendShape, type Pose, type Shape } from "./shadows";
+import { WheelTool } from "./wheel";
 
 /** What the tools need of the view. */
 export interface ToolHost {
@@ -47,6 +47,8 @@ export interface ToolHost {
   keyAction(action: KeyAction, repeat: boolean): void;
   keyContext(): { selection: boolean; suggestion: boolean };
   notify(message: string): void;
+  /** The line tool ended (a stroke was drawn). */
+  lineModeChanged(): void;
 }
 
 interface Drag {
@@ -70,11 +72,13 @@ export class Tools {
   } | null = null;
   private lastHit: Hit | null = null;
   private pointer: { x: number; y: number } | null = null;
-  private readonly wheel = new WheelGesture();
-  private wheelTimer = 0;
+  private readonly wheel: WheelTool;
   private clipboard: number | null = null;
   private awaiting = false;
   regionMode = false;
+  /** Drawing a line (the Line button): a drag on the part is a stroke, not an orbit. */
+  lineMode = false;
+  private stroke: Hit[] = [];
   private readonly handles: Handles;
 
   constructor(
@@ -91,7 +95,9 @@ export class Tools {
     // Capture on the stage: runs before the camera controls' own listeners on the canvas,
     // so a press that starts a tool can keep the camera from orbiting.
     on(host.stage, "pointerdown", (e) => this.onDown(e), true);
-    on(host.stage, "wheel", (e) => this.onWheel(e), true);
+    this.wheel = new WheelTool(host, this);
+    signal.addEventListener("abort", () => this.wheel.dispose());
+    on(host.stage, "wheel", (e) => this.wheel.onWheel(e), true);
     on(document, "pointermove", (e) => this.onMove(e));
     // Hover on the stage itself: a listener on the document sees the shadow host, not the
     // canvas, where the view is inside a shadow root (marimo).
@@ -126,6 +132,11 @@ export class Tools {
     });
   }
 
+  setLineMode(on: boolean): void {
+    this.lineMode = on;
+    this.host.stage.classList.toggle("tabby-region-mode", on || this.regionMode);
+  }
+
   setRegionMode(on: boolean): void {
     this.regionMode = on;
     this.host.stage.classList.toggle("tabby-region-mode", on);
@@ -155,7 +166,9 @@ export class Tools {
     let tool: Tool | null = null;
     if (e.button === 0 && sel && (handleTool === "rotate" || handleTool === "scale"))
       tool = handleTool;
-    else if (e.button === 0 && sel && !e.altKey && !this.regionMode) {
+    else if (e.button === 0 && sel && this.lineMode) {
+      if (this.hitAt(e.clientX, e.clientY)) tool = "line";
+    } else if (e.button === 0 && sel && !e.altKey && !this.regionMode) {
       const hit = this.hitAt(e.clientX, e.clientY);
       if (hit && this.onSelected(hit, sel)) tool = "move";
     }
@@ -247,6 +260,18 @@ export class Tools {
     const p = drag.target;
     let pose: Pose | null = null;
     let shape: Shape | null = null;
+    if (drag.tool === "line") {
+      const hit = this.hitAt(x, y);
+      const last = this.stroke[this.stroke.length - 1];
+      if (
+        hit &&
+        (!last || hit.face !== last.face || hit.point.some((v, i) => v !== last.point[i]))
+      ) {
+        this.stroke.push(hit);
+      }
+      this.host.scene.setStroke(this.stroke.map((h) => h.point));
+      return;
+    }
     if (drag.tool === "place" || drag.tool === "move") {
       const hit = this.hitAt(x, y);
       drag.hit = hit;
@@ -284,6 +309,14 @@ export class Tools {
     if (!drag) return;
     const p = drag.target;
     let intent: Intent | null = null;
+    if (drag.tool === "line") {
+      const hits = this.stroke;
+      this.end();
+      this.setLineMode(false);
+      this.host.lineModeChanged();
+      if (hits.length >= 2) this.host.send(strokeIntent(hits));
+      return;
+    }
     if (drag.tool === "place" && drag.hit)
       intent = dropIntent(drag.element, drag.hit.point, drag.hit.face);
     else if (drag.tool === "move" && p && drag.hit) intent = moveIntent(p.id, { at: drag.hit });
@@ -312,6 +345,8 @@ export class Tools {
 
   private end(): void {
     this.drag = null;
+    this.stroke = [];
+    this.host.scene.setStroke(null);
     this.host.stage.classList.remove("tabby-dragging");
     this.host.tint(null);
     this.previewIfIdle(null);
@@ -341,39 +376,6 @@ export class Tools {
     if (!this.awaiting) return;
     this.awaiting = false;
     this.previewIfIdle(null);
-  }
-
-  private onWheel(e: WheelEvent): void {
-    const p = this.host.selected();
-    if (!p || !(e.altKey || e.shiftKey)) return;
-    e.preventDefault();
-    e.stopPropagation(); // not a zoom
-    const tool = e.altKey ? "rotate" : "scale";
-    const value = this.wheel.push(
-      tool,
-      p.id,
-      tool === "rotate" ? p.rotation : p.scale,
-      e.deltaY || e.deltaX,
-      performance.now(),
-    );
-    this.previewSelection(
-      tool === "rotate" ? value : p.rotation,
-      tool === "scale" ? value : p.scale,
-    );
-    clearTimeout(this.wheelTimer);
-    this.wheelTimer = window.setTimeout(() => this.settleWheel(), WHEEL_SETTLE_MS + 10);
-  }
-
-  private settleWheel(): void {
-    if (!this.wheel.due(performance.now())) {
-      this.wheelTimer = window.setTimeout(() => this.settleWheel(), 50);
-      return;
-    }
-    const burst = this.wheel.take();
-    if (!burst) return;
-    const change = burst.tool === "rotate" ? { rotation: burst.value } : { scale: burst.value };
-    this.expectKernel();
-    this.host.send(moveIntent(burst.target, change), () => this.clearPreview());
   }
 
   /** Positions the rotate and scale handles beside the selected placement (every frame). */

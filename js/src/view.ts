@@ -153,6 +153,10 @@ export class TabbyView {
       this.tools.setRegionMode(!this.tools.regionMode);
       c.region.setAttribute("aria-pressed", String(this.tools.regionMode));
     });
+    click(c.line, () => {
+      this.tools.setLineMode(!this.tools.lineMode);
+      this.lineModeChanged();
+    });
     click(c.accept, () => this.keyAction("accept", false));
     click(c.reject, () => this.keyAction("reject", false));
     click(c.previous, () => this.keyAction("previous", false));
@@ -309,6 +313,10 @@ export class TabbyView {
     else if ((action === "previous" || action === "next") && this.suggestions.length > 1) {
       this.send(P.cycleIntent(action === "previous" ? -1 : 1));
     }
+  }
+
+  lineModeChanged(): void {
+    this.chrome.line.setAttribute("aria-pressed", String(this.tools.lineMode));
   }
 
   notify(message: string): void {
