@@ -315,10 +315,12 @@ def run(browser: Any, faces: int, interact: bool) -> dict[str, float]:
     setup = time.perf_counter() - t if interact else float("nan")
     page, bridge, first = open_view(browser, widget, mesh)
     row = {"faces": float(len(mesh.faces)), "kernel setup s": setup, "first frame ms": first}
-    row["idle frame ms"] = frame_ms(page, IDLE)
-    row["camera frame ms"] = frame_ms(page, CAMERA)
+    # Long enough for a few frames even where one takes a second (1M faces, software GL).
+    seconds = 2.0 if faces <= 200_000 else 10.0
+    row["idle frame ms"] = frame_ms(page, IDLE, seconds)
+    row["camera frame ms"] = frame_ms(page, CAMERA, seconds)
     box = page.locator('[data-testid="tabby-canvas"]').bounding_box()
-    bare = page.evaluate(BARE, [2.0, int(box["width"]), int(box["height"])])
+    bare = page.evaluate(BARE, [seconds, int(box["width"]), int(box["height"])])
     row["bare WebGL ms"] = float(statistics.median(np.diff(bare)))
     row["camera / bare"] = row["camera frame ms"] / row["bare WebGL ms"]
     x, y = canvas_centre(page)

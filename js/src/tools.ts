@@ -47,8 +47,8 @@ export interface ToolHost {
   keyAction(action: KeyAction, repeat: boolean): void;
   keyContext(): { selection: boolean; suggestion: boolean };
   notify(message: string): void;
-  /** The line tool ended (a stroke was drawn). */
-  lineModeChanged(): void;
+  /** The Line or Region mode changed. */
+  modesChanged(): void;
 }
 
 interface Drag {
@@ -108,10 +108,6 @@ export class Tools {
     on(host.root, "keydown", (e) => this.onKey(e));
   }
 
-  get copied(): number | null {
-    return this.clipboard;
-  }
-
   /** A press on a palette tile: a drag (drop it) or a click (choose it). */
   pressPalette(name: string, e: PointerEvent): void {
     this.press = {
@@ -132,14 +128,12 @@ export class Tools {
     });
   }
 
-  setLineMode(on: boolean): void {
-    this.lineMode = on;
-    this.host.stage.classList.toggle("tabby-region-mode", on || this.regionMode);
-  }
-
-  setRegionMode(on: boolean): void {
-    this.regionMode = on;
-    this.host.stage.classList.toggle("tabby-region-mode", on);
+  /** The Line and Region buttons' modes (at most one is on). */
+  setMode(mode: "line" | "region" | null): void {
+    this.lineMode = mode === "line";
+    this.regionMode = mode === "region";
+    this.host.stage.classList.toggle("tabby-region-mode", mode !== null);
+    this.host.modesChanged();
   }
 
   private hitAt(x: number, y: number): Hit | null {
@@ -246,7 +240,7 @@ export class Tools {
     const hit = this.hitAt(x, y);
     if (!hit) return;
     if (this.press?.alt || this.regionMode) {
-      this.setRegionMode(false);
+      this.setMode(null);
       this.host.send(regionIntent(hit.point, hit.face));
     } else {
       this.host.send(pickIntent(hit.point, hit.face));
@@ -312,8 +306,7 @@ export class Tools {
     if (drag.tool === "line") {
       const hits = this.stroke;
       this.end();
-      this.setLineMode(false);
-      this.host.lineModeChanged();
+      this.setMode(null);
       if (hits.length >= 2) this.host.send(strokeIntent(hits));
       return;
     }
@@ -390,7 +383,7 @@ export class Tools {
     const ctx = { ...this.host.keyContext(), clipboard: this.clipboard !== null };
     const action = keyAction(e, ctx);
     if (action === null) {
-      if (e.key === "Escape" && this.regionMode) this.setRegionMode(false);
+      if (e.key === "Escape" && (this.regionMode || this.lineMode)) this.setMode(null);
       return;
     }
     e.preventDefault();

@@ -149,14 +149,8 @@ export class TabbyView {
     click(c.undo, () => this.send(P.undoIntent()));
     click(c.redo, () => this.send(P.redoIntent()));
     click(c.remove, () => this.keyAction("remove", false));
-    click(c.region, () => {
-      this.tools.setRegionMode(!this.tools.regionMode);
-      c.region.setAttribute("aria-pressed", String(this.tools.regionMode));
-    });
-    click(c.line, () => {
-      this.tools.setLineMode(!this.tools.lineMode);
-      this.lineModeChanged();
-    });
+    click(c.region, () => this.tools.setMode(this.tools.regionMode ? null : "region"));
+    click(c.line, () => this.tools.setMode(this.tools.lineMode ? null : "line"));
     click(c.accept, () => this.keyAction("accept", false));
     click(c.reject, () => this.keyAction("reject", false));
     click(c.previous, () => this.keyAction("previous", false));
@@ -315,8 +309,9 @@ export class TabbyView {
     }
   }
 
-  lineModeChanged(): void {
+  modesChanged(): void {
     this.chrome.line.setAttribute("aria-pressed", String(this.tools.lineMode));
+    this.chrome.region.setAttribute("aria-pressed", String(this.tools.regionMode));
   }
 
   notify(message: string): void {
