@@ -212,11 +212,25 @@ def page(browser: Any, lab: Lab) -> Iterator[Any]:
     page = context.new_page()
     page.set_default_timeout(30_000)
     page.on("console", lambda msg: lab.console.append(f"[{msg.type}] {msg.text}"))
-    page.on("pageerror", lambda err: lab.console.append(f"[pageerror] {err}"))
+    page.on("pageerror", lambda err: lab.console.append(_page_error(err)))
     try:
         yield page
     finally:
         context.close()
+
+
+#: Where a page error's top stack frame may be without failing a test: the host's own
+#: bundles, not the view. Notebook 7.7's lab extension (installed with `notebook`) throws
+#: "Cannot read properties of undefined (reading 'schema')" while JupyterLab loads here.
+HOST_BUNDLES = ("/static/notebook/", "/lab/extensions/@jupyter-notebook/")
+
+
+def _page_error(err: Any) -> str:
+    """``[pageerror] message`` (or ``[host pageerror]`` for one thrown in HOST_BUNDLES)."""
+    frames = [ln.strip() for ln in (err.stack or "").splitlines() if ln.strip().startswith("at ")]
+    top = frames[0] if frames else ""
+    kind = "host pageerror" if any(b in top for b in HOST_BUNDLES) else "pageerror"
+    return f"[{kind}] {err.message} {top}".rstrip()
 
 
 @pytest.hookimpl(wrapper=True)

@@ -61,8 +61,6 @@ def smoke(page: Page, demonstrated: int) -> None:
 
 
 def test_notebook_7(lab: Lab, page: Page) -> None:
-    errors: list[tuple[str, str]] = []  # (message, top stack frame)
-    page.on("pageerror", lambda err: errors.append((err.message, _top_frame(err.stack or ""))))
     lab.start_kernel(NOTEBOOK.name)
     page.goto(f"{lab.url}/notebooks/{NOTEBOOK.name}?token={lab.token}&reset={uuid.uuid4().hex}")
     page.locator(".jp-Notebook").wait_for(timeout=60_000)
@@ -71,17 +69,8 @@ def test_notebook_7(lab: Lab, page: Page) -> None:
     expect(page.locator(ROOT)).to_have_attribute("data-ready", "1", timeout=READY_TIMEOUT_MS)
     run_cell(page, 2, "placements=3", code=DEMO_CODE)
     smoke(page, 3)
-    # Notebook 7.7 raises "Cannot read properties of undefined (reading 'schema')" in its own
-    # bundle (notebook_core.js) while it loads settings here: errors thrown there are the
-    # host's; any other is a failure.
-    ours = [f"{m} at {frame}" for m, frame in errors if "/static/notebook/" not in frame]
-    assert not ours, "\n".join(ours)
-
-
-def _top_frame(stack: str) -> str:
-    """The first ``at ...`` line of a JavaScript stack trace ("" if there is none)."""
-    frames = [line.strip() for line in stack.splitlines() if line.strip().startswith("at ")]
-    return frames[0] if frames else ""
+    errors = [line for line in lab.console if line.startswith("[pageerror]")]
+    assert not errors, "\n".join(errors)
 
 
 def _free_port() -> int:

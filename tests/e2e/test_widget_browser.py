@@ -342,7 +342,8 @@ def test_the_papers_workflow_in_the_view(lab: Lab, page: Page, tmp_path: Path) -
     # 2. Copy, then paste twice by keyboard at other points: a row and a column step.
     page.keyboard.press("Control+c")
     expect(root).to_have_attribute("data-copied", re.compile(r"^\d+$"))
-    for n, (dx, dy) in enumerate([(34, 0), (0, -34)], start=2):
+    # (Clear of the selection's handles, which sit 28-35 px out along its axes.)
+    for n, (dx, dy) in enumerate([(46, 0), (0, -46)], start=2):
         page.mouse.move(x + dx, y + dy)
         expect(root).to_have_attribute("data-hover", "1", timeout=STATE_TIMEOUT_MS)
         page.keyboard.press("Control+v")
