@@ -82,6 +82,8 @@ export class Scene3D {
   beforeDraw: () => void = () => {};
   /** Called after a frame is drawn. */
   afterDraw: () => void = () => {};
+  /** Called when the browser takes the WebGL context away (true) or gives it back. */
+  onContextLost: (lost: boolean) => void = () => {};
 
   private readonly shadows: Mesh<BufferGeometry, MeshStandardMaterial[]>;
   private readonly suggestion: Mesh<BufferGeometry, MeshStandardMaterial>;
@@ -201,6 +203,22 @@ export class Scene3D {
     controls.dampingFactor = 0.12;
     controls.addEventListener("change", () => this.requestRender());
     this.controls = controls;
+    canvas.addEventListener(
+      "webglcontextlost",
+      (e) => {
+        e.preventDefault(); // lets the browser restore it
+        this.onContextLost(true);
+      },
+      { signal },
+    );
+    canvas.addEventListener(
+      "webglcontextrestored",
+      () => {
+        this.onContextLost(false);
+        this.requestRender();
+      },
+      { signal },
+    );
     const observer = new ResizeObserver(() => this.requestRender());
     observer.observe(this.stage);
     signal.addEventListener("abort", () => observer.disconnect());

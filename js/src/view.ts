@@ -125,6 +125,12 @@ export class TabbyView {
     const error = this.scene.start(signal);
     if (error) this.localError = error;
     this.scene.beforeDraw = () => this.tools.placeHandles();
+    this.scene.onContextLost = (lost) =>
+      this.notify(
+        lost
+          ? "the 3D view lost its WebGL context; it will redraw when the browser restores it"
+          : "",
+      );
     this.scene.afterDraw = () => {
       if (this.scene.triangles > 0) this.root.dataset.ready = "1";
     };
