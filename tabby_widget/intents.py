@@ -38,15 +38,18 @@ INTENT_FIELDS: dict[str, frozenset[str]] = {
     "choose": frozenset({"element"}),
     "pattern": frozenset({"changes"}),
     "grow": frozenset({"rings"}),
-    "texture": frozenset({"kind", "amount"}),
+    "texture": frozenset({"kind", "amount", "target"}),
     "build": frozenset(),
     "download": frozenset({"format"}),
     "stroke": frozenset({"points", "faces"}),
 }
 _REQUIRED: dict[str, frozenset[str]] = {
-    **{k: v for k, v in INTENT_FIELDS.items() if k != "move"},
+    **{k: v for k, v in INTENT_FIELDS.items() if k not in ("move", "texture")},
     "move": frozenset({"target"}),
+    "texture": frozenset({"kind", "amount"}),
 }
+#: What a texture from the panel applies to (``texture`` intents; default "all").
+TEXTURE_TARGETS = ("all", "selection", "pattern")
 MAX_ID_LENGTH = 100
 _MAX_NAME_LENGTH = 200
 _MAX_RINGS = 100
@@ -107,6 +110,8 @@ class Intent:
     #: ``texture``: the kind and its one amount (height, depth or thickness, mm).
     kind: str | None = None
     amount: float | None = None
+    #: ``texture``: "all", "selection" or "pattern" (the accepted one).
+    layer: str | None = None
     #: ``download``: "stl" or "3mf".
     format: str | None = None
     #: ``stroke``: the line drawn on the surface, as ray hits (point, face), in order.
@@ -309,6 +314,12 @@ def parse_intent(
             )
         fields["kind"] = content["kind"]
         fields["amount"] = _finite("texture amount", content["amount"], positive=True)
+        layer = content.get("target", "all")
+        if layer not in TEXTURE_TARGETS:
+            raise ProtocolError(
+                f"texture target must be one of {', '.join(TEXTURE_TARGETS)}, got {_describe(layer)}"
+            )
+        fields["layer"] = layer
     elif kind == "stroke":
         points, faces = content["points"], content["faces"]
         if not isinstance(points, list) or not isinstance(faces, list):

@@ -773,14 +773,34 @@ class TabbyWidget(anywidget.AnyWidget):
                 region = design.shrink_region(-intent.rings)
             return f"region of {len(region.faces)} faces"
         assert intent.type == "texture" and intent.kind is not None
-        current = design.texture_settings
-        if (
-            current.kind == intent.kind
-            and current.params.get(_AMOUNT[intent.kind]) == intent.amount
-        ):
-            return "texture unchanged"
-        design.texture(kind=intent.kind, **{_AMOUNT[intent.kind]: intent.amount})
-        return f"texture: {intent.kind}, {_AMOUNT[intent.kind]} {intent.amount:g} mm"
+        params = {_AMOUNT[intent.kind]: intent.amount}
+        what = f"{intent.kind}, {_AMOUNT[intent.kind]} {intent.amount:g} mm"
+        if intent.layer in (None, "all"):
+            current = design.texture_settings
+            if (
+                current.kind == intent.kind
+                and current.params.get(_AMOUNT[intent.kind]) == intent.amount
+            ):
+                return "texture unchanged"
+            design.texture(kind=intent.kind, **params)
+            return f"texture: {what}"
+        # A texture for one layer (textures per layer: Design.texture(..., target=)).
+        if "target" not in inspect.signature(design.texture).parameters:
+            raise ProtocolError(
+                f"a texture for the {intent.layer} alone needs Design.texture(..., target=), "
+                "which this version of tabby_widget does not have; choose 'all'"
+            )
+        if intent.layer == "selection":
+            selected = design.selected
+            if selected is None:
+                raise ProtocolError("select a placement to texture it alone")
+            target: Any = [selected.id]
+        else:
+            target = design.pattern
+            if target is None:
+                raise ProtocolError("there is no accepted pattern to texture alone")
+        design.texture(kind=intent.kind, target=target, **params)
+        return f"texture of the {intent.layer}: {what}"
 
     def _apply_pattern_intent(self, intent: Intent) -> str:
         """``accept``, ``reject`` and ``region`` (design operations) and ``cycle`` (view state)."""

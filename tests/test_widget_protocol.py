@@ -1078,3 +1078,39 @@ def test_bad_strokes_change_nothing(h: Harness, content: Any, expected: str) -> 
     reply = h.send(content)
     assert reply["type"] == "error" and expected in reply["message"], reply
     assert h.snapshot() == before
+
+
+class LayerDesign(tw.Design):
+    """A core with per-layer textures (``texture(..., target=)``, not in the core yet)."""
+
+    layers: list[Any]
+
+    def texture(self, kind: str = "bump", *, target: Any = None, **params: Any) -> Any:
+        self.layers = [*getattr(self, "layers", []), target]
+        return super().texture(kind, **params)
+
+
+def test_a_texture_for_the_selection_goes_to_its_layer(grip: tw.Surface) -> None:
+    h = Harness(grip)
+    h.design = LayerDesign(grip)
+    h.widget = TabbyWidget(h.design)
+    h.capture()
+    msg = {"type": "texture", "kind": "deboss", "amount": 0.4, "target": "selection"}
+    assert "select a placement" in h.send(msg)["message"]
+    pick(h, (15.0, 0.0, 0.0))
+    reply = h.send(msg)
+    assert reply["message"] == "texture of the selection: deboss, depth 0.4 mm"
+    assert h.design.layers == [[1]]  # type: ignore[attr-defined]
+    assert "no accepted pattern" in h.send({**msg, "target": "pattern"})["message"]
+
+
+def test_a_layer_texture_without_the_design_operation_says_what_is_missing(h: Harness) -> None:
+    pick(h, (15.0, 0.0, 0.0))
+    before = h.snapshot()
+    msg = {"type": "texture", "kind": "bump", "amount": 0.4, "target": "selection"}
+    reply = h.send(msg)
+    assert reply["type"] == "error" and "Design.texture(..., target=)" in reply["message"]
+    assert h.snapshot() == before
+    bad = h.send({**msg, "target": "everything"})
+    assert "texture target must be one of all, selection, pattern" in bad["message"]
+    assert h.send({**msg, "target": "all"})["message"] == "texture: bump, height 0.4 mm"

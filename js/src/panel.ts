@@ -7,7 +7,13 @@
 // reads as a number in range (values.ts), otherwise they say why beside the field.
 
 import { element } from "./dom";
-import type { PatternChanges, PatternSummary, TextureKind, TextureSummary } from "./protocol";
+import type {
+  PatternChanges,
+  PatternSummary,
+  TextureKind,
+  TextureSummary,
+  TextureTarget,
+} from "./protocol";
 import { amountName, formatNumber, type NumberRule, parseField, RULES } from "./values";
 
 export interface PanelActions {
@@ -16,7 +22,7 @@ export interface PanelActions {
   commitSelection(change: { rotation?: number; scale?: number; element?: string }): void;
   commitPattern(changes: PatternChanges): void;
   grow(rings: number): void;
-  texture(kind: TextureKind, amount: number): void;
+  texture(kind: TextureKind, amount: number, target: TextureTarget): void;
 }
 
 interface NumberField {
@@ -45,6 +51,7 @@ export class Panel {
   private readonly fill: HTMLSelectElement;
   private readonly pElement: HTMLSelectElement;
   private readonly kind: HTMLSelectElement;
+  private readonly layer: HTMLSelectElement;
   private readonly amount: NumberField;
   private readonly amountLabel: HTMLSpanElement;
   private current = { rotation: 0, scale: 1 };
@@ -123,12 +130,21 @@ export class Panel {
       "hollow",
     ]);
     this.amount = this.numberRow(texture, "texture-amount", "Height mm", RULES.amount);
+    this.layer = this.selectRow(texture, "texture-target", "Applies to", [
+      "all",
+      "selection",
+      "pattern",
+    ]);
     this.amountLabel = this.amount.input.closest(".tabby-row")
       ?.firstElementChild as HTMLSpanElement;
     const sendTexture = (): void => {
       const parsed = parseField(this.amount.input.value, RULES.amount);
       if (parsed.ok && parsed.value !== null) {
-        this.actions.texture(this.kind.value as TextureKind, parsed.value);
+        this.actions.texture(
+          this.kind.value as TextureKind,
+          parsed.value,
+          this.layer.value as TextureTarget,
+        );
       }
     };
     this.listen(this.kind, "change", () => {

@@ -191,6 +191,13 @@ describe("workflow intents", () => {
     expect(() => dropIntent("circle", [1, Number.NaN, 3], 4)).toThrow(RangeError);
     expect(() => growIntent(0)).toThrow(RangeError);
     expect(() => textureIntent("deboss", -1)).toThrow(RangeError);
+    expect(textureIntent("deboss", 0.5, "selection", "t")).toEqual({
+      type: "texture",
+      id: "t",
+      kind: "deboss",
+      amount: 0.5,
+      target: "selection",
+    });
   });
 
   it("reads the accepted pattern, or null", () => {

@@ -21,6 +21,8 @@ export interface PatternChanges {
 
 export type TextureKind = "bump" | "deboss" | "hole" | "hollow";
 export type ExportFormat = "stl" | "3mf";
+/** What a texture set in the panel applies to: every placement, the selection, the pattern. */
+export type TextureTarget = "all" | "selection" | "pattern";
 
 type Hit = { readonly point: Vec3; readonly face: number };
 
@@ -54,6 +56,7 @@ export type Intent =
       readonly id: string;
       readonly kind: TextureKind;
       readonly amount: number;
+      readonly target: TextureTarget;
     }
   | { readonly type: "build"; readonly id: string }
   | {
@@ -212,12 +215,20 @@ export function growIntent(rings: number, id = requestId()): Intent {
   return { type: "grow", id, rings };
 }
 
-/** Set the texture: its kind and its one amount (height, depth or wall thickness, mm). */
-export function textureIntent(kind: TextureKind, amount: number, id = requestId()): Intent {
+/**
+ * Set the texture: its kind and its one amount (height, depth or wall thickness, mm), for
+ * every placement or for one layer (the selection, the accepted pattern).
+ */
+export function textureIntent(
+  kind: TextureKind,
+  amount: number,
+  target: TextureTarget = "all",
+  id = requestId(),
+): Intent {
   if (!(Number.isFinite(amount) && amount > 0)) {
     throw new RangeError(`texture amount must be a positive number, got ${amount}`);
   }
-  return { type: "texture", id, kind, amount };
+  return { type: "texture", id, kind, amount, target };
 }
 
 /** Most points a stroke sends (the kernel's limit; longer strokes are thinned evenly). */

@@ -105,7 +105,7 @@ export class TabbyView {
         },
         commitPattern: (changes) => this.send(P.patternIntent(changes)),
         grow: (rings) => this.send(P.growIntent(rings)),
-        texture: (kind, amount) => this.send(P.textureIntent(kind, amount)),
+        texture: (kind, amount, target) => this.send(P.textureIntent(kind, amount, target)),
       },
       signal,
     );
