@@ -701,7 +701,7 @@ def test_a_design_refusal_of_a_pattern_op_is_reported(
 class BareDesign(tw.Design):
     """A core without regions or suggestions (an older version of it)."""
 
-    segment_labels = None
+    segment_labels = None  # type: ignore[assignment]
     region = None  # type: ignore[assignment]
     suggestions = None  # type: ignore[assignment]
     suggestion_shadow = None  # type: ignore[assignment]

@@ -398,11 +398,11 @@ def test_the_papers_workflow_in_the_view(lab: Lab, page: Page, tmp_path: Path) -
         root.locator('[data-testid="tabby-download-stl"]').click()
     saved = tmp_path / info.value.suggested_filename
     info.value.save_as(saved)
-    import trimesh
+    import tabby_widget as tw
 
-    solid = trimesh.load(saved, force="mesh")
-    solid.merge_vertices()
+    solid = tw.io.decode(saved.read_bytes(), saved.suffix)  # read back as a slicer would
     assert saved.suffix == ".stl" and solid.is_watertight and solid.volume > 0, saved
+    assert solid.is_winding_consistent
 
     errors = [line for line in lab.console if line.startswith("[pageerror]")]
     assert not errors, "\n".join(errors)
