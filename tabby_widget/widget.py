@@ -225,8 +225,10 @@ class TabbyWidget(anywidget.AnyWidget):
     busy = traitlets.Unicode("", help="what the kernel is working on in the background").tag(
         sync=True
     )
-    solid_vertices = traitlets.Bytes(b"", help="the built solid's vertices, float32").tag(sync=True)
-    solid_faces = traitlets.Bytes(b"", help="the built solid's triangles, uint32").tag(sync=True)
+    solid = traitlets.Dict(
+        help="the built solid: {vertices: float32 xyz, faces: uint32} ({}: none); one trait, "
+        "so that the build thread sets it in one message"
+    ).tag(sync=True)
     solid_info = traitlets.Unicode("", help="what the last build made, in words").tag(sync=True)
 
     #: Traits only the kernel writes; updates of them from the browser are ignored.
@@ -254,8 +256,7 @@ class TabbyWidget(anywidget.AnyWidget):
             "pattern",
             "texture",
             "busy",
-            "solid_vertices",
-            "solid_faces",
+            "solid",
             "solid_info",
         }
     )
@@ -897,22 +898,22 @@ class TabbyWidget(anywidget.AnyWidget):
             raise ProtocolError(f"could not start the build: {exc}") from None
         return "building the solid"
 
+    # These two run in the build thread. They set whole traits one at a time and never
+    # hold_sync (its flag is the widget's, not the thread's: a hold here would batch the
+    # main thread's messages too), so each message is complete on its own.
     def _show_solid(self, solid: trimesh.Trimesh, state: Any) -> None:
-        with self.hold_sync():
-            self.solid_vertices = _f32(solid.vertices)
-            self.solid_faces = _u32(solid.faces)
-            self._built_state = state
-            stale = state is not self._design.state
-            self.solid_info = (
-                f"solid: {len(solid.faces):,} faces, {solid.volume:,.0f} mm³, watertight"
-                + (" (the design changed since: Build again)" if stale else "")
-            )
-            self.busy = ""
+        self._built_state = state
+        stale = state is not self._design.state
+        self.solid = {"vertices": _f32(solid.vertices), "faces": _u32(solid.faces)}
+        self.solid_info = (
+            f"solid: {len(solid.faces):,} faces, {solid.volume:,.0f} mm³, watertight"
+            + (" (the design changed since: Build again)" if stale else "")
+        )
+        self.busy = ""
 
     def _build_failed(self, message: str) -> None:
-        with self.hold_sync():
-            self.busy = ""
-            self.error = f"the build failed: {message}"
+        self.error = f"the build failed: {message}"
+        self.busy = ""
 
     def _download(self, fmt: str) -> tuple[str, bytes, dict[str, Any]]:
         """The solid's file bytes, checked as :meth:`Design.export` checks them."""

@@ -894,14 +894,14 @@ def test_build_runs_in_the_background_and_publishes_the_solid(h: Harness) -> Non
     pick(h, (15.0, 0.0, 0.0))
     r = h.send({"type": "build", "id": "b"})
     assert r == {"type": "ack", "id": "b", "message": "building the solid"}
-    assert h.widget.busy == "building the solid…" and h.widget.solid_faces == b""
+    assert h.widget.busy == "building the solid…" and h.widget.solid == {}
     # A second build while one runs is refused, and changes nothing.
     assert "already running" in h.send({"type": "build"})["message"]
     jobs.pop()()  # the background job finishes
     w = h.widget
     assert w.busy == "" and w.solid_info.startswith("solid: ")
-    v = np.frombuffer(w.solid_vertices, dtype="<f4").reshape(-1, 3)
-    f = np.frombuffer(w.solid_faces, dtype="<u4").reshape(-1, 3)
+    v = np.frombuffer(w.solid["vertices"], dtype="<f4").reshape(-1, 3)
+    f = np.frombuffer(w.solid["faces"], dtype="<u4").reshape(-1, 3)
     solid = trimesh.Trimesh(v, f, process=True)
     assert solid.is_watertight and solid.volume > h.design.surface.mesh.volume
     assert h.send({"type": "build"})["type"] == "ack"  # the lock was released
@@ -918,7 +918,7 @@ def test_a_failed_build_is_reported(h: Harness, monkeypatch: pytest.MonkeyPatch)
     monkeypatch.setattr(h.design, "build", refuse)
     assert h.send({"type": "build"})["type"] == "ack"
     assert h.widget.error == "the build failed: the holes cut the part in two"
-    assert h.widget.busy == "" and h.widget.solid_faces == b""
+    assert h.widget.busy == "" and h.widget.solid == {}
 
 
 @pytest.mark.parametrize("fmt", ["stl", "3mf"])

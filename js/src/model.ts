@@ -35,8 +35,7 @@ export const TRAITS = {
   pattern: "pattern",
   texture: "texture",
   busy: "busy",
-  solidVertices: "solid_vertices",
-  solidFaces: "solid_faces",
+  solid: "solid",
   solidInfo: "solid_info",
 } as const;
 
@@ -59,6 +58,5 @@ export const TRAIT_PARTS: Partial<Record<keyof typeof TRAITS, Part>> = {
   shapes: "shapes",
   palette: "shapes",
   element: "shapes",
-  solidVertices: "solid",
-  solidFaces: "solid",
+  solid: "solid",
 };

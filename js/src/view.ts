@@ -229,7 +229,14 @@ export class TabbyView {
       );
     }
     if (d.has("solid")) {
-      const mesh = this.decode("solid", TRAITS.solidVertices, TRAITS.solidFaces);
+      const solid = this.model.get(TRAITS.solid) as { vertices?: unknown; faces?: unknown } | null;
+      let mesh: TriangleArrays | null = null;
+      try {
+        mesh = decodeTriangles(solid?.vertices, solid?.faces, "solid");
+      } catch (err) {
+        if (!(err instanceof DecodeError)) throw err;
+        this.localError = err.message;
+      }
       const faces = mesh ? mesh.indices.length / 3 : 0;
       this.scene.setSolid(faces > 0 ? mesh : null);
       this.root.dataset.solidFaces = String(faces);
