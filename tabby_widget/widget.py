@@ -22,7 +22,6 @@ from __future__ import annotations
 import difflib
 import inspect
 import logging
-import math
 import threading
 from collections.abc import Callable, Sequence
 from os import PathLike
@@ -35,12 +34,26 @@ import traitlets
 import trimesh
 from anywidget.experimental import command
 
-from . import io as mesh_io
 from .design import Design, Placement
 from .elements import Element
-from .errors import ExportError, ProtocolError, TabbyError
+from .errors import ProtocolError, TabbyError
 from .intents import INTENT_FIELDS, MAX_ID_LENGTH, Intent, parse_intent
 from .surface import Surface, SurfacePoint
+from .view_state import (
+    AMOUNT,
+    MIME,
+    checked_bytes,
+    element_shape,
+    f32,
+    i32,
+    optional,
+    pattern_summary,
+    presets,
+    suggestion_summary,
+    texture_summary,
+    u8,
+    u32,
+)
 
 __all__ = ["INTENT_FIELDS", "TabbyWidget", "parse_intent"]
 
@@ -51,102 +64,6 @@ _BUILD_HINT = (
     "Build it from the repository root with `make setup` (or `cd js && npm ci && npm run build`), "
     "or install tabby-widget from a wheel, which ships it; then restart the kernel."
 )
-
-
-def _nice(x: float) -> float:
-    """``x`` rounded to two significant figures (a default size that reads well in logs)."""
-    if x <= 0 or not math.isfinite(x):
-        return 1.0
-    digits = 1 - math.floor(math.log10(x))
-    return round(x, digits)
-
-
-def _f32(a: np.ndarray) -> bytes:
-    return np.ascontiguousarray(a, dtype="<f4").tobytes()
-
-
-def _u32(a: np.ndarray) -> bytes:
-    return np.ascontiguousarray(a, dtype="<u4").tobytes()
-
-
-def _i32(a: np.ndarray) -> bytes:
-    return np.ascontiguousarray(a, dtype="<i4").tobytes()
-
-
-def _u8(a: np.ndarray) -> bytes:
-    return np.ascontiguousarray(a, dtype="u1").tobytes()
-
-
-def _optional(design: Design, name: str) -> Any:
-    """``design.<name>``, or None if this design does not have it (or it failed)."""
-    try:
-        return getattr(design, name, None)
-    except TabbyError:
-        logger.debug("tabby_widget: design.%s is not available", name, exc_info=True)
-    except Exception:  # a view must not fail because an optional piece of the core did
-        logger.warning("tabby_widget: design.%s failed", name, exc_info=True)
-    return None
-
-
-def _summary(index: int, suggestion: Any) -> dict[str, Any]:
-    specs = getattr(suggestion, "specs", None)
-    try:
-        count = len(specs) if specs is not None else 0
-    except TypeError:
-        count = 0
-    return {
-        "index": index,
-        "label": str(getattr(suggestion, "label", f"suggestion {index + 1}")),
-        "kind": str(getattr(suggestion, "kind", "")),
-        "count": count,
-    }
-
-
-def _presets(size: float) -> dict[str, Element]:
-    """The palette's built-in elements, sized for a part of this size (``Surface.scale``)."""
-    r = _nice(0.02 * size)
-    return {
-        "circle": Element.circle(radius=r),
-        "square": Element.rectangle(width=1.8 * r, height=1.8 * r),
-        "hexagon": Element.polygon(n=6, radius=r),
-        "star": Element.star(points=5, outer=1.2 * r, inner=0.55 * r),
-    }
-
-
-def _shape(element: Element) -> dict[str, Any]:
-    """What the view needs to bend an element onto the surface while it is dragged.
-
-    ``uv`` (float32 pairs) and ``faces`` (uint32 triples) are its triangulation, refined to
-    edges of about a sixth of its size so that it bends with the surface; ``outline`` is
-    its rings (float32 pairs, ``rings`` their lengths), for the palette's icons.
-    """
-    uv, faces = element.triangulate(max_edge=element.size / 6)
-    rings = element.outline()
-    return {
-        "name": element.name,
-        "size": float(element.size),
-        "uv": _f32(uv),
-        "faces": _u32(faces),
-        "outline": _f32(np.concatenate(rings) if rings else np.empty((0, 2))),
-        "rings": [len(r) for r in rings],
-    }
-
-
-#: The one amount each texture kind takes from the panel.
-_AMOUNT = {"bump": "height", "deboss": "depth", "hole": "depth", "hollow": "thickness"}
-_MIME = {"stl": "model/stl", "3mf": "model/3mf"}
-
-
-def _checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str) -> bytes:
-    """The file bytes ``export`` would write, after the same read-back check."""
-    data = mesh_io.encode(mesh, suffix)
-    back = mesh_io.decode(data, suffix)
-    if not (back.is_watertight and back.is_winding_consistent and back.volume > 0):
-        raise ExportError(
-            f"{name} was not made: the {suffix[1:].upper()} file would not read back as a "
-            "watertight solid (float32 rounding merged or split vertices)"
-        )
-    return data
 
 
 class TabbyWidget(anywidget.AnyWidget):
@@ -297,7 +214,7 @@ class TabbyWidget(anywidget.AnyWidget):
         surface = design.surface
         super().__init__(height=height)
         self._design = design
-        self._palette: dict[str, Element] = _presets(surface.scale)
+        self._palette: dict[str, Element] = presets(surface.scale)
         self._shape_cache: dict[Element, dict[str, Any]] = {}
         self._element = self._palette["circle"]
         self._element_name = "circle"
@@ -311,8 +228,8 @@ class TabbyWidget(anywidget.AnyWidget):
         self._built_state: Any = None
         #: Runs a background job (a thread; tests replace it to run jobs inline).
         self._spawn: Callable[[Callable[[], None]], None] = _thread
-        self.mesh_vertices = _f32(surface.vertices)
-        self.mesh_faces = _u32(surface.faces)
+        self.mesh_vertices = f32(surface.vertices)
+        self.mesh_faces = u32(surface.faces)
         self._publishes = 0
         self._unsubscribe = design.subscribe(self._on_design_change)
         self._publish()
@@ -417,7 +334,7 @@ class TabbyWidget(anywidget.AnyWidget):
                 continue
             shape = self._shape_cache.get(el)
             if shape is None:
-                shape = _shape(el)
+                shape = element_shape(el)
                 if len(self._shape_cache) > 256:  # bounded: elements come and go
                     self._shape_cache.clear()
                 self._shape_cache[el] = shape
@@ -478,8 +395,8 @@ class TabbyWidget(anywidget.AnyWidget):
             faces = np.concatenate(face_parts) if face_parts else np.empty((0, 3), dtype=np.int64)
             selected = design.selected
             self._publishes += 1
-            self.shadows_vertices = _f32(vertices)
-            self.shadows_faces = _u32(faces)
+            self.shadows_vertices = f32(vertices)
+            self.shadows_faces = u32(faces)
             self.placements = summaries
             self.selected = -1 if selected is None else selected.id
             self.log_length = len(design.log)
@@ -489,12 +406,12 @@ class TabbyWidget(anywidget.AnyWidget):
                 self.segment_labels = self._segment_labels()
             self.region_mask = self._region_mask()
             self.pattern = self._pattern_summary()
-            self.texture = self._texture_summary()
+            self.texture = texture_summary(self._design.texture_settings)
             if self._built_state is not None and self._built_state is not design.state:
                 self.solid_info = "the solid shown is out of date: Build again"
             self.error = ""
         found = self._suggestion_list()
-        suggestions = [_summary(i, x) for i, x in enumerate(found)]
+        suggestions = [suggestion_summary(i, x) for i, x in enumerate(found)]
         index = self.suggestion_index
         if suggestions != self.suggestions or not 0 <= index < len(suggestions):
             index = 0 if suggestions else -1
@@ -509,43 +426,13 @@ class TabbyWidget(anywidget.AnyWidget):
         return element.name
 
     def _pattern_summary(self) -> dict[str, Any]:
-        handle = _optional(self._design, "pattern")
-        pattern = getattr(handle, "pattern", None)
-        if handle is None or pattern is None:
-            return {}
-        try:
-            spacings = pattern.spacings
-            return {
-                "label": str(handle.label() if callable(handle.label) else handle.label),
-                "kind": str(pattern.kind),
-                "spacing": float(spacings[0]),
-                "spacing_v": float(spacings[1]) if len(spacings) > 1 else None,
-                "count": pattern.count_u,
-                "rotation": float(pattern.rotation),
-                "scale": float(pattern.scale),
-                "fill": str(pattern.fill),
-                "element": self._palette_name(pattern.element),
-                "placements": len(handle.placements),
-            }
-        except (AttributeError, TypeError, IndexError, TabbyError):
-            logger.warning("tabby_widget: could not summarise the accepted pattern", exc_info=True)
-            return {}
-
-    def _texture_summary(self) -> dict[str, Any]:
-        tex = self._design.texture_settings
-        name = _AMOUNT.get(tex.kind, "height")
-        amount = tex.params.get(name)
-        return {
-            "kind": tex.kind,
-            "amount_name": name,
-            "amount": float(amount) if isinstance(amount, (int, float)) else None,
-        }
+        return pattern_summary(optional(self._design, "pattern"), self._palette_name)
 
     # The pieces below are optional parts of the core (regions and pattern suggestions):
     # each is read with a guard, so that the view works, with less in it, without them.
 
     def _segment_labels(self) -> bytes:
-        labels = _optional(self._design, "segment_labels")
+        labels = optional(self._design, "segment_labels")
         if labels is None:
             return b""
         arr = np.asarray(labels).reshape(-1)
@@ -553,10 +440,10 @@ class TabbyWidget(anywidget.AnyWidget):
         if arr.shape != (m,) or not np.issubdtype(arr.dtype, np.integer):
             logger.warning("tabby_widget: segment_labels is not one integer per face; not shown")
             return b""
-        return _i32(arr)
+        return i32(arr)
 
     def _region_mask(self) -> bytes:
-        region = _optional(self._design, "region")
+        region = optional(self._design, "region")
         mask = getattr(region, "mask", None) if region is not None else None
         if mask is None:
             return b""
@@ -564,10 +451,10 @@ class TabbyWidget(anywidget.AnyWidget):
         if arr.shape != (len(self._design.surface.faces),):
             logger.warning("tabby_widget: the region mask is not one value per face; not shown")
             return b""
-        return _u8(arr.astype(bool))
+        return u8(arr.astype(bool))
 
     def _suggestion_list(self) -> list[Any]:
-        found = _optional(self._design, "suggestions")
+        found = optional(self._design, "suggestions")
         if found is None:
             return []
         try:
@@ -600,8 +487,8 @@ class TabbyWidget(anywidget.AnyWidget):
                 logger.warning("tabby_widget: no shadow for suggestion %d", index, exc_info=True)
         with self.hold_sync():
             self.suggestion_index = index
-            self.suggestion_vertices = _f32(vertices)
-            self.suggestion_faces = _u32(faces)
+            self.suggestion_vertices = f32(vertices)
+            self.suggestion_faces = u32(faces)
 
     def set_state(self, sync_data: dict[str, Any]) -> None:
         """Apply trait updates from the browser, except to traits the kernel owns."""
@@ -774,13 +661,13 @@ class TabbyWidget(anywidget.AnyWidget):
                 region = design.shrink_region(-intent.rings)
             return f"region of {len(region.faces)} faces"
         assert intent.type == "texture" and intent.kind is not None
-        params = {_AMOUNT[intent.kind]: intent.amount}
-        what = f"{intent.kind}, {_AMOUNT[intent.kind]} {intent.amount:g} mm"
+        params = {AMOUNT[intent.kind]: intent.amount}
+        what = f"{intent.kind}, {AMOUNT[intent.kind]} {intent.amount:g} mm"
         if intent.layer in (None, "all"):
             current = design.texture_settings
             if (
                 current.kind == intent.kind
-                and current.params.get(_AMOUNT[intent.kind]) == intent.amount
+                and current.params.get(AMOUNT[intent.kind]) == intent.amount
             ):
                 return "texture unchanged"
             design.texture(kind=intent.kind, **params)
@@ -839,7 +726,7 @@ class TabbyWidget(anywidget.AnyWidget):
             if intent.point is None or intent.face is None:
                 raise ProtocolError("region needs a point and a face")
             operation(self._surface_point(np.array(intent.point), intent.face))
-            region = _optional(design, "region")
+            region = optional(design, "region")
             faces = getattr(region, "faces", None) if region is not None else None
             message = "region selected" if faces is None else f"region of {len(faces)} faces"
         if self._publishes == before:  # the design did not tell its listeners
@@ -904,7 +791,7 @@ class TabbyWidget(anywidget.AnyWidget):
     def _show_solid(self, solid: trimesh.Trimesh, state: Any) -> None:
         self._built_state = state
         stale = state is not self._design.state
-        self.solid = {"vertices": _f32(solid.vertices), "faces": _u32(solid.faces)}
+        self.solid = {"vertices": f32(solid.vertices), "faces": u32(solid.faces)}
         self.solid_info = (
             f"solid: {len(solid.faces):,} faces, {solid.volume:,.0f} mm³, watertight"
             + (" (the design changed since: Build again)" if stale else "")
@@ -921,9 +808,9 @@ class TabbyWidget(anywidget.AnyWidget):
             raise ProtocolError("there is nothing to download: place an element first")
         name = self._design.surface.name or "part"
         filename = f"{name}-textured.{fmt}"
-        data = _checked_bytes(self._design.build(), f".{fmt}", filename)
+        data = checked_bytes(self._design.build(), f".{fmt}", filename)
         size = f"{len(data) / 1e6:.1f} MB" if len(data) >= 1e5 else f"{len(data) / 1e3:.0f} kB"
-        return f"{filename}: {size}, watertight", data, {"filename": filename, "mime": _MIME[fmt]}
+        return f"{filename}: {size}, watertight", data, {"filename": filename, "mime": MIME[fmt]}
 
     # ------------------------------------------------------------------ geometry helpers
     def _surface_point(self, point: np.ndarray, face: int) -> SurfacePoint:
