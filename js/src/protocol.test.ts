@@ -2,9 +2,15 @@ import { describe, expect, it } from "vitest";
 import {
   acceptIntent,
   cycleIntent,
+  dropIntent,
+  growIntent,
+  MAX_STROKE_POINTS,
+  moveIntent,
+  parsePattern,
   parsePlacements,
   parseReply,
   parseSuggestions,
+  pasteIntent,
   pickIntent,
   redoIntent,
   regionIntent,
@@ -12,6 +18,8 @@ import {
   removeIntent,
   requestId,
   selectIntent,
+  strokeIntent,
+  textureIntent,
   undoIntent,
 } from "./protocol";
 
@@ -67,10 +75,28 @@ describe("parseReply", () => {
 describe("parsePlacements", () => {
   it("reads well-formed summaries", () => {
     const out = parsePlacements([
-      { id: 0, point: [1, 2, 3], rotation: 15, scale: 2, element: "circle", shadow: [0, 12] },
+      {
+        id: 0,
+        point: [1, 2, 3],
+        normal: [0, 1, 0],
+        rotation: 15,
+        scale: 2,
+        element: "circle",
+        shape: 1,
+        shadow: [0, 12],
+      },
     ]);
     expect(out).toEqual([
-      { id: 0, point: [1, 2, 3], rotation: 15, scale: 2, element: "circle", shadow: [0, 12] },
+      {
+        id: 0,
+        point: [1, 2, 3],
+        normal: [0, 1, 0],
+        rotation: 15,
+        scale: 2,
+        element: "circle",
+        shape: 1,
+        shadow: [0, 12],
+      },
     ]);
   });
 
@@ -83,7 +109,16 @@ describe("parsePlacements", () => {
       { id: 4, point: [0, 0, 0] },
     ]);
     expect(out).toEqual([
-      { id: 4, point: [0, 0, 0], rotation: 0, scale: 1, element: "", shadow: [0, 0] },
+      {
+        id: 4,
+        point: [0, 0, 0],
+        normal: [0, 0, 1],
+        rotation: 0,
+        scale: 1,
+        element: "",
+        shape: -1,
+        shadow: [0, 0],
+      },
     ]);
     expect(parsePlacements("nope")).toEqual([]);
   });
@@ -125,5 +160,99 @@ describe("parseSuggestions", () => {
       { index: 2, label: "", kind: "", count: 0 },
     ]);
     expect(parseSuggestions("nope")).toEqual([]);
+  });
+});
+
+describe("workflow intents", () => {
+  it("builds drop, paste and move with checked values", () => {
+    expect(dropIntent("circle", [1, 2, 3], 4, "d")).toEqual({
+      type: "drop",
+      id: "d",
+      element: "circle",
+      point: [1, 2, 3],
+      face: 4,
+    });
+    expect(pasteIntent(7, [1, 2, 3], 4, "p")).toMatchObject({ type: "paste", source: 7, face: 4 });
+    expect(moveIntent(3, { rotation: 45 }, "m")).toEqual({
+      type: "move",
+      id: "m",
+      target: 3,
+      rotation: 45,
+    });
+    expect(moveIntent(3, { at: { point: [0, 0, 1], face: 2 } }, "m")).toEqual({
+      type: "move",
+      id: "m",
+      target: 3,
+      point: [0, 0, 1],
+      face: 2,
+    });
+    expect(() => moveIntent(3, { scale: 0 })).toThrow(RangeError);
+    expect(() => moveIntent(-1, { scale: 1 })).toThrow(RangeError);
+    expect(() => dropIntent("circle", [1, Number.NaN, 3], 4)).toThrow(RangeError);
+    expect(() => growIntent(0)).toThrow(RangeError);
+    expect(() => textureIntent("deboss", -1)).toThrow(RangeError);
+    expect(textureIntent("deboss", 0.5, "selection", "t")).toEqual({
+      type: "texture",
+      id: "t",
+      kind: "deboss",
+      amount: 0.5,
+      target: "selection",
+    });
+  });
+
+  it("reads the accepted pattern, or null", () => {
+    const p = parsePattern({
+      label: "grid 16 x 7, 5.9 x 7.8 mm",
+      kind: "grid",
+      spacing: 5.9,
+      spacing_v: 7.8,
+      count: null,
+      rotation: 0,
+      scale: 1,
+      fill: "clip",
+      element: "circle",
+      placements: 112,
+    });
+    expect(p).toMatchObject({ kind: "grid", spacingV: 7.8, count: null, fill: "clip" });
+    expect(parsePattern(null)).toBeNull();
+    expect(parsePattern({ kind: "row", spacing: "x" })).toBeNull();
+  });
+});
+
+describe("strokeIntent", () => {
+  const hits = (n: number) =>
+    Array.from({ length: n }, (_, i) => ({ point: [i, 0, 0] as const, face: i }));
+
+  it("keeps a short stroke whole, in order", () => {
+    const s = strokeIntent(hits(5), "s");
+    expect(s).toEqual({
+      type: "stroke",
+      id: "s",
+      points: [
+        [0, 0, 0],
+        [1, 0, 0],
+        [2, 0, 0],
+        [3, 0, 0],
+        [4, 0, 0],
+      ],
+      faces: [0, 1, 2, 3, 4],
+    });
+  });
+
+  it("thins a long stroke evenly to the kernel's limit, keeping both ends", () => {
+    const s = strokeIntent(hits(5000));
+    if (s.type !== "stroke") throw new Error("not a stroke");
+    expect(s.points).toHaveLength(MAX_STROKE_POINTS);
+    expect(s.faces[0]).toBe(0);
+    expect(s.faces.at(-1)).toBe(4999);
+    const gaps = s.faces.slice(1).map((f, i) => f - (s.faces[i] ?? 0));
+    expect(Math.max(...gaps) - Math.min(...gaps)).toBeLessThanOrEqual(1);
+  });
+
+  it("refuses a stroke of one point or a non-finite point", () => {
+    expect(() => strokeIntent(hits(1))).toThrow(RangeError);
+    expect(() => strokeIntent([{ point: [0, Number.NaN, 0], face: 0 }, ...hits(2)])).toThrow(
+      RangeError,
+    );
   });
 });

@@ -254,3 +254,257 @@ def test_suggestions_tab_accepts_and_alt_click_selects_a_region(lab: Lab, page: 
 
     errors = [line for line in lab.console if line.startswith("[pageerror]")]
     assert not errors, "\n".join(errors)
+
+
+# Counts the canvas's warm pixels: the drag shadow (saturated orange) and the tint of the
+# region a drop would fill (light orange). The part itself is grey-blue, its region blue.
+WARM_PIXELS = """
+(canvas) => {
+  const c = document.createElement("canvas");
+  c.width = canvas.width;
+  c.height = canvas.height;
+  const ctx = c.getContext("2d");
+  ctx.drawImage(canvas, 0, 0);
+  const data = ctx.getImageData(0, 0, c.width, c.height).data;
+  let shadow = 0;
+  let tint = 0;
+  for (let i = 0; i < data.length; i += 4) {
+    const [r, g, b, a] = [data[i], data[i + 1], data[i + 2], data[i + 3]];
+    if (a < 200 || r < 120 || r - b < 60) continue;
+    if (g > 0.72 * r && b > 0.35 * r) tint++;
+    else if (g < 0.75 * r && b < 0.3 * r) shadow++;
+  }
+  return { shadow, tint };
+}
+"""
+WORKFLOW_CHECK = """import numpy as np
+d = w.design
+p = d.pattern
+mask = d.region.mask
+inside = all(mask[q.at.face] for q in d.placements)
+wider = p.pattern.spacings[0] > 1.05 * OLD
+rows = len({round(float(q.point[2]), 1) for q in p.placements})
+ops = [r["op"] for r in d.log]
+print(f"kind={p.kind} many={len(p.placements) >= 40 and rows >= 5} inside={inside} wider={wider} "
+      f"texture={d.texture_settings.kind} one_update={ops.count('update_pattern') == 1}")"""
+
+
+def _shot(root: Locator, tmp_path: Path, name: str) -> None:
+    """A screenshot of the view for the test's artifacts (and docs/ with TABBY_SCREENSHOT=1)."""
+    path = tmp_path / f"workflow-{name}.png"
+    root.screenshot(path=str(path))
+    if os.environ.get("TABBY_SCREENSHOT") == "1":
+        docs = REPO / "docs"
+        docs.mkdir(exist_ok=True)
+        shutil.copy(path, docs / path.name)
+
+
+def test_the_papers_workflow_in_the_view(lab: Lab, page: Page, tmp_path: Path) -> None:
+    """Drag from the palette, copy/paste by keyboard, Tab, adjust, deboss, build, download."""
+    open_notebook(lab, page, NOTEBOOK.name)
+    run_all_cells(page)
+    root = page.locator(ROOT)
+    expect(root, "the widget never drew its first frame").to_have_attribute(
+        "data-ready", "1", timeout=READY_TIMEOUT_MS
+    )
+    canvas = root.locator('[data-testid="tabby-canvas"]')
+    error = root.locator('[data-testid="tabby-banner"]')
+    x, y = point_on_surface(page, root, canvas)
+    before = canvas.evaluate(WARM_PIXELS)
+    assert before["shadow"] < 20 and before["tint"] < 20, before
+
+    # 1. Drag the circle from the palette onto the grip's side: mid-drag, the browser-bent
+    # shadow and the tint of the region it would fill are drawn; the drop is one place.
+    tile = root.locator('[data-testid="tabby-element-circle"]').bounding_box()
+    assert tile is not None, "no circle in the palette"
+    page.mouse.move(tile["x"] + tile["width"] / 2, tile["y"] + tile["height"] / 2)
+    page.mouse.down()
+    page.mouse.move(x - 30, y, steps=8)
+    page.mouse.move(x, y, steps=4)
+    expect(root, "no drag shadow while dragging").to_have_attribute(
+        "data-preview-faces", re.compile(r"^[1-9]\d*$"), timeout=STATE_TIMEOUT_MS
+    )
+    expect(root, "no region tint while dragging").to_have_attribute(
+        "data-tint-faces", re.compile(r"^[1-9]\d*$")
+    )
+    page.wait_for_timeout(200)
+    mid = canvas.evaluate(WARM_PIXELS)
+    _shot(root, tmp_path, "1-drag")
+    assert mid["shadow"] > 30, f"the drag shadow is not drawn mid-drag: {mid}"
+    assert mid["tint"] > 5 * max(mid["shadow"], 30), f"the region tint is not drawn: {mid}"
+    page.mouse.up()
+    expect(root, "the drop did not place the element").to_have_attribute(
+        "data-placements", "1", timeout=STATE_TIMEOUT_MS
+    )
+    expect(error).to_have_text("")
+    expect(root).to_have_attribute("data-preview-faces", "0", timeout=STATE_TIMEOUT_MS)
+
+    # 2. Copy, then paste twice by keyboard at other points: a row and a column step.
+    page.keyboard.press("Control+c")
+    expect(root).to_have_attribute("data-copied", re.compile(r"^\d+$"))
+    # (Clear of the selection's handles, which sit 28-35 px out along its axes.)
+    for n, (dx, dy) in enumerate([(46, 0), (0, -46)], start=2):
+        page.mouse.move(x + dx, y + dy)
+        expect(root).to_have_attribute("data-hover", "1", timeout=STATE_TIMEOUT_MS)
+        page.keyboard.press("Control+v")
+        expect(root, f"paste {n - 1} did not place a copy").to_have_attribute(
+            "data-placements", str(n), timeout=STATE_TIMEOUT_MS
+        )
+    expect(error).to_have_text("")
+
+    # 3. Tab accepts the suggested grid; the status names it.
+    expect(root, "no suggestion from the demonstration").to_have_attribute(
+        "data-suggestion", "0", timeout=STATE_TIMEOUT_MS
+    )
+    _shot(root, tmp_path, "2-suggestion")
+    page.keyboard.press("Tab")
+    status = root.locator('[data-testid="tabby-status"]')
+    expect(status, "the accepted pattern is not named").to_contain_text(
+        "adjust in the panel", timeout=60_000
+    )
+    assert _fits(root), "the status or suggestion line is cut at JupyterLab's default width"
+    expect(error).to_have_text("")
+
+    # 4. The spacing, changed in the panel (one update_pattern on `change`).
+    spacing = root.locator('[data-testid="tabby-spacing"]')
+    old = float(spacing.input_value())
+    spacing.fill(f"{old * 1.1:.2f}")
+    spacing.press("Enter")
+    expect(root).to_have_attribute("data-pending", "0", timeout=60_000)
+    expect(error).to_have_text("")
+    _shot(root, tmp_path, "3-pattern")
+
+    # 5. Deboss, from the panel.
+    root.locator('[data-testid="tabby-texture-kind"]').select_option("deboss")
+    expect(root).to_have_attribute("data-pending", "0", timeout=60_000)
+    run_cell(
+        page,
+        2,
+        "kind=grid many=True inside=True wider=True texture=deboss one_update=True",
+        code=WORKFLOW_CHECK.replace("OLD", repr(old)),
+    )
+
+    # 6. Build (in the background: the view stays live), see the solid, download it.
+    root.locator('[data-testid="tabby-build"]').click()
+    expect(root, "the built solid never came back").to_have_attribute(
+        "data-solid-faces", re.compile(r"^[1-9]\d*$"), timeout=120_000
+    )
+    expect(root).to_have_attribute("data-showing", "solid")
+    expect(error).to_have_text("")
+    page.mouse.move(0, 0)
+    page.wait_for_timeout(300)
+    _shot(root, tmp_path, "4-solid")
+    with page.expect_download(timeout=120_000) as info:
+        root.locator('[data-testid="tabby-download-stl"]').click()
+    saved = tmp_path / info.value.suggested_filename
+    info.value.save_as(saved)
+    import tabby_widget as tw
+
+    solid = tw.io.decode(saved.read_bytes(), saved.suffix)  # read back as a slicer would
+    assert saved.suffix == ".stl" and solid.is_watertight and solid.volume > 0, saved
+    assert solid.is_winding_consistent
+
+    errors = [line for line in lab.console if line.startswith("[pageerror]")]
+    assert not errors, "\n".join(errors)
+
+
+MANIPULATION_CHECK = """d = w.design
+ops = [r["op"] for r in d.log]
+p = d.placements[0] if d.placements else None
+print(f"ops={','.join(ops)} rotation={p.rotation if p else None:.0f} big={p is not None and p.scale > 1.2}")"""
+
+
+def test_direct_manipulation_is_one_op_per_gesture(lab: Lab, page: Page) -> None:
+    """Drag the selection to move it, Alt+wheel to turn it, its handle to scale it."""
+    open_notebook(lab, page, NOTEBOOK.name)
+    run_all_cells(page)
+    root = page.locator(ROOT)
+    expect(root).to_have_attribute("data-ready", "1", timeout=READY_TIMEOUT_MS)
+    canvas = root.locator('[data-testid="tabby-canvas"]')
+    x, y = point_on_surface(page, root, canvas)
+    tile = root.locator('[data-testid="tabby-element-square"]').bounding_box()
+    assert tile is not None
+    page.mouse.move(tile["x"] + 20, tile["y"] + 20)
+    page.mouse.down()
+    page.mouse.move(x, y, steps=10)
+    page.mouse.up()
+    expect(root).to_have_attribute("data-placements", "1", timeout=STATE_TIMEOUT_MS)
+    expect(root).to_have_attribute("data-selected", "1", timeout=STATE_TIMEOUT_MS)
+
+    # Drag the selected placement: the shadow follows, one move on release.
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for i in range(1, 13):
+        page.mouse.move(x + 2 * i, y + i)
+    expect(root).to_have_attribute("data-preview-faces", re.compile(r"^[1-9]\d*$"))
+    page.mouse.up()
+    expect(root).to_have_attribute("data-preview-faces", "0", timeout=STATE_TIMEOUT_MS)
+    x, y = x + 24, y + 12
+
+    # Alt+wheel: two notches turn it 30 degrees, one move when the wheel settles.
+    page.mouse.move(x, y)
+    page.keyboard.down("Alt")
+    page.mouse.wheel(0, -100)
+    page.mouse.wheel(0, -100)
+    page.keyboard.up("Alt")
+    page.wait_for_timeout(800)
+    expect(root).to_have_attribute("data-pending", "0", timeout=STATE_TIMEOUT_MS)
+
+    # The scale handle, dragged away from the centre: one move with a larger scale.
+    handle = root.locator('[data-testid="tabby-handle-scale"]')
+    expect(handle).to_be_visible()
+    hb = handle.bounding_box()
+    assert hb is not None
+    hx, hy = hb["x"] + hb["width"] / 2, hb["y"] + hb["height"] / 2
+    page.mouse.move(hx, hy)
+    page.mouse.down()
+    page.mouse.move(hx + (hx - x) * 0.6, hy + (hy - y) * 0.6, steps=8)
+    page.mouse.up()
+    expect(root).to_have_attribute("data-pending", "0", timeout=STATE_TIMEOUT_MS)
+    expect(root.locator('[data-testid="tabby-banner"]')).to_have_text("")
+    # One move per gesture: the drag (position only), the wheel (30 degrees), the handle.
+    run_cell(page, 2, "ops=place,move,move,move rotation=30 big=True", code=MANIPULATION_CHECK)
+
+    # Delete removes it.
+    root.locator('[data-testid="tabby-status"]').click()
+    page.keyboard.press("Delete")
+    expect(root).to_have_attribute("data-placements", "0", timeout=STATE_TIMEOUT_MS)
+
+    # Two views of one widget stay in sync: a click in the second shows in the first.
+    cell = page.locator(".jp-Notebook .jp-Cell").nth(2)
+    cell.locator(".jp-InputArea-editor").click()
+    page.keyboard.press("Control+a")
+    page.keyboard.insert_text("w")
+    page.keyboard.press("Control+Enter")
+    views = page.locator(ROOT)
+    expect(views).to_have_count(2, timeout=STATE_TIMEOUT_MS)
+    second = views.nth(1)
+    expect(second).to_have_attribute("data-ready", "1", timeout=READY_TIMEOUT_MS)
+    second.scroll_into_view_if_needed()
+    sx, sy = point_on_surface(page, second, second.locator('[data-testid="tabby-canvas"]'))
+    page.mouse.click(sx, sy)
+    for view in (views.nth(0), second):
+        expect(view).to_have_attribute("data-placements", "1", timeout=STATE_TIMEOUT_MS)
+
+    # In a narrow notebook column the panel goes below the canvas, and nothing is cut.
+    page.set_viewport_size({"width": 700, "height": 1000})
+    stage = second.locator(".tabby-stage")
+    panel = second.locator('[data-testid="tabby-panel"]')
+    page.wait_for_timeout(500)
+    sb, pb = stage.bounding_box(), panel.bounding_box()
+    assert sb is not None and pb is not None
+    assert pb["y"] >= sb["y"] + sb["height"] - 1, f"the panel is not below the canvas: {sb} {pb}"
+    assert _fits(second), "the view's text overflows its box at this width"
+    errors = [line for line in lab.console if line.startswith("[pageerror]")]
+    assert not errors, "\n".join(errors)
+
+
+def _fits(root: Locator) -> bool:
+    """Whether no line of the view's chrome is cut (its content fits its box)."""
+    return bool(
+        root.evaluate(
+            """(root) => [...root.querySelectorAll(
+              ".tabby-status, .tabby-suggestion, .tabby-toolbar, .tabby-panel, .tabby-banner")]
+              .every((el) => el.scrollWidth <= el.clientWidth + 1)"""
+        )
+    )
