@@ -83,8 +83,10 @@ class Surface:
       The part. It is repaired where that is safe (see :func:`tabby_widget.io.prepare`);
       a mesh that cannot be made a closed volume raises :class:`MeshError`.
     source : dict, optional
-      Where the mesh came from (``{"sample": name, "params": {...}}`` or
-      ``{"path": str}``), recorded in saved designs.
+      Where the mesh came from: ``{"path": str}`` (the file it was read from, recorded
+      with its hash) or ``{"sample": name}`` (checked: it must be that sample, unchanged).
+      By default a mesh made by :mod:`tabby_widget.samples` is recognised by a digest of
+      its arrays, and any other mesh is embedded in saved designs.
     """
 
     def __init__(
@@ -95,6 +97,7 @@ class Surface:
         name: str = "mesh",
     ) -> None:
         from .io import prepare
+        from .provenance import surface_source
 
         if not isinstance(mesh, trimesh.Trimesh):
             raise MeshError(f"Surface needs a trimesh.Trimesh, got {type(mesh).__name__}")
@@ -102,9 +105,8 @@ class Surface:
         self.mesh: trimesh.Trimesh = prepared
         #: What loading and repair did, in words (merged vertices, dropped slivers, ...).
         self.report: tuple[str, ...] = tuple(report)
-        if source is None and isinstance(mesh.metadata.get("tabby_sample"), dict):
-            source = dict(mesh.metadata["tabby_sample"])  # set by tabby_widget.samples
-        self.source: dict[str, Any] = dict(source) if source else {"inline": True}
+        # never from mesh.metadata: trimesh fills it from a file's glTF extras
+        self.source: dict[str, Any] = surface_source(mesh, source)
         self.name = name
 
     @classmethod
