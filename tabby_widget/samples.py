@@ -34,6 +34,7 @@ import trimesh
 
 from ._checks import number
 from .errors import MeshError
+from .provenance import register_sample
 
 __all__ = [
     "cone",
@@ -370,6 +371,7 @@ def _mesh(
         "sample": name,
         "params": {k: float(v) for k, v in params.items()},
     }
+    register_sample(mesh, name, params)  # what Surface trusts (metadata can be forged)
     return mesh
 
 
