@@ -28,10 +28,13 @@ from . import suggest
 from ._checks import number
 from .build import Texture, build_solid
 from .elements import Element
-from .errors import LogError, PlacementError, TabbyError
+from .errors import BuildError, ExportError, LogError, PlacementError, TabbyError
 from .geodesic import Patch, map_patch
 from .io import write_solid
-from .patterns import Pattern, Spec
+from .limits import limits
+from .ops import Changes, Faces, Whole
+from .ops import record as _record
+from .patterns import Pattern, PatternError, Spec
 from .regions import Region, selector
 from .surface import Surface, SurfacePoint
 
@@ -39,6 +42,10 @@ Listener = Callable[[dict[str, Any]], None]
 
 #: Footprint patches kept in memory beyond those of the current placements.
 _PATCH_CACHE = 20_000
+#: A point farther than this many part sizes from the part is not meant for it.
+_FAR = 1000.0
+#: The smallest element, as a fraction of the part's size (smaller cannot be built).
+_TINY = 1e-4
 
 
 @dataclass(frozen=True)
@@ -191,11 +198,12 @@ class Design:
         return unsubscribe
 
     def _commit(self, record: dict[str, Any], state: DesignState, *, undoable: bool = True) -> None:
+        """Make ``state`` current and log ``record`` (already normalised by :func:`ops.record`)."""
         if undoable:
             self._undo.append(self._state)
             self._redo.clear()
         self._state = state
-        self._log.append(oplog.record(**record))
+        self._log.append(record)
         for listener in list(self._listeners):
             try:
                 listener(self._log[-1])
@@ -246,9 +254,52 @@ class Design:
             raise PlacementError(f"place needs a tw.Element, got {type(element).__name__}")
         rot = number(rotation, "rotation", PlacementError, positive=False)
         sc = number(scale, "scale", PlacementError)
-        p = self._placement(pid, element, self.surface.snap(at), rot, sc)
+        self._check_size(element, sc)
+        p = self._placement(pid, element, self._snap(at), rot, sc)
         self.patch(p)
         return p
+
+    def _snap(self, at: Any) -> SurfacePoint:
+        """``at`` on the surface; a point implausibly far from the part is refused first."""
+        if not isinstance(at, SurfacePoint):
+            try:
+                p = np.asarray(at, dtype=np.float64)
+            except (TypeError, ValueError):
+                p = None
+            if p is not None and p.shape == (3,) and np.all(np.isfinite(p)):
+                centre = self.surface.vertices.min(axis=0) + self.surface.extent / 2
+                far = float(np.abs(p - centre).max())  # no overflow, unlike a norm
+                if not far <= _FAR * self.surface.scale:
+                    raise PlacementError(
+                        f"the point {tuple(round(float(x), 3) for x in p)} is {far:.3g} mm "
+                        f"from the part, which is only {self.surface.scale:.3g} mm across"
+                    )
+        return self.surface.snap(at)
+
+    def _check_size(self, element: Element, scale: float) -> None:
+        """Refuse an element far larger than the part or too small to make, before mapping."""
+        size = element.size * scale
+        whole = self.surface.scale
+        if not size <= whole:
+            raise PlacementError(
+                f"the element ({size:.3g} mm across at scale {scale:g}) is larger than the "
+                f"whole part ({whole:.3g} mm across)"
+            )
+        if not size >= _TINY * whole:
+            raise PlacementError(
+                f"the element ({size:.3g} mm across at scale {scale:g}) is too small to make "
+                f"on this part (under {_TINY * whole:.3g} mm, 1/{1 / _TINY:,.0f} of its size)"
+            )
+
+    def _check_count(self, adding: int, removing: int = 0, what: str = "") -> None:
+        """Refuse an operation that would leave more than ``limits.max_elements`` placements."""
+        total = len(self._state.placements) - removing + adding
+        limits.check(
+            "max_elements",
+            total,
+            PlacementError,
+            what or f"the design would hold {total:,} elements",
+        )
 
     def _placement(
         self, pid: int, element: Element, sp: SurfacePoint, rotation: float, scale: float
@@ -275,6 +326,7 @@ class Design:
         The new placement becomes the selection.
         """
         s = self._state
+        self._check_count(1)
         p = self._make(s.next_id, element, at, rotation, scale)
         region = s.region
         if region is None or not region.mask[p.at.face]:
@@ -283,13 +335,14 @@ class Design:
             except TabbyError:  # placing must not fail on inference: take the whole part
                 region = selector(self.surface).whole(p.at.face)
         self._commit(
-            {
-                "op": "place",
-                "element": element.to_dict(),
-                "at": p.at.to_dict(),
-                "rotation": p.rotation,
-                "scale": p.scale,
-            },
+            _record(
+                "place",
+                PlacementError,
+                element=element,
+                at=p.at,
+                rotation=p.rotation,
+                scale=p.scale,
+            ),
             replace(
                 s,
                 placements=(*s.placements, p),
@@ -308,11 +361,12 @@ class Design:
         if src is None:
             raise PlacementError("nothing is selected to paste: place or select an element first")
         s = self._state
+        self._check_count(1)
         rot = src.rotation if rotation is None else rotation
         sc = src.scale if scale is None else scale
         p = self._make(s.next_id, src.element, at, rot, sc)
         self._commit(
-            {"op": "paste", "at": p.at.to_dict(), "rotation": p.rotation, "scale": p.scale},
+            _record("paste", PlacementError, at=p.at, rotation=p.rotation, scale=p.scale),
             replace(s, placements=(*s.placements, p), selected=p.id, next_id=s.next_id + 1),
         )
         return p
@@ -332,13 +386,7 @@ class Design:
         p = self._make(old.id, old.element, to, rot, sc)
         s = self._state
         self._commit(
-            {
-                "op": "move",
-                "id": old.id,
-                "to": p.at.to_dict(),
-                "rotation": p.rotation,
-                "scale": p.scale,
-            },
+            _record("move", PlacementError, id=old.id, to=p.at, rotation=p.rotation, scale=p.scale),
             replace(s, placements=tuple(p if q.id == old.id else q for q in s.placements)),
         )
         return p
@@ -348,7 +396,7 @@ class Design:
         old = self._find(placement)
         s = self._state
         self._commit(
-            {"op": "remove", "id": old.id},
+            _record("remove", PlacementError, id=old.id),
             replace(
                 s,
                 placements=tuple(q for q in s.placements if q.id != old.id),
@@ -359,7 +407,7 @@ class Design:
     def select(self, placement: Placement | int | None) -> Placement | None:
         """Select a placement (or None to clear the selection)."""
         pid = None if placement is None else self._find(placement).id
-        self._commit({"op": "select", "id": pid}, replace(self._state, selected=pid))
+        self._commit(_record("select", PlacementError, id=pid), replace(self._state, selected=pid))
         return self.selected
 
     def texture(
@@ -367,9 +415,13 @@ class Design:
     ) -> Texture:
         """Set how elements become geometry: ``'bump'`` (height=), ``'deboss'`` (depth=),
         ``'hole'`` (depth=: the thickest wall it may cut), ``'hollow'`` (thickness=, depth=)."""
+        if not isinstance(kind, str):
+            raise BuildError(f"the texture kind must be a name such as 'bump', got {kind!r:.40}")
         gap = self._state.texture.min_gap if min_gap is None else min_gap
         tex = Texture.make(kind, min_gap=gap, **params)
-        self._commit({"op": "texture", **tex.to_dict()}, replace(self._state, texture=tex))
+        self._commit(
+            _record("texture", BuildError, **tex.to_dict()), replace(self._state, texture=tex)
+        )
         return tex
 
     def undo(self) -> None:
@@ -378,7 +430,7 @@ class Design:
             raise TabbyError("nothing to undo")
         self._redo.append(self._state)
         state = self._undo.pop()
-        self._commit({"op": "undo"}, state, undoable=False)
+        self._commit(_record("undo"), state, undoable=False)
 
     def redo(self) -> None:
         """Redo the last undone operation."""
@@ -386,7 +438,7 @@ class Design:
             raise TabbyError("nothing to redo")
         self._undo.append(self._state)
         state = self._redo.pop()
-        self._commit({"op": "redo"}, state, undoable=False)
+        self._commit(_record("redo"), state, undoable=False)
 
     # ------------------------------------------------------------------ regions
     @property
@@ -410,27 +462,33 @@ class Design:
 
     def select_region(self, at: Any, *, method: str | None = None) -> Region:
         """Make the region under ``at`` (a 3D point or SurfacePoint) the current one."""
-        sp = self.surface.snap(at)
+        if method is not None and not isinstance(method, str):
+            raise TabbyError(f"the region method must be a name such as 'grow', got {method!r:.40}")
+        sp = self._snap(at)
         region = self._infer_region(sp, method)
-        rec: dict[str, Any] = {"op": "select_region", "at": sp.to_dict(), "method": method}
+        rec = _record("select_region", TabbyError, at=sp, method=method)
         self._commit(rec, replace(self._state, region=region))
         return region
 
     def grow_region(self, rings: int = 1) -> Region:
         """Grow the region by ``rings`` rings of faces."""
-        region = selector(self.surface).grow(self._need_region(), _rings(rings))
-        self._commit({"op": "grow_region", "rings": rings}, replace(self._state, region=region))
+        n = _rings(rings)
+        region = selector(self.surface).grow(self._need_region(), n)
+        self._commit(_record("grow_region", rings=n), replace(self._state, region=region))
         return region
 
     def shrink_region(self, rings: int = 1) -> Region:
         """Shrink the region by ``rings`` rings of faces."""
-        region = selector(self.surface).shrink(self._need_region(), _rings(rings))
-        self._commit({"op": "shrink_region", "rings": rings}, replace(self._state, region=region))
+        n = _rings(rings)
+        region = selector(self.surface).shrink(self._need_region(), n)
+        self._commit(_record("shrink_region", rings=n), replace(self._state, region=region))
         return region
 
     def paint_region(self, faces: Any, *, erase: bool = False) -> Region:
         """Add faces to the region (a brush stroke), or remove them with ``erase=True``."""
         idx = _face_list(faces, len(self.surface.faces))
+        if not isinstance(erase, (bool, np.bool_)):
+            raise TabbyError(f"erase must be True or False, got {erase!r:.40}")
         sel = selector(self.surface)
         current = self._state.region
         if current is None:
@@ -439,7 +497,7 @@ class Design:
             current = Region(np.zeros(0, dtype=np.int64), len(self.surface.faces))
         region = sel.remove(current, idx) if erase else sel.add(current, idx)
         self._commit(
-            {"op": "paint_region", "faces": idx.tolist(), "erase": bool(erase)},
+            _record("paint_region", faces=idx, erase=bool(erase)),
             replace(self._state, region=region),
         )
         return region
@@ -523,19 +581,19 @@ class Design:
             raise TabbyError(
                 "there is no suggestion to accept: place an element and paste a copy or two"
             )
-        if (
-            isinstance(index, bool)
-            or not isinstance(index, (int, np.integer))
-            or not (0 <= index < len(found))
-        ):
-            raise TabbyError(f"there is no suggestion {index!r} (there are {len(found)})")
-        sug = found[int(index)]
+        i = _suggestion_index(index, len(found))
+        sug = found[i]
         s = self._state
         demo_ids = {p.id for p in suggest.demonstration(self._free_placements())}
+        self._check_count(
+            len(sug.specs),
+            len(demo_ids),
+            f"this pattern would make {len(sug.specs):,} elements",
+        )
         made, next_id = self._realise(sug.pattern, list(sug.specs), s.next_id)
         region = self._need_region()
         self._commit(
-            {"op": "accept", "index": int(index), "key": sug.key},
+            _record("accept", index=i, key=sug.key),
             replace(
                 s,
                 placements=tuple(p for p in s.placements if p.id not in demo_ids) + tuple(made),
@@ -554,16 +612,11 @@ class Design:
         found = self.suggestions
         if not found:
             raise TabbyError("there is no suggestion to reject")
-        if (
-            isinstance(index, bool)
-            or not isinstance(index, (int, np.integer))
-            or not (0 <= index < len(found))
-        ):
-            raise TabbyError(f"there is no suggestion {index!r} (there are {len(found)})")
-        key = found[int(index)].key
+        i = _suggestion_index(index, len(found))
+        key = found[i].key
         s = self._state
         self._commit(
-            {"op": "reject", "index": int(index), "key": key},
+            _record("reject", index=i, key=key),
             replace(s, rejected=s.rejected | {key}),
         )
 
@@ -582,27 +635,50 @@ class Design:
         s = self._state
         if not s.patterns:
             raise TabbyError("there is no accepted pattern to update")
-        if not -len(s.patterns) <= index < len(s.patterns):
-            raise TabbyError(f"there is no pattern {index} (there are {len(s.patterns)})")
-        k = index % len(s.patterns)
+        n = len(s.patterns)
+        index = Whole().norm(index, "the pattern index", TabbyError)
+        if not -n <= index < n:
+            raise TabbyError(f"there is no pattern {index} (there are {n})")
+        k = index % n
         ap = s.patterns[k]
-        region = changes.pop("region", ap.region)
-        if not isinstance(region, Region):
-            raise TabbyError(f"region must be a tw.Region, got {type(region).__name__}")
-        pattern = ap.pattern.update(**changes) if changes else ap.pattern
-        made, next_id = self._realise(
-            pattern, pattern.generate(self.surface, region.mask), s.next_id
+        if "region" in changes and not isinstance(changes["region"], Region):
+            raise TabbyError(f"region must be a tw.Region, got {type(changes['region']).__name__}")
+        # normalised first, so that the live call and its replay see the very same values
+        rec = _record("update_pattern", PatternError, index=k, changes=changes)
+        given = Changes().decode(rec["changes"])
+        region = given.pop("region", ap.region)
+        m = len(self.surface.faces)
+        for sp in (given.get("at"), *given.get("points", ())):
+            if sp is not None and not sp.face < m:
+                raise TabbyError(f"face {sp.face} is not on this surface (it has {m} faces)")
+        if region.face_count != len(self.surface.faces):
+            raise TabbyError(
+                f"the region is of a mesh with {region.face_count} faces; this one has "
+                f"{len(self.surface.faces)}"
+            )
+        pattern = ap.pattern.update(**given) if given else ap.pattern
+        others = len(s.placements) - len(ap.ids)
+        estimate = _estimate_count(self.surface, pattern, region)
+        if estimate is not None:
+            limits.check(
+                "max_elements",
+                others + estimate,
+                PatternError,
+                f"this pattern would make about {estimate:,} elements",
+            )
+        specs = pattern.generate(self.surface, region.mask)
+        limits.check(
+            "max_elements",
+            others + len(specs),
+            PatternError,
+            f"this pattern would make {len(specs):,} elements",
         )
+        made, next_id = self._realise(pattern, specs, s.next_id)
         old = set(ap.ids)
-        rec_changes = {
-            key: (v.to_dict() if hasattr(v, "to_dict") else v) for key, v in changes.items()
-        }
-        if region is not ap.region:
-            rec_changes["region"] = region.to_dict()
         patterns = list(s.patterns)
         patterns[k] = AcceptedPattern(pattern, region, tuple(p.id for p in made))
         self._commit(
-            {"op": "update_pattern", "index": k, "changes": rec_changes},
+            rec,
             replace(
                 s,
                 placements=tuple(p for p in s.placements if p.id not in old) + tuple(made),
@@ -640,23 +716,39 @@ class Design:
     def save(self, path: str | Path) -> Path:
         """Write the design (surface reference + log) as JSON."""
         p = Path(path)
+        if p.is_dir():
+            raise ExportError(f"cannot save the design as {p}: it is a folder")
+        if not p.parent.is_dir():
+            raise ExportError(f"cannot save the design in {p.parent}: no such folder")
         doc = oplog.document(self.surface, self._log, base=p.parent)
+        text = json.dumps(doc, indent=1, allow_nan=False)
         tmp = p.with_name(f".{p.name}.tmp")
-        tmp.write_text(json.dumps(doc, indent=1))
-        tmp.replace(p)
+        try:
+            tmp.write_text(text)
+            tmp.replace(p)
+        except OSError as exc:
+            raise ExportError(f"cannot save the design as {p}: {exc.strerror or exc}") from None
+        finally:
+            tmp.unlink(missing_ok=True)
         return p
 
     @classmethod
     def load(cls, path: str | Path) -> Design:
         """Read a saved design and replay its log."""
+        if not isinstance(path, (str, Path)):
+            raise LogError(f"a design file name must be a string or Path, got {path!r:.40}")
         p = Path(path)
+        if p.is_dir():
+            raise LogError(f"{p} is a folder, not a saved design")
         try:
-            doc = json.loads(p.read_text())
+            size = p.stat().st_size
+            limits.check("max_file_bytes", size, LogError, f"{p.name} is {size:,} bytes")
+            data = p.read_bytes()
         except FileNotFoundError:
             raise LogError(f"no such design file: {p}") from None
-        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise LogError(f"{p.name} is not a saved design (not JSON: {exc})") from None
-        return cls.from_document(doc, base=p.parent)
+        except OSError as exc:
+            raise LogError(f"cannot read {p}: {exc.strerror or exc}") from None
+        return cls.from_document(oplog.parse(data, p.name), base=p.parent)
 
     @classmethod
     def from_document(cls, doc: Any, base: Path | None = None) -> Design:
@@ -667,8 +759,10 @@ class Design:
             try:
                 design.apply(rec)
             except TabbyError as exc:
+                op = rec.get("op")
+                name = repr(op) if isinstance(op, str) else "?"
                 raise LogError(
-                    f"operation {i + 1} ({rec.get('op')!r}) could not be replayed: {exc}"
+                    f"operation {i + 1} ({name[:40]}) could not be replayed: {exc}"
                 ) from exc
         return design
 
@@ -713,23 +807,39 @@ class PatternHandle:
 
 
 def _rings(rings: Any) -> int:
-    if (
-        isinstance(rings, bool)
-        or not isinstance(rings, (int, np.integer))
-        or not 0 < rings <= 10_000
-    ):
-        raise TabbyError(f"rings must be a whole number from 1 to 10000, got {rings!r}")
-    return int(rings)
+    """``rings`` as checked by the registry's field for it."""
+    return int(Whole(1, 10_000).norm(rings, "rings", TabbyError))
 
 
 def _face_list(faces: Any, count: int) -> np.ndarray:
-    try:
-        idx = np.asarray(faces)
-    except (TypeError, ValueError):
-        idx = np.asarray([None])
-    if idx.ndim != 1 or (len(idx) and not np.issubdtype(idx.dtype, np.integer)):
-        raise TabbyError(f"faces must be a list of face indices, got {faces!r:.60}")
-    idx = idx.astype(np.int64)
-    if len(idx) and (idx.min() < 0 or idx.max() >= count):
-        raise TabbyError(f"face indices must be in 0..{count - 1}")
+    """(k,) int64 sorted unique face indices, each in ``0..count-1``."""
+    idx = np.asarray(Faces().norm(faces, "faces", TabbyError), dtype=np.int64)
+    if len(idx) and idx.max() >= count:
+        raise TabbyError(f"face indices must be in 0..{count - 1}, got {int(idx.max())}")
     return np.unique(idx)
+
+
+def _suggestion_index(index: Any, count: int) -> int:
+    """A suggestion index in ``0..count-1`` (TabbyError otherwise)."""
+    whole = isinstance(index, (int, np.integer)) and not isinstance(index, (bool, np.bool_))
+    if not whole or not 0 <= index < count:
+        raise TabbyError(f"there is no suggestion {index!r:.40} (there are {count})")
+    return int(index)
+
+
+def _estimate_count(surface: Surface, pattern: Pattern, region: Region) -> int | None:
+    """About how many elements a lattice pattern puts in ``region`` (before generating it).
+
+    The region's area over the lattice cell's (``|u x v|``) for grids, with the counts
+    capped by ``count_u`` / ``count_v``; None for rows and curves (their generation is
+    cheap and bounded, and counted exactly).
+    """
+    if pattern.kind != "grid" or pattern.step_v is None:
+        return None
+    u, v = np.array(pattern.step_u), np.array(pattern.step_v)
+    cell = abs(float(u[0] * v[1] - u[1] * v[0]))
+    area = float(surface.face_areas[region.faces].sum())
+    n = area / max(cell, 1e-300)
+    if pattern.count_u is not None and pattern.count_v is not None:
+        n = min(n, float(pattern.count_u) * float(pattern.count_v))
+    return int(min(n, 1e18))

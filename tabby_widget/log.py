@@ -9,8 +9,10 @@ same numbers. A saved design is ``{"format": "tabby-design", "version": VERSION,
 
 from __future__ import annotations
 
+import ast
 import base64
-import hashlib
+import binascii
+import json
 import zlib
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -18,125 +20,40 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import trimesh
 
-from .elements import Element
-from .errors import LogError
-from .surface import Surface, SurfacePoint
+from . import ops
+from .errors import LogError, TabbyError
+from .limits import limits
+from .ops import OPS as _OPS
+from .ops import VERSION
+from .provenance import file_sha256, sample_params
+from .surface import Surface
 
 if TYPE_CHECKING:
     from .design import Design
 
-#: Schema version of records and design documents.
-VERSION = 1
+__all__ = ["FORMAT", "VERSION", "apply", "document", "read_document", "record", "to_code"]
+
 FORMAT = "tabby-design"
 
-#: op name -> the argument keys its record carries
-OPS: dict[str, tuple[str, ...]] = {
-    "place": ("element", "at", "rotation", "scale"),
-    "paste": ("at", "rotation", "scale"),
-    "move": ("id", "to", "rotation", "scale"),
-    "remove": ("id",),
-    "select": ("id",),
-    "texture": ("kind",),
-    "undo": (),
-    "redo": (),
-    "select_region": ("at",),
-    "grow_region": ("rings",),
-    "shrink_region": ("rings",),
-    "paint_region": ("faces", "erase"),
-    "accept": ("index", "key"),
-    "reject": ("key",),
-    "update_pattern": ("index", "changes"),
-}
+#: op name -> the argument keys its record carries (read from the registry)
+OPS: dict[str, tuple[str, ...]] = {name: tuple(a.key for a in op.args) for name, op in _OPS.items()}
 
 
 def record(op: str, **args: Any) -> dict[str, Any]:
-    """A log record for ``op`` with its resolved arguments."""
-    return {"v": VERSION, "op": op, **args}
-
-
-def _sp(d: Any, what: str) -> SurfacePoint:
-    if not isinstance(d, dict) or "face" not in d or "bary" not in d:
-        raise LogError(f"{what} must be {{'face': int, 'bary': [b0, b1, b2]}}, got {d!r}")
-    return SurfacePoint.from_dict(d)
+    """A normalised log record for ``op`` (see :func:`tabby_widget.ops.record`)."""
+    return ops.record(op, **args)
 
 
 def apply(design: Design, rec: Any) -> Any:
-    """Run one record on a design (validating its shape first)."""
-    if not isinstance(rec, dict):
-        raise LogError(f"a log record must be a JSON object, got {type(rec).__name__}")
-    if rec.get("v", VERSION) != VERSION:
-        raise LogError(f"log record version {rec.get('v')!r} is not supported (this is {VERSION})")
-    op = rec.get("op")
-    if op not in OPS:
-        raise LogError(f"unknown operation {op!r} in the log; known: {', '.join(OPS)}")
-    missing = [k for k in OPS[op] if k not in rec]
-    if missing:
-        raise LogError(f"the {op!r} record lacks {', '.join(missing)}")
-    if op == "place":
-        return design.place(
-            Element.from_dict(rec["element"]),
-            _sp(rec["at"], "at"),
-            rotation=rec["rotation"],
-            scale=rec["scale"],
-        )
-    if op == "paste":
-        return design.paste(_sp(rec["at"], "at"), rotation=rec["rotation"], scale=rec["scale"])
-    if op == "move":
-        return design.move(
-            rec["id"], _sp(rec["to"], "to"), rotation=rec["rotation"], scale=rec["scale"]
-        )
-    if op == "remove":
-        return design.remove(rec["id"])
-    if op == "select":
-        return design.select(rec["id"])
-    if op == "texture":
-        params = {k: v for k, v in rec.items() if k not in ("v", "op", "kind", "min_gap")}
-        return design.texture(rec["kind"], min_gap=rec.get("min_gap"), **params)
-    if op == "undo":
-        return design.undo()
-    if op == "redo":
-        return design.redo()
-    if op == "select_region":
-        return design.select_region(_sp(rec["at"], "at"), method=rec.get("method"))
-    if op == "grow_region":
-        return design.grow_region(rec["rings"])
-    if op == "shrink_region":
-        return design.shrink_region(rec["rings"])
-    if op == "paint_region":
-        return design.paint_region(rec["faces"], erase=rec["erase"])
-    if op == "accept":
-        found = design.suggestions
-        i = rec["index"]
-        if not (isinstance(i, int) and 0 <= i < len(found)) or found[i].key != rec["key"]:
-            raise LogError(
-                f"the suggestion accepted then ({rec['key']!r}) is not offered now; "
-                "the design was saved by a different version"
-            )
-        return design.accept(i)
-    if op == "reject":
-        found = design.suggestions
-        i = rec.get("index", 0)
-        if not (isinstance(i, int) and 0 <= i < len(found)) or found[i].key != rec["key"]:
-            raise LogError(f"the suggestion rejected then ({rec['key']!r}) is not offered now")
-        return design.reject(i)
-    return design.update_pattern(rec["index"], **decode_changes(rec["changes"]))
-
-
-def decode_changes(changes: Any) -> dict[str, Any]:
-    """Pattern changes from a log record (elements and regions back to objects)."""
-    from .regions import Region
-
-    if not isinstance(changes, dict):
-        raise LogError("pattern changes must be a JSON object")
-    out = dict(changes)
-    if "element" in out:
-        out["element"] = Element.from_dict(out["element"])
-    if "region" in out:
-        out["region"] = Region.from_dict(out["region"])
-    return out
+    """Run one record on a design (validating and normalising it first)."""
+    return ops.replay(design, rec)
 
 
 # ------------------------------------------------------------------ surfaces
+#: dtypes an embedded mesh array may have
+_DTYPES = {"vertices": ("<f8", "<f4"), "faces": ("<i8", "<i4", "<u4")}
+
+
 def _pack(a: np.ndarray) -> dict[str, Any]:
     a = np.ascontiguousarray(a)
     return {
@@ -146,29 +63,51 @@ def _pack(a: np.ndarray) -> dict[str, Any]:
     }
 
 
-def _unpack(d: dict[str, Any]) -> np.ndarray:
+def _unpack(d: Any, what: str) -> np.ndarray:
+    """An embedded array, checked (dtype, shape, size) before it is inflated."""
+    where = f"the embedded mesh's {what}"
+    if not isinstance(d, dict) or not {"dtype", "shape", "data"} <= set(d):
+        raise LogError(f"{where} must be an object with 'dtype', 'shape' and 'data'")
+    dtype, shape, data = d["dtype"], d["shape"], d["data"]
+    if not isinstance(dtype, str) or dtype not in _DTYPES[what]:
+        raise LogError(f"{where} must have dtype {' or '.join(_DTYPES[what])}, got {dtype!r:.20}")
+    ok = isinstance(shape, list) and len(shape) == 2 and shape[1:] == [3]
+    if not ok or isinstance(shape[0], bool) or not isinstance(shape[0], int) or shape[0] < 1:
+        raise LogError(f"{where} must have shape [n, 3], got {shape!r:.40}")
+    if what == "faces":
+        limits.check("max_faces", shape[0], LogError, f"the embedded mesh has {shape[0]:,} faces")
+    size = shape[0] * 3 * np.dtype(dtype).itemsize
+    limits.check(
+        "max_inflated_bytes", size, LogError, f"the embedded mesh's {what} take {size:,} bytes"
+    )
+    if not isinstance(data, str):
+        raise LogError(f"{where} must be base64 text")
     try:
-        raw = zlib.decompress(base64.b64decode(d["data"]))
-        return np.frombuffer(raw, dtype=np.dtype(d["dtype"])).reshape(d["shape"]).copy()
-    except Exception as exc:
-        raise LogError(f"the embedded mesh is corrupt: {exc}") from exc
-
-
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+        raw = zlib.decompressobj().decompress(base64.b64decode(data, validate=True), size + 1)
+    except (binascii.Error, ValueError, zlib.error) as exc:
+        raise LogError(f"{where} are corrupt ({exc})") from None
+    if len(raw) != size:
+        raise LogError(f"{where} hold {len(raw):,} bytes, not the {size:,} their shape needs")
+    return np.frombuffer(raw, dtype=np.dtype(dtype)).reshape(shape[0], 3).copy()
 
 
 def surface_record(surface: Surface, base: Path | None = None) -> dict[str, Any]:
-    """Where a surface comes from: a sample by name, a file by path and hash, or the mesh."""
+    """Where a surface comes from: a sample by name, a file by path and hash, or the mesh.
+
+    A file is named only while it still holds the bytes the surface was read from;
+    otherwise (and for any mesh not made by :mod:`tabby_widget.samples` unchanged) the
+    mesh itself is embedded, so a saved design always replays on the surface it was made on.
+    """
     src = surface.source
     if "sample" in src:
         return {"sample": src["sample"], "params": dict(src.get("params", {}))}
-    if "path" in src and Path(src["path"]).is_file():
-        p = Path(src["path"]).resolve()
+    path = src.get("path")
+    if path is not None and Path(path).is_file() and file_sha256(Path(path)) == src.get("sha256"):
+        p = Path(path).resolve()
         shown = str(p)
         if base is not None and p.is_relative_to(Path(base).resolve()):
-            shown = str(p.relative_to(Path(base).resolve()))
-        return {"path": shown, "sha256": _sha256(p)}
+            shown = p.relative_to(Path(base).resolve()).as_posix()
+        return {"path": shown, "sha256": src["sha256"]}
     return {
         "mesh": {
             "vertices": _pack(surface.vertices.astype(np.float64)),
@@ -179,32 +118,54 @@ def surface_record(surface: Surface, base: Path | None = None) -> dict[str, Any]
 
 
 def surface_from_record(d: Any, base: Path | None = None) -> Surface:
-    """The surface a design document names."""
+    """The surface a design document names (every entry checked; :class:`LogError`)."""
     from . import samples
 
     if not isinstance(d, dict):
         raise LogError("the design's 'surface' entry must be an object")
-    if "sample" in d:
-        name = d["sample"]
-        if name not in samples.names():
-            raise LogError(f"unknown sample {name!r}; known: {', '.join(samples.names())}")
-        return Surface(samples.get(name, **d.get("params", {})))
-    if "path" in d:
-        p = Path(d["path"])
-        if not p.is_absolute() and base is not None:
-            p = Path(base) / p
-        if not p.is_file():
-            raise LogError(f"the design's mesh file {p} is missing")
-        if "sha256" in d and _sha256(p) != d["sha256"]:
-            raise LogError(f"the design's mesh file {p} has changed since the design was saved")
-        return Surface.load(p)
-    if "mesh" in d:
-        v = _unpack(d["mesh"]["vertices"])
-        f = _unpack(d["mesh"]["faces"])
-        return Surface(trimesh.Trimesh(v, f, process=False), name=d.get("name", "mesh"))
+    try:
+        if "sample" in d:
+            name, params = sample_params(d["sample"], d.get("params", {}))
+            return Surface(samples.get(name, **params))
+        if "path" in d:
+            return _surface_file(d, base)
+        if "mesh" in d:
+            mesh = d["mesh"]
+            if not isinstance(mesh, dict):
+                raise LogError("the design's embedded 'mesh' must be an object")
+            missing = [k for k in ("vertices", "faces") if k not in mesh]
+            if missing:
+                raise LogError(f"the design's embedded mesh lacks {', '.join(missing)}")
+            v, f = _unpack(mesh["vertices"], "vertices"), _unpack(mesh["faces"], "faces")
+            name = d.get("name", "mesh")
+            name = name if isinstance(name, str) else "mesh"
+            return Surface(trimesh.Trimesh(v, f, process=False), name=name[:200])
+    except LogError:
+        raise
+    except TabbyError as exc:
+        raise LogError(f"the design's surface cannot be made: {exc}") from None
     raise LogError("the design's 'surface' entry names no sample, file or mesh")
 
 
+def _surface_file(d: dict[str, Any], base: Path | None) -> Surface:
+    path, sha = d["path"], d.get("sha256")
+    if not isinstance(path, str) or not path:
+        raise LogError(f"the design's surface path must be a file name, got {path!r:.40}")
+    if sha is not None and not isinstance(sha, str):
+        raise LogError("the design's surface sha256 must be a hex string")
+    p = Path(path)
+    if not p.is_absolute() and base is not None:
+        p = Path(base) / p
+    if p.is_dir():
+        raise LogError(f"the design's mesh file {p} is a folder, not a mesh file")
+    if not p.is_file():
+        raise LogError(f"the design's mesh file {p} is missing")
+    if sha is not None and file_sha256(p) != sha:
+        raise LogError(f"the design's mesh file {p} has changed since the design was saved")
+    return Surface.load(p)
+
+
+# ------------------------------------------------------------------ documents
 def document(
     surface: Surface, records: list[dict[str, Any]], base: Path | None = None
 ) -> dict[str, Any]:
@@ -217,96 +178,115 @@ def document(
     }
 
 
+def parse(text: str | bytes, name: str = "the design") -> Any:
+    """JSON text as data, within ``limits.max_file_bytes`` and ``limits.max_json_depth``."""
+    limits.check("max_file_bytes", len(text), LogError, f"{name} is {len(text):,} bytes")
+    try:
+        doc = json.loads(text)
+    except RecursionError:
+        raise LogError(
+            f"{name} is nested too deeply to read (over {limits.max_json_depth} levels)"
+        ) from None
+    except (UnicodeDecodeError, ValueError) as exc:
+        raise LogError(f"{name} is not a saved design (not JSON: {exc})") from None
+    depth = _depth(doc)
+    if depth > limits.max_json_depth:
+        raise LogError(
+            f"{name} is nested {depth} levels deep, over the limit of {limits.max_json_depth} "
+            "(raise it with tabby_widget.limits.max_json_depth = N)"
+        )
+    return doc
+
+
+def _depth(doc: Any) -> int:
+    """How deeply JSON data nests (iteratively: no recursion limit)."""
+    deepest, stack = 0, [(doc, 0)]
+    while stack:
+        value, d = stack.pop()
+        deepest = max(deepest, d)
+        if d > limits.max_json_depth:
+            break
+        if isinstance(value, dict):
+            stack.extend((v, d + 1) for v in value.values())
+        elif isinstance(value, list):
+            stack.extend((v, d + 1) for v in value)
+    return deepest
+
+
 def read_document(doc: Any, base: Path | None = None) -> tuple[Surface, list[dict[str, Any]]]:
     """Validate a design document; returns its surface and records."""
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise LogError("this is not a tabby design (no 'format': 'tabby-design')")
-    if doc.get("version") != VERSION:
+    version = doc.get("version")
+    if isinstance(version, bool) or version != VERSION:
         raise LogError(
-            f"this design has schema version {doc.get('version')!r}; this tabby_widget reads {VERSION}"
+            f"this design has schema version {version!r:.20}; this tabby_widget reads {VERSION}"
         )
     records = doc.get("log")
     if not isinstance(records, list):
         raise LogError("the design has no 'log' list")
+    limits.check(
+        "max_log_records", len(records), LogError, f"the design has {len(records):,} operations"
+    )
+    for i, rec in enumerate(records):
+        if not isinstance(rec, dict):
+            raise LogError(
+                f"operation {i + 1} of the log is not a JSON object (got {type(rec).__name__})"
+            )
     return surface_from_record(doc.get("surface"), base), records
 
 
 # ------------------------------------------------------------------ code
-def _element_code(d: dict[str, Any]) -> str:
-    kind = d.get("kind")
-    presets = {"circle", "rectangle", "polygon", "star"}
-    if kind in presets:
-        args = ", ".join(f"{k}={v!r}" for k, v in d.items() if k != "kind")
-        return f"tw.Element.{kind}({args})"
-    return f"tw.Element.from_dict({d!r})"
+#: Names generated code may use: the package and the two variables it defines.
+NAMES = frozenset({"tw", "design", "surface"})
 
 
-def _change_code(key: str, value: Any) -> str:
-    if key == "element":
-        return _element_code(value)
-    if key == "region":
-        return f"tw.Region.from_dict({value!r})"
-    return repr(value)
-
-
-def _sp_code(d: dict[str, Any]) -> str:
-    return f"tw.SurfacePoint({d['face']}, {tuple(d['bary'])!r})"
-
-
-def _surface_code(src: dict[str, Any]) -> str:
-    if "sample" in src:
-        params = "".join(f", {k}={v!r}" for k, v in src.get("params", {}).items())
-        return f"tw.Surface(tw.samples.get({src['sample']!r}{params}))"
-    if "path" in src:
-        return f"tw.Surface.load({src['path']!r})"
-    return "tw.Surface(mesh)  # the design's mesh: load it as `mesh` first"
+def _surface_code(rec: dict[str, Any]) -> str:
+    if "sample" in rec:
+        name, params = sample_params(rec["sample"], rec.get("params", {}))
+        args = "".join(f", {k}={v!r}" for k, v in params.items())  # names from the signature
+        return f"tw.Surface(tw.samples.get({name!r}{args}))"
+    if "path" in rec:
+        return f"tw.Surface.load({str(rec['path'])!r})"
+    literal = ops.plain(rec, "the surface", LogError)
+    return f"tw.log.surface_from_record({literal!r})"
 
 
 def to_code(surface: Surface, records: list[dict[str, Any]]) -> str:
-    """Python source that replays ``records`` on ``surface``."""
+    """Python source that replays ``records`` on ``surface``.
+
+    Every line is built from validated values (see :mod:`tabby_widget.ops`), and the
+    result is checked to parse and to use no name but ``tw``, ``design`` and ``surface``.
+    A mesh that is neither a sample nor an unchanged file is embedded as data.
+    """
     lines = [
         "import tabby_widget as tw",
         "",
-        f"surface = {_surface_code(surface.source)}",
+        f"surface = {_surface_code(surface_record(surface))}",
         "design = tw.Design(surface)",
     ]
-    for rec in records:
-        op = rec["op"]
-        if op == "place":
-            lines.append(
-                f"design.place({_element_code(rec['element'])}, at={_sp_code(rec['at'])}, "
-                f"rotation={rec['rotation']!r}, scale={rec['scale']!r})"
-            )
-        elif op == "paste":
-            lines.append(
-                f"design.paste(at={_sp_code(rec['at'])}, rotation={rec['rotation']!r}, "
-                f"scale={rec['scale']!r})"
-            )
-        elif op == "move":
-            lines.append(
-                f"design.move({rec['id']!r}, to={_sp_code(rec['to'])}, "
-                f"rotation={rec['rotation']!r}, scale={rec['scale']!r})"
-            )
-        elif op in ("remove", "select"):
-            lines.append(f"design.{op}({rec['id']!r})")
-        elif op == "texture":
-            params = {k: v for k, v in rec.items() if k not in ("v", "op", "kind")}
-            args = "".join(f", {k}={v!r}" for k, v in params.items())
-            lines.append(f"design.texture({rec['kind']!r}{args})")
-        elif op in ("undo", "redo"):
-            lines.append(f"design.{op}()")
-        elif op == "reject":
-            lines.append(f"design.reject({rec.get('index', 0)!r})  # {rec['key']}")
-        elif op == "select_region":
-            method = "" if rec.get("method") is None else f", method={rec['method']!r}"
-            lines.append(f"design.select_region({_sp_code(rec['at'])}{method})")
-        elif op in ("grow_region", "shrink_region"):
-            lines.append(f"design.{op}({rec['rings']!r})")
-        elif op == "paint_region":
-            lines.append(f"design.paint_region({rec['faces']!r}, erase={rec['erase']!r})")
-        elif op == "accept":
-            lines.append(f"design.accept({rec['index']!r})  # {rec['key']}")
-        elif op == "update_pattern":
-            args = "".join(f", {k}={_change_code(k, v)}" for k, v in rec["changes"].items())
-            lines.append(f"design.update_pattern({rec['index']!r}{args})")
-    return "\n".join(lines) + "\n"
+    lines += [ops.code(rec) for rec in records]
+    source = "\n".join(lines) + "\n"
+    check_code(source)
+    return source
+
+
+def check_code(source: str) -> None:
+    """Raise :class:`LogError` unless ``source`` parses and names nothing but :data:`NAMES`.
+
+    A last guard behind the field printers: imports other than ``tabby_widget as tw``,
+    and any other name (``os``, ``exec``, ``__import__``), are refused.
+    """
+    try:
+        tree = ast.parse(source)
+    except SyntaxError as exc:
+        raise LogError(f"generated code does not parse: {exc}") from None
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            names = [(a.name, a.asname) for a in node.names]
+            if isinstance(node, ast.ImportFrom) or names != [("tabby_widget", "tw")]:
+                raise LogError("generated code may import only tabby_widget as tw")
+        elif isinstance(node, ast.Name) and node.id not in NAMES:
+            raise LogError(f"generated code uses the name {node.id!r}")
+        elif isinstance(node, ast.Attribute) and node.attr.startswith("_"):
+            raise LogError(f"generated code uses the private name {node.attr!r}")
