@@ -128,9 +128,21 @@ class AcceptedPattern:
 class Design:
     """A textured part being designed: placements, texture settings, undo and the log.
 
+    Every operation validates its input, and either applies (one record more in
+    :attr:`log`, undoable) or raises a :class:`~tabby_widget.TabbyError` and changes
+    nothing.
+
     Parameters
     ----------
     surface : Surface or trimesh.Trimesh
+        A trimesh is made a :class:`Surface` (repaired where safe).
+
+    Raises
+    ------
+    TypeError
+        ``surface`` is neither (a programming error, as for a wrong keyword).
+    MeshError
+        The trimesh cannot be made a closed surface.
     """
 
     def __init__(self, surface: Surface | trimesh.Trimesh) -> None:
@@ -159,36 +171,89 @@ class Design:
     # ------------------------------------------------------------------ state
     @property
     def state(self) -> DesignState:
+        """The current immutable state (what undo and redo restore).
+
+        Returns
+        -------
+        DesignState
+        """
         return self._state
 
     @property
     def placements(self) -> list[Placement]:
+        """The placements, in the order they were made.
+
+        Returns
+        -------
+        list of Placement
+        """
         return list(self._state.placements)
 
     @property
     def selected(self) -> Placement | None:
+        """The selected placement (what :meth:`paste` copies), or None.
+
+        Returns
+        -------
+        Placement or None
+        """
         sel = self._state.selected
         return None if sel is None else self._find(sel)
 
     @property
     def texture_settings(self) -> Texture:
+        """How elements become geometry (set by :meth:`texture`).
+
+        Returns
+        -------
+        Texture
+        """
         return self._state.texture
 
     @property
     def log(self) -> list[dict[str, Any]]:
-        """The operations so far, as JSON-able records (schema :data:`log.VERSION`)."""
+        """The operations so far, as plain-JSON records (schema :data:`tabby_widget.ops.VERSION`).
+
+        Returns
+        -------
+        list of dict
+            Copies: changing them does not change the design.
+        """
         return [dict(r) for r in self._log]
 
     @property
     def can_undo(self) -> bool:
+        """Whether :meth:`undo` has something to undo.
+
+        Returns
+        -------
+        bool
+        """
         return bool(self._undo)
 
     @property
     def can_redo(self) -> bool:
+        """Whether :meth:`redo` has something to redo.
+
+        Returns
+        -------
+        bool
+        """
         return bool(self._redo)
 
     def subscribe(self, listener: Listener) -> Callable[[], None]:
-        """Call ``listener(record)`` after every committed operation; returns an unsubscribe."""
+        """Call ``listener(record)`` after every committed operation.
+
+        Parameters
+        ----------
+        listener : callable
+            Takes the new log record. An exception it raises is turned into a warning.
+
+        Returns
+        -------
+        unsubscribe : callable
+            Call it (no arguments) to stop the calls.
+        """
         self._listeners.append(listener)
 
         def unsubscribe() -> None:
@@ -221,7 +286,22 @@ class Design:
 
     # ------------------------------------------------------------------ geometry
     def patch(self, placement: Placement) -> Patch:
-        """The placement's footprint bent onto the surface (cached)."""
+        """The placement's footprint bent onto the surface (cached).
+
+        Parameters
+        ----------
+        placement : Placement
+
+        Returns
+        -------
+        Patch
+            ``points (k, 3)``, ``normals (k, 3)``, ``triangles (j, 3)`` and the 2D layout.
+
+        Raises
+        ------
+        PlacementError
+            If the element does not fit there (it would fold or wrap over itself).
+        """
         key = (placement.element, placement.at, placement.rotation, placement.scale)
         patch = self._patches.get(key)
         if patch is None:
@@ -239,10 +319,20 @@ class Design:
     def shadow(self, placement: Placement | int) -> tuple[np.ndarray, np.ndarray]:
         """The footprint lifted slightly off the surface, for drawing.
 
+        Parameters
+        ----------
+        placement : Placement or int
+            The placement or its id.
+
         Returns
         -------
         vertices : (k, 3) float
         faces : (j, 3) int
+
+        Raises
+        ------
+        PlacementError
+            If there is no such placement.
         """
         patch = self.patch(self._find(placement))
         lift = 2e-3 * self.surface.scale
@@ -321,9 +411,31 @@ class Design:
     def place(
         self, element: Element, at: Any, *, rotation: float = 0.0, scale: float = 1.0
     ) -> Placement:
-        """Place ``element`` with its centre at ``at`` (a 3D point, snapped, or a SurfacePoint).
+        """Place ``element`` with its centre at ``at``; the new placement becomes the selection.
 
-        The new placement becomes the selection.
+        The first placement (or one outside the current region) also sets :attr:`region`.
+
+        Parameters
+        ----------
+        element : Element
+        at : (3,) float or SurfacePoint
+            A 3D point (snapped to the closest point of the surface) or a surface point.
+        rotation : float
+            Degrees, counter-clockwise seen from outside (see :meth:`Surface.tangent_frame`).
+        scale : float
+            Positive; the element's size is multiplied by it.
+
+        Returns
+        -------
+        Placement
+
+        Raises
+        ------
+        PlacementError
+            ``at`` is not three finite numbers or is far from the part; rotation or scale is not
+            finite (or scale not positive); the element at this scale is larger than the part or
+            too small to make, does not fit where asked, or the design would hold more than
+            ``tw.limits.max_elements`` elements.
         """
         s = self._state
         self._check_count(1)
@@ -356,7 +468,23 @@ class Design:
     def paste(
         self, at: Any, *, rotation: float | None = None, scale: float | None = None
     ) -> Placement:
-        """Place a copy of the selected placement's element (same rotation and scale unless given)."""
+        """Place a copy of the selected placement's element; the copy becomes the selection.
+
+        Parameters
+        ----------
+        at : (3,) float or SurfacePoint
+        rotation, scale : float, optional
+            Default: the selected placement's.
+
+        Returns
+        -------
+        Placement
+
+        Raises
+        ------
+        PlacementError
+            Nothing is selected, or as :meth:`place`.
+        """
         src = self.selected
         if src is None:
             raise PlacementError("nothing is selected to paste: place or select an element first")
@@ -379,7 +507,26 @@ class Design:
         rotation: float | None = None,
         scale: float | None = None,
     ) -> Placement:
-        """Move a placement (and optionally turn or scale it)."""
+        """Move a placement (and optionally turn or scale it); its id stays.
+
+        Parameters
+        ----------
+        placement : Placement or int
+            The placement or its id.
+        to : (3,) float or SurfacePoint
+        rotation, scale : float, optional
+            Default: the placement's own.
+
+        Returns
+        -------
+        Placement
+            The moved placement.
+
+        Raises
+        ------
+        PlacementError
+            No such placement, or as :meth:`place`.
+        """
         old = self._find(placement)
         rot = old.rotation if rotation is None else rotation
         sc = old.scale if scale is None else scale
@@ -392,7 +539,22 @@ class Design:
         return p
 
     def remove(self, placement: Placement | int) -> None:
-        """Remove a placement (the selection is cleared if it was selected)."""
+        """Remove a placement (the selection is cleared if it was selected).
+
+        Parameters
+        ----------
+        placement : Placement or int
+            The placement or its id.
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        PlacementError
+            If there is no such placement.
+        """
         old = self._find(placement)
         s = self._state
         self._commit(
@@ -405,7 +567,22 @@ class Design:
         )
 
     def select(self, placement: Placement | int | None) -> Placement | None:
-        """Select a placement (or None to clear the selection)."""
+        """Select a placement, or clear the selection with None.
+
+        Parameters
+        ----------
+        placement : Placement, int or None
+
+        Returns
+        -------
+        Placement or None
+            The selection.
+
+        Raises
+        ------
+        PlacementError
+            If there is no such placement.
+        """
         pid = None if placement is None else self._find(placement).id
         self._commit(_record("select", PlacementError, id=pid), replace(self._state, selected=pid))
         return self.selected
@@ -413,8 +590,27 @@ class Design:
     def texture(
         self, kind: str = "bump", *, min_gap: float | None = None, **params: Any
     ) -> Texture:
-        """Set how elements become geometry: ``'bump'`` (height=), ``'deboss'`` (depth=),
-        ``'hole'`` (depth=: the thickest wall it may cut), ``'hollow'`` (thickness=, depth=)."""
+        """Set how elements become geometry.
+
+        Parameters
+        ----------
+        kind : {'bump', 'deboss', 'hole', 'hollow'}
+        min_gap : float, optional
+            Footprints closer than this (mm) are merged; default: keep the current one.
+        **params : float
+            The kind's sizes (mm): ``height`` (bump), ``depth`` (deboss; for ``hole`` the thickest
+            wall it may cut), ``thickness`` and ``depth`` (hollow).
+
+        Returns
+        -------
+        Texture
+
+        Raises
+        ------
+        BuildError
+            An unknown kind, a parameter the kind does not take, or a value that is not a
+            positive finite number.
+        """
         if not isinstance(kind, str):
             raise BuildError(f"the texture kind must be a name such as 'bump', got {kind!r:.40}")
         gap = self._state.texture.min_gap if min_gap is None else min_gap
@@ -425,7 +621,17 @@ class Design:
         return tex
 
     def undo(self) -> None:
-        """Go back one operation."""
+        """Go back one operation (the undo is itself logged).
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        TabbyError
+            If there is nothing to undo.
+        """
         if not self._undo:
             raise TabbyError("nothing to undo")
         self._redo.append(self._state)
@@ -433,7 +639,17 @@ class Design:
         self._commit(_record("undo"), state, undoable=False)
 
     def redo(self) -> None:
-        """Redo the last undone operation."""
+        """Redo the last undone operation (logged).
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        TabbyError
+            If there is nothing to redo.
+        """
         if not self._redo:
             raise TabbyError("nothing to redo")
         self._undo.append(self._state)
@@ -443,12 +659,22 @@ class Design:
     # ------------------------------------------------------------------ regions
     @property
     def region(self) -> Region | None:
-        """The faces the current work fills (set by the first placement), or None."""
+        """The faces the current work fills (set by the first placement), or None.
+
+        Returns
+        -------
+        Region or None
+        """
         return self._state.region
 
     @property
     def segment_labels(self) -> np.ndarray:
-        """(m,) int: the candidate region of every face, computed once per surface."""
+        """The candidate region of every face, computed once per surface.
+
+        Returns
+        -------
+        labels : (m,) int
+        """
         return selector(self.surface).labels
 
     def _infer_region(self, at: SurfacePoint, method: str | None = None) -> Region:
@@ -461,7 +687,25 @@ class Design:
         return self._state.region
 
     def select_region(self, at: Any, *, method: str | None = None) -> Region:
-        """Make the region under ``at`` (a 3D point or SurfacePoint) the current one."""
+        """Make the region under ``at`` the current one.
+
+        Parameters
+        ----------
+        at : (3,) float or SurfacePoint
+        method : {'grow', 'harmonic'}, optional
+            How the region is inferred; default the selector's.
+
+        Returns
+        -------
+        Region
+
+        Raises
+        ------
+        PlacementError
+            ``at`` is not a point on or near the part.
+        TabbyError
+            An unknown method, or no region can be inferred there.
+        """
         if method is not None and not isinstance(method, str):
             raise TabbyError(f"the region method must be a name such as 'grow', got {method!r:.40}")
         sp = self._snap(at)
@@ -471,21 +715,68 @@ class Design:
         return region
 
     def grow_region(self, rings: int = 1) -> Region:
-        """Grow the region by ``rings`` rings of faces."""
+        """Grow the region by ``rings`` rings of faces.
+
+        Parameters
+        ----------
+        rings : int
+            From 1 to 10000.
+
+        Returns
+        -------
+        Region
+
+        Raises
+        ------
+        TabbyError
+            There is no region yet, or ``rings`` is not a whole number in range.
+        """
         n = _rings(rings)
         region = selector(self.surface).grow(self._need_region(), n)
         self._commit(_record("grow_region", rings=n), replace(self._state, region=region))
         return region
 
     def shrink_region(self, rings: int = 1) -> Region:
-        """Shrink the region by ``rings`` rings of faces."""
+        """Shrink the region by ``rings`` rings of faces.
+
+        Parameters
+        ----------
+        rings : int
+            From 1 to 10000.
+
+        Returns
+        -------
+        Region
+
+        Raises
+        ------
+        TabbyError
+            There is no region yet, or ``rings`` is not a whole number in range.
+        """
         n = _rings(rings)
         region = selector(self.surface).shrink(self._need_region(), n)
         self._commit(_record("shrink_region", rings=n), replace(self._state, region=region))
         return region
 
     def paint_region(self, faces: Any, *, erase: bool = False) -> Region:
-        """Add faces to the region (a brush stroke), or remove them with ``erase=True``."""
+        """Add faces to the region (a brush stroke), or remove them with ``erase=True``.
+
+        Parameters
+        ----------
+        faces : (k,) int array-like
+            Face indices of the surface.
+        erase : bool
+
+        Returns
+        -------
+        Region
+
+        Raises
+        ------
+        TabbyError
+            ``faces`` are not face indices of this surface, ``erase`` is not a bool, or there is
+            no region to erase from.
+        """
         idx = _face_list(faces, len(self.surface.faces))
         if not isinstance(erase, (bool, np.bool_)):
             raise TabbyError(f"erase must be True or False, got {erase!r:.40}")
@@ -510,7 +801,13 @@ class Design:
 
     @property
     def suggestions(self) -> list[suggest.Suggestion]:
-        """Ranked pattern suggestions for the current demonstration (may be empty)."""
+        """Ranked pattern suggestions for the current demonstration (may be empty).
+
+        Returns
+        -------
+        list of Suggestion
+            Best first; computed on demand and cached until the demonstration changes.
+        """
         s = self._state
         demos = suggest.demonstration(self._free_placements())
         if s.region is None or len(demos) < 2:
@@ -528,14 +825,33 @@ class Design:
 
     @property
     def suggestion(self) -> suggest.Suggestion | None:
-        """The best suggestion, or None."""
+        """The best suggestion, or None.
+
+        Returns
+        -------
+        Suggestion or None
+        """
         found = self.suggestions
         return found[0] if found else None
 
     def suggestion_shadow(self, index: int = 0) -> tuple[np.ndarray, np.ndarray]:
         """Footprints of suggestion ``index`` bent onto the surface, for drawing.
 
-        Returns ``vertices (k, 3)``, ``faces (j, 3)``; elements that do not fit are left out.
+        Elements that do not fit are left out.
+
+        Parameters
+        ----------
+        index : int
+
+        Returns
+        -------
+        vertices : (k, 3) float
+        faces : (j, 3) int
+
+        Raises
+        ------
+        TabbyError
+            If there is no such suggestion.
         """
         found = self.suggestions
         if not 0 <= index < len(found):
@@ -574,8 +890,27 @@ class Design:
         return out, pid
 
     def accept(self, index: int = 0) -> list[Placement]:
-        """Accept suggestion ``index`` (the best by default): its placements replace the
-        demonstration and become a pattern, adjustable through :attr:`pattern`."""
+        """Accept suggestion ``index`` (the best by default).
+
+        Its placements replace the demonstration and become a pattern, adjustable through
+        :attr:`pattern`; elements that do not fit where the pattern puts them are left out.
+
+        Parameters
+        ----------
+        index : int
+
+        Returns
+        -------
+        list of Placement
+            The placements the pattern made.
+
+        Raises
+        ------
+        TabbyError
+            There is no suggestion, or no suggestion ``index``.
+        PlacementError
+            The design would hold more than ``tw.limits.max_elements`` elements.
+        """
         found = self.suggestions
         if not found:
             raise TabbyError(
@@ -608,7 +943,21 @@ class Design:
         return made
 
     def reject(self, index: int = 0) -> None:
-        """Turn down suggestion ``index`` (the best by default); it is not offered again."""
+        """Turn down suggestion ``index`` (the best by default); it is not offered again.
+
+        Parameters
+        ----------
+        index : int
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        TabbyError
+            There is no suggestion, or no suggestion ``index``.
+        """
         found = self.suggestions
         if not found:
             raise TabbyError("there is no suggestion to reject")
@@ -622,16 +971,49 @@ class Design:
 
     @property
     def pattern(self) -> PatternHandle | None:
-        """The most recently accepted pattern, to adjust with ``.update(...)``; or None."""
+        """The most recently accepted pattern, to adjust with ``.update(...)``; or None.
+
+        Returns
+        -------
+        PatternHandle or None
+        """
         return PatternHandle(self, len(self._state.patterns) - 1) if self._state.patterns else None
 
     @property
     def patterns(self) -> list[PatternHandle]:
+        """Every accepted pattern, oldest first.
+
+        Returns
+        -------
+        list of PatternHandle
+        """
         return [PatternHandle(self, i) for i in range(len(self._state.patterns))]
 
     def update_pattern(self, index: int = -1, **changes: Any) -> list[Placement]:
-        """Change an accepted pattern (spacing, count, rotation, scale, element, region,
-        fill, ...): its placements are regenerated, all other placements stay."""
+        """Change an accepted pattern; its placements are regenerated, all others stay.
+
+        Parameters
+        ----------
+        index : int
+            Which pattern (negative counts from the last).
+        **changes
+            ``spacing``, ``spacing_v``, ``count`` / ``count_u``, ``count_v``, ``rotation``,
+            ``scale``, ``rotation_step``, ``scale_step``, ``fill`` ('drop' | 'clip'), ``loop``,
+            ``min_gap``, ``step_u``, ``step_v``, ``element`` (an Element), ``region`` (a Region).
+
+        Returns
+        -------
+        list of Placement
+            The placements the changed pattern made.
+
+        Raises
+        ------
+        TabbyError
+            No such pattern, or a region of another mesh.
+        PatternError
+            A change the pattern does not take or an invalid value; or the pattern would make
+            more than ``tw.limits.max_elements`` elements (estimated before generating it).
+        """
         s = self._state
         if not s.patterns:
             raise TabbyError("there is no accepted pattern to update")
@@ -691,7 +1073,18 @@ class Design:
 
     # ------------------------------------------------------------------ output
     def build(self) -> trimesh.Trimesh:
-        """The textured solid: watertight and a volume, or :class:`BuildError`."""
+        """The textured solid (cached until the placements or the texture change).
+
+        Returns
+        -------
+        trimesh.Trimesh
+            Watertight and a volume.
+
+        Raises
+        ------
+        BuildError
+            If the texture cannot be made into a watertight solid with these settings.
+        """
         s = self._state
         key = (s.placements, s.texture)
         if self._built is None or self._built[0] != key:
@@ -705,16 +1098,69 @@ class Design:
 
         The file is written atomically and only after its bytes read back as a watertight
         solid; ``check=False`` skips that read-back (your choice, not the default).
+
+        Parameters
+        ----------
+        path : str or Path
+        check : bool
+
+        Returns
+        -------
+        Path
+            The file written.
+
+        Raises
+        ------
+        BuildError
+            As :meth:`build`.
+        ExportError
+            An unknown suffix, a file that cannot be written, or one that does not read back
+            as a watertight solid.
         """
         return write_solid(self.build(), path, check=check)
 
     # ------------------------------------------------------------------ log, replay
     def apply(self, record: dict[str, Any]) -> Any:
-        """Run one log record as an operation (what replay does)."""
+        """Run one log record as an operation (what replay does).
+
+        Parameters
+        ----------
+        record : dict
+            A record of :attr:`log`; validated and normalised first.
+
+        Returns
+        -------
+        Any
+            What the operation returns.
+
+        Raises
+        ------
+        LogError
+            A malformed record.
+        TabbyError
+            As the operation.
+        """
         return oplog.apply(self, record)
 
     def save(self, path: str | Path) -> Path:
-        """Write the design (surface reference + log) as JSON."""
+        """Write the design (where its surface comes from, and the log) as JSON.
+
+        A sample is named with its parameters, an unchanged mesh file by path and hash, and
+        any other mesh is embedded. The file is written atomically.
+
+        Parameters
+        ----------
+        path : str or Path
+
+        Returns
+        -------
+        Path
+
+        Raises
+        ------
+        ExportError
+            The folder does not exist, ``path`` is a folder, or the file cannot be written.
+        """
         p = Path(path)
         if p.is_dir():
             raise ExportError(f"cannot save the design as {p}: it is a folder")
@@ -734,7 +1180,23 @@ class Design:
 
     @classmethod
     def load(cls, path: str | Path) -> Design:
-        """Read a saved design and replay its log."""
+        """Read a saved design and replay its log.
+
+        Parameters
+        ----------
+        path : str or Path
+
+        Returns
+        -------
+        Design
+
+        Raises
+        ------
+        LogError
+            No such file, a folder, a file over ``tw.limits.max_file_bytes``, not JSON, nested
+            deeper than ``tw.limits.max_json_depth``, not a design, or an operation that cannot
+            be replayed (the message names it).
+        """
         if not isinstance(path, (str, Path)):
             raise LogError(f"a design file name must be a string or Path, got {path!r:.40}")
         p = Path(path)
@@ -752,7 +1214,23 @@ class Design:
 
     @classmethod
     def from_document(cls, doc: Any, base: Path | None = None) -> Design:
-        """Replay a design document (the JSON of :meth:`save`)."""
+        """Replay a design document (the JSON of :meth:`save`).
+
+        Parameters
+        ----------
+        doc : dict
+        base : Path, optional
+            The folder relative mesh paths are resolved against.
+
+        Returns
+        -------
+        Design
+
+        Raises
+        ------
+        LogError
+            As :meth:`load`.
+        """
         surface, records = oplog.read_document(doc, base=base)
         design = cls(surface)
         for i, rec in enumerate(records):
@@ -767,7 +1245,20 @@ class Design:
         return design
 
     def to_code(self) -> str:
-        """Python source that rebuilds this design step by step."""
+        """Python source that rebuilds this design step by step.
+
+        Built only from validated values; it imports only ``tabby_widget as tw`` and uses no
+        name but ``tw``, ``design`` and ``surface``.
+
+        Returns
+        -------
+        str
+
+        Raises
+        ------
+        LogError
+            If a record cannot be printed safely (never for a log this design made).
+        """
         return oplog.to_code(self.surface, self._log)
 
 
@@ -780,26 +1271,71 @@ class PatternHandle:
 
     @property
     def pattern(self) -> Pattern:
+        """The accepted pattern rule.
+
+        Returns
+        -------
+        Pattern
+        """
         return self._design.state.patterns[self._index].pattern
 
     @property
     def region(self) -> Region:
+        """The region the pattern fills.
+
+        Returns
+        -------
+        Region
+        """
         return self._design.state.patterns[self._index].region
 
     @property
     def placements(self) -> list[Placement]:
+        """The placements the pattern made (those still in the design).
+
+        Returns
+        -------
+        list of Placement
+        """
         ids = set(self._design.state.patterns[self._index].ids)
         return [p for p in self._design.placements if p.id in ids]
 
     @property
     def kind(self) -> str:
+        """The pattern's kind.
+
+        Returns
+        -------
+        {'row', 'grid', 'curve'}
+        """
         return self.pattern.kind
 
     def label(self) -> str:
+        """A short description, e.g. "grid 7 x 5, 4.0 mm".
+
+        Returns
+        -------
+        str
+        """
         return self.pattern.label()
 
     def update(self, **changes: Any) -> list[Placement]:
-        """Change the pattern (see :meth:`Design.update_pattern`)."""
+        """Change the pattern as one logged operation (see :meth:`Design.update_pattern`).
+
+        Parameters
+        ----------
+        **changes
+            As :meth:`Design.update_pattern`.
+
+        Returns
+        -------
+        list of Placement
+
+        Raises
+        ------
+        TabbyError, PatternError
+            As :meth:`Design.update_pattern`.
+        """
         return self._design.update_pattern(self._index, **changes)
 
     def __repr__(self) -> str:

@@ -430,3 +430,24 @@ def test_a_pattern_over_the_element_limit_is_refused_before_it_is_made(
             d.paste(at=(-10.0, 10.0, _top(plate)))
         with pytest.raises(tw.PlacementError, match=r"would make [\d,]+ elements, over the limit"):
             d.accept()
+
+
+# ---------------------------------------------------------------- numpydoc sections
+@pytest.mark.parametrize("cls", [tw.Design, tw.PatternHandle])
+def test_every_public_method_has_numpydoc_sections(cls: type) -> None:
+    import inspect
+
+    for name, member in vars(cls).items():
+        if name.startswith("_"):
+            continue
+        func = member.fget if isinstance(member, property) else getattr(member, "__func__", member)
+        doc = inspect.getdoc(func) or ""
+        assert "Returns\n-------" in doc, f"{cls.__name__}.{name} has no Returns section"
+        if isinstance(member, property):
+            continue
+        params = [p for p in inspect.signature(func).parameters if p not in ("self", "cls")]
+        if params:
+            assert "Parameters\n----------" in doc, f"{cls.__name__}.{name}: no Parameters"
+        source = inspect.getsource(func)
+        if "raise " in source or "self._find(" in source or "_record(" in source:
+            assert "Raises\n------" in doc, f"{cls.__name__}.{name} has no Raises section"
