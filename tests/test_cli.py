@@ -67,7 +67,7 @@ def test_build_writes_a_watertight_solid_with_progress_lines(
     assert "2 elements, bump" in cap.out and "watertight" in cap.out
     stages = [line for line in cap.err.splitlines() if line.startswith("[")]
     assert len(stages) == 4 and "building the solid (2 elements" in stages[2]
-    back = trimesh.load(out)
+    back: trimesh.Trimesh = trimesh.load(out)  # type: ignore[assignment]
     back.merge_vertices()
     assert back.is_watertight and back.is_volume
     assert main(["-q", "build", str(design_file), "-o", str(out)]) == 0

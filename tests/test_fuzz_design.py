@@ -26,7 +26,7 @@ import shutil
 import tempfile
 from collections import Counter
 from collections.abc import Callable, Iterator
-from functools import cache
+from functools import cache, partial
 from pathlib import Path
 from typing import Any
 
@@ -171,6 +171,10 @@ PLAUSIBLE_CHANGES = st.one_of(
 
 
 # ---------------------------------------------------------------- the machine
+def _paste(d: tw.Design, at: np.ndarray) -> tw.Placement:
+    return d.paste(at=at)
+
+
 def _snapshot(d: tw.Design) -> tuple[Any, ...]:
     return (d.state, d.log, len(d._undo), len(d._redo))
 
@@ -232,7 +236,7 @@ class DesignMachine(RuleBasedStateMachine):
             b = data.draw(st.lists(st.floats(0, 1), min_size=3, max_size=3))
             total = sum(b) or 1.0
             try:
-                return tw.SurfacePoint(face, tuple(x / total for x in b))
+                return tw.SurfacePoint(face, (b[0] / total, b[1] / total, b[2] / total))
             except tw.TabbyError:
                 return (0.0, 0.0, 0.0)
         if kind == "numpy":
@@ -269,7 +273,7 @@ class DesignMachine(RuleBasedStateMachine):
         if not ids:
             return
         i = data.draw(st.sampled_from(ids))
-        pid = data.draw(st.sampled_from([i, np.int64(i)]))
+        pid: Any = data.draw(st.sampled_from([i, np.int64(i)]))
         if what == "move":
             to = self._point(data)
             self._op("move", lambda d: d.move(pid, to=to))
@@ -326,7 +330,7 @@ class DesignMachine(RuleBasedStateMachine):
         x, y, _ = s.tangent_frame(first.at, first.rotation)
         pts = s.exp_map(first.at, x, y, np.array([[spacing, 0.0], [0.0, -spacing]]))[0]
         for p in pts:
-            self._op("paste", lambda d, p=p: d.paste(at=p))
+            self._op("paste", partial(_paste, at=p))
 
     @rule(data=st.data())
     def demonstrate_and_accept(self, data: st.DataObject) -> None:

@@ -47,6 +47,16 @@ def _doc(log: list[Any], surface: Any = None) -> dict[str, Any]:
     }
 
 
+def _any(value: Any) -> Any:
+    """``value`` typed as Any: the tests pass what the type hints do not promise to take."""
+    return value
+
+
+def _handle(design: tw.Design) -> tw.PatternHandle:
+    assert design.pattern is not None
+    return design.pattern
+
+
 def _replay(code: str) -> tw.Design:
     ns: dict[str, Any] = {}
     exec(compile(code, "<to_code>", "exec"), ns)
@@ -59,14 +69,14 @@ def test_numpy_arguments_are_logged_as_plain_json(plate: tw.Surface, tmp_path: P
     d.place(
         tw.Element.circle(radius=np.float64(R)),
         at=np.array([0.0, 0.0, _top(plate)]),
-        rotation=np.float32(30.0),
+        rotation=_any(np.float32(30.0)),
         scale=np.float64(1.5),
     )
-    d.grow_region(np.int64(2))
-    d.shrink_region(np.int32(1))
-    d.paint_region(np.array([0, 1, 2], dtype=np.int64), erase=np.bool_(False))
-    d.select(np.int64(1))
-    d.texture("bump", height=np.float64(0.4), min_gap=np.float32(0.25))
+    d.grow_region(_any(np.int64(2)))
+    d.shrink_region(_any(np.int32(1)))
+    d.paint_region(np.array([0, 1, 2], dtype=np.int64), erase=_any(np.bool_(False)))
+    d.select(_any(np.int64(1)))
+    d.texture("bump", height=np.float64(0.4), min_gap=_any(np.float32(0.25)))
     for rec in d.log:
         for key, value in rec.items():
             assert type(value) in (int, float, str, bool, list, dict, type(None)), (key, value)
@@ -111,7 +121,7 @@ def test_a_glb_whose_extras_claim_a_sample_is_embedded(tmp_path: Path) -> None:
     box = trimesh.creation.box((20.0, 10.0, 3.0))
     box.metadata["tabby_sample"] = dict(_PWN)
     box.export(tmp_path / "claims.glb")
-    loaded = trimesh.load(tmp_path / "claims.glb", force="mesh")
+    loaded = _any(trimesh.load(tmp_path / "claims.glb", force="mesh"))
     assert "os.system" in json.dumps(loaded.metadata)  # the forged extras did come through
     s = tw.Surface(loaded)
     assert s.source == {"inline": True}
@@ -120,7 +130,7 @@ def test_a_glb_whose_extras_claim_a_sample_is_embedded(tmp_path: Path) -> None:
     plate = tw.samples.get("plate", width=20.0, depth=10.0)
     plate.metadata["tabby_sample"] = dict(_PWN)
     plate.export(tmp_path / "plate.glb")
-    again = tw.Surface(trimesh.load(tmp_path / "plate.glb", force="mesh"))
+    again = tw.Surface(_any(trimesh.load(tmp_path / "plate.glb", force="mesh")))
     assert again.source["params"] == {
         "width": 20.0,
         "depth": 10.0,
@@ -185,9 +195,9 @@ def test_generated_code_of_every_op_parses_and_names_only_tw_design_surface(
     first = _demo(d, (r, 0.0, 0.0))
     d.reject()
     d.accept()
-    d.pattern.update(spacing=6.0, count=3, fill="clip", rotation_step=5.0)
-    d.pattern.update(element=tw.Element.star(points=6), scale=1.1)
-    d.pattern.update(element=tw.Element.from_points([(0, 0), (2, 0), (1, 1.5)]))
+    _handle(d).update(spacing=6.0, count=3, fill="clip", rotation_step=5.0)
+    _handle(d).update(element=tw.Element.star(points=6), scale=1.1)
+    _handle(d).update(element=tw.Element.from_points([(0, 0), (2, 0), (1, 1.5)]))
     p = d.place(tw.Element.rectangle(width=2.0, height=1.0), at=(0.0, r, 0.0), rotation=-15.0)
     d.paste(at=(0.0, -r, 2.0), scale=0.8)
     d.move(p, to=(0.0, r, 3.0), rotation=45.0)
@@ -282,7 +292,7 @@ def test_update_pattern_with_a_bad_index_is_a_tabby_error(plate: tw.Surface) -> 
     before = (d.state, d.log)
     for bad in (None, "0", 1.0, [0]):
         with pytest.raises(tw.TabbyError, match="pattern index must be a whole number"):
-            d.update_pattern(bad)
+            d.update_pattern(_any(bad))
     with pytest.raises(tw.TabbyError, match="count must be a whole number from 1 to 10,000"):
         d.update_pattern(0, count=10**30)
     with pytest.raises(tw.TabbyError, match=r"region must be a tw.Region"):
@@ -418,12 +428,12 @@ def test_a_pattern_over_the_element_limit_is_refused_before_it_is_made(
     before = (d.state, d.log)
     t = time.perf_counter()
     with pytest.raises(tw.PatternError, match=r"would make about [\d,]+ elements, over the limit"):
-        d.pattern.update(spacing=0.3, spacing_v=0.3)
+        _handle(d).update(spacing=0.3, spacing_v=0.3)
     assert time.perf_counter() - t < 2.0
     assert (d.state, d.log) == before
     with tw.limits.override(max_elements=4):
         with pytest.raises(tw.PatternError, match="over the limit of 4"):
-            d.pattern.update(spacing=4.0)
+            _handle(d).update(spacing=4.0)
         d.undo()  # back to the demonstration (3 placements)
         d.paste(at=(10.0, 10.0, _top(plate)))
         with pytest.raises(tw.PlacementError, match="would hold 5 elements, over the limit of 4"):
@@ -440,7 +450,9 @@ def test_every_public_method_has_numpydoc_sections(cls: type) -> None:
     for name, member in vars(cls).items():
         if name.startswith("_"):
             continue
-        func = member.fget if isinstance(member, property) else getattr(member, "__func__", member)
+        func: Any = (
+            member.fget if isinstance(member, property) else getattr(member, "__func__", member)
+        )
         doc = inspect.getdoc(func) or ""
         assert "Returns\n-------" in doc, f"{cls.__name__}.{name} has no Returns section"
         if isinstance(member, property):
