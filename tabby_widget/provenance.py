@@ -117,6 +117,8 @@ def surface_source(mesh: trimesh.Trimesh, claimed: dict[str, Any] | None) -> dic
     """
     if claimed is not None and not isinstance(claimed, dict):
         raise MeshError(f"a surface's source must be a dict, got {type(claimed).__name__}")
+    if claimed == {"inline": True}:  # what a Surface records for a mesh of no known origin
+        claimed = None
     if claimed and "path" in claimed:
         path = claimed["path"]
         if not isinstance(path, (str, Path)) or not str(path):
