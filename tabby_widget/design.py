@@ -1039,7 +1039,8 @@ class Design:
                 f"{len(self.surface.faces)}"
             )
         pattern = ap.pattern.update(**given) if given else ap.pattern
-        others = len(s.placements) - len(ap.ids)
+        old = set(ap.ids)
+        others = sum(1 for p in s.placements if p.id not in old)
         estimate = _estimate_count(self.surface, pattern, region)
         if estimate is not None:
             limits.check(
@@ -1056,7 +1057,6 @@ class Design:
             f"this pattern would make {len(specs):,} elements",
         )
         made, next_id = self._realise(pattern, specs, s.next_id)
-        old = set(ap.ids)
         patterns = list(s.patterns)
         patterns[k] = AcceptedPattern(pattern, region, tuple(p.id for p in made))
         self._commit(
