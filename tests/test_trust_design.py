@@ -463,3 +463,28 @@ def test_every_public_method_has_numpydoc_sections(cls: type) -> None:
         source = inspect.getsource(func)
         if "raise " in source or "self._find(" in source or "_record(" in source:
             assert "Raises\n------" in doc, f"{cls.__name__}.{name} has no Raises section"
+
+
+# ---------------------------------------------------------------- found by the fuzz suite
+@pytest.mark.xfail(
+    reason="build.py: two overlapping accepted grids, one re-elemented as hexagons, make "
+    "manifold3d raise 'Not manifold' (not a TabbyError); found by tests/test_fuzz_design.py",
+    strict=False,
+)
+def test_overlapping_patterns_build_or_refuse() -> None:
+    s = tw.Surface(tw.samples.get("sphere", radius=8.0, resolution=2.0))
+    d = tw.Design(s)
+    for face, spacing in ((0, 3.1032545733852195), (484, 2.673736922132207)):
+        first = d.place(tw.Element.circle(radius=0.8), at=tw.SurfacePoint(face, (1 / 3,) * 3))
+        x, y, _ = s.tangent_frame(first.at, first.rotation)
+        for p in s.exp_map(first.at, x, y, np.array([[spacing, 0.0], [0.0, -spacing]]))[0]:
+            d.paste(at=p)
+        d.accept(0)
+    d.update_pattern(-1, element=tw.Element.polygon(n=6, radius=0.8))
+    before = (d.state, d.log)
+    try:
+        solid = d.build()
+    except tw.TabbyError:
+        assert (d.state, d.log) == before
+    else:
+        assert solid.is_watertight and solid.is_volume
