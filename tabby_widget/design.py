@@ -372,8 +372,8 @@ class Design:
         whole = self.surface.scale
         if not size <= whole:
             raise PlacementError(
-                f"the element ({size:.3g} mm across at scale {scale:g}) is larger than the "
-                f"whole part ({whole:.3g} mm across)"
+                f"the element ({size:.3g} mm across at scale {scale:g}) does not fit on the "
+                f"surface: it is larger than the whole part ({whole:.3g} mm across)"
             )
         if not size >= _TINY * whole:
             raise PlacementError(
