@@ -28,10 +28,13 @@ from . import suggest
 from ._checks import number
 from .build import Texture, build_solid
 from .elements import Element
-from .errors import LogError, PlacementError, TabbyError
+from .errors import BuildError, ExportError, LogError, PlacementError, TabbyError
 from .geodesic import Patch, map_patch
 from .io import write_solid
-from .patterns import Pattern, Spec
+from .limits import limits
+from .ops import Changes, Faces, Whole
+from .ops import record as _record
+from .patterns import Pattern, PatternError, Spec
 from .regions import Region, selector
 from .surface import Surface, SurfacePoint
 
@@ -39,6 +42,10 @@ Listener = Callable[[dict[str, Any]], None]
 
 #: Footprint patches kept in memory beyond those of the current placements.
 _PATCH_CACHE = 20_000
+#: A point farther than this many part sizes from the part is not meant for it.
+_FAR = 1000.0
+#: The smallest element, as a fraction of the part's size (smaller cannot be built).
+_TINY = 1e-4
 
 
 @dataclass(frozen=True)
@@ -121,9 +128,21 @@ class AcceptedPattern:
 class Design:
     """A textured part being designed: placements, texture settings, undo and the log.
 
+    Every operation validates its input, and either applies (one record more in
+    :attr:`log`, undoable) or raises a :class:`~tabby_widget.TabbyError` and changes
+    nothing.
+
     Parameters
     ----------
     surface : Surface or trimesh.Trimesh
+        A trimesh is made a :class:`Surface` (repaired where safe).
+
+    Raises
+    ------
+    TypeError
+        ``surface`` is neither (a programming error, as for a wrong keyword).
+    MeshError
+        The trimesh cannot be made a closed surface.
     """
 
     def __init__(self, surface: Surface | trimesh.Trimesh) -> None:
@@ -152,36 +171,89 @@ class Design:
     # ------------------------------------------------------------------ state
     @property
     def state(self) -> DesignState:
+        """The current immutable state (what undo and redo restore).
+
+        Returns
+        -------
+        DesignState
+        """
         return self._state
 
     @property
     def placements(self) -> list[Placement]:
+        """The placements, in the order they were made.
+
+        Returns
+        -------
+        list of Placement
+        """
         return list(self._state.placements)
 
     @property
     def selected(self) -> Placement | None:
+        """The selected placement (what :meth:`paste` copies), or None.
+
+        Returns
+        -------
+        Placement or None
+        """
         sel = self._state.selected
         return None if sel is None else self._find(sel)
 
     @property
     def texture_settings(self) -> Texture:
+        """How elements become geometry (set by :meth:`texture`).
+
+        Returns
+        -------
+        Texture
+        """
         return self._state.texture
 
     @property
     def log(self) -> list[dict[str, Any]]:
-        """The operations so far, as JSON-able records (schema :data:`log.VERSION`)."""
+        """The operations so far, as plain-JSON records (schema :data:`tabby_widget.ops.VERSION`).
+
+        Returns
+        -------
+        list of dict
+            Copies: changing them does not change the design.
+        """
         return [dict(r) for r in self._log]
 
     @property
     def can_undo(self) -> bool:
+        """Whether :meth:`undo` has something to undo.
+
+        Returns
+        -------
+        bool
+        """
         return bool(self._undo)
 
     @property
     def can_redo(self) -> bool:
+        """Whether :meth:`redo` has something to redo.
+
+        Returns
+        -------
+        bool
+        """
         return bool(self._redo)
 
     def subscribe(self, listener: Listener) -> Callable[[], None]:
-        """Call ``listener(record)`` after every committed operation; returns an unsubscribe."""
+        """Call ``listener(record)`` after every committed operation.
+
+        Parameters
+        ----------
+        listener : callable
+            Takes the new log record. An exception it raises is turned into a warning.
+
+        Returns
+        -------
+        unsubscribe : callable
+            Call it (no arguments) to stop the calls.
+        """
         self._listeners.append(listener)
 
         def unsubscribe() -> None:
@@ -191,11 +263,12 @@ class Design:
         return unsubscribe
 
     def _commit(self, record: dict[str, Any], state: DesignState, *, undoable: bool = True) -> None:
+        """Make ``state`` current and log ``record`` (already normalised by :func:`ops.record`)."""
         if undoable:
             self._undo.append(self._state)
             self._redo.clear()
         self._state = state
-        self._log.append(oplog.record(**record))
+        self._log.append(record)
         for listener in list(self._listeners):
             try:
                 listener(self._log[-1])
@@ -213,7 +286,22 @@ class Design:
 
     # ------------------------------------------------------------------ geometry
     def patch(self, placement: Placement) -> Patch:
-        """The placement's footprint bent onto the surface (cached)."""
+        """The placement's footprint bent onto the surface (cached).
+
+        Parameters
+        ----------
+        placement : Placement
+
+        Returns
+        -------
+        Patch
+            ``points (k, 3)``, ``normals (k, 3)``, ``triangles (j, 3)`` and the 2D layout.
+
+        Raises
+        ------
+        PlacementError
+            If the element does not fit there (it would fold or wrap over itself).
+        """
         key = (placement.element, placement.at, placement.rotation, placement.scale)
         patch = self._patches.get(key)
         if patch is None:
@@ -231,10 +319,20 @@ class Design:
     def shadow(self, placement: Placement | int) -> tuple[np.ndarray, np.ndarray]:
         """The footprint lifted slightly off the surface, for drawing.
 
+        Parameters
+        ----------
+        placement : Placement or int
+            The placement or its id.
+
         Returns
         -------
         vertices : (k, 3) float
         faces : (j, 3) int
+
+        Raises
+        ------
+        PlacementError
+            If there is no such placement.
         """
         patch = self.patch(self._find(placement))
         lift = 2e-3 * self.surface.scale
@@ -246,9 +344,52 @@ class Design:
             raise PlacementError(f"place needs a tw.Element, got {type(element).__name__}")
         rot = number(rotation, "rotation", PlacementError, positive=False)
         sc = number(scale, "scale", PlacementError)
-        p = self._placement(pid, element, self.surface.snap(at), rot, sc)
+        self._check_size(element, sc)
+        p = self._placement(pid, element, self._snap(at), rot, sc)
         self.patch(p)
         return p
+
+    def _snap(self, at: Any) -> SurfacePoint:
+        """``at`` on the surface; a point implausibly far from the part is refused first."""
+        if not isinstance(at, SurfacePoint):
+            try:
+                p = np.asarray(at, dtype=np.float64)
+            except (TypeError, ValueError):
+                p = None
+            if p is not None and p.shape == (3,) and np.all(np.isfinite(p)):
+                centre = self.surface.vertices.min(axis=0) + self.surface.extent / 2
+                far = float(np.abs(p - centre).max())  # no overflow, unlike a norm
+                if not far <= _FAR * self.surface.scale:
+                    raise PlacementError(
+                        f"the point {tuple(round(float(x), 3) for x in p)} is {far:.3g} mm "
+                        f"from the part, which is only {self.surface.scale:.3g} mm across"
+                    )
+        return self.surface.snap(at)
+
+    def _check_size(self, element: Element, scale: float) -> None:
+        """Refuse an element far larger than the part or too small to make, before mapping."""
+        size = element.size * scale
+        whole = self.surface.scale
+        if not size <= whole:
+            raise PlacementError(
+                f"the element ({size:.3g} mm across at scale {scale:g}) does not fit on the "
+                f"surface: it is larger than the whole part ({whole:.3g} mm across)"
+            )
+        if not size >= _TINY * whole:
+            raise PlacementError(
+                f"the element ({size:.3g} mm across at scale {scale:g}) is too small to make "
+                f"on this part (under {_TINY * whole:.3g} mm, 1/{1 / _TINY:,.0f} of its size)"
+            )
+
+    def _check_count(self, adding: int, removing: int = 0, what: str = "") -> None:
+        """Refuse an operation that would leave more than ``limits.max_elements`` placements."""
+        total = len(self._state.placements) - removing + adding
+        limits.check(
+            "max_elements",
+            total,
+            PlacementError,
+            what or f"the design would hold {total:,} elements",
+        )
 
     def _placement(
         self, pid: int, element: Element, sp: SurfacePoint, rotation: float, scale: float
@@ -270,11 +411,34 @@ class Design:
     def place(
         self, element: Element, at: Any, *, rotation: float = 0.0, scale: float = 1.0
     ) -> Placement:
-        """Place ``element`` with its centre at ``at`` (a 3D point, snapped, or a SurfacePoint).
+        """Place ``element`` with its centre at ``at``; the new placement becomes the selection.
 
-        The new placement becomes the selection.
+        The first placement (or one outside the current region) also sets :attr:`region`.
+
+        Parameters
+        ----------
+        element : Element
+        at : (3,) float or SurfacePoint
+            A 3D point (snapped to the closest point of the surface) or a surface point.
+        rotation : float
+            Degrees, counter-clockwise seen from outside (see :meth:`Surface.tangent_frame`).
+        scale : float
+            Positive; the element's size is multiplied by it.
+
+        Returns
+        -------
+        Placement
+
+        Raises
+        ------
+        PlacementError
+            ``at`` is not three finite numbers or is far from the part; rotation or scale is not
+            finite (or scale not positive); the element at this scale is larger than the part or
+            too small to make, does not fit where asked, or the design would hold more than
+            ``tw.limits.max_elements`` elements.
         """
         s = self._state
+        self._check_count(1)
         p = self._make(s.next_id, element, at, rotation, scale)
         region = s.region
         if region is None or not region.mask[p.at.face]:
@@ -283,13 +447,14 @@ class Design:
             except TabbyError:  # placing must not fail on inference: take the whole part
                 region = selector(self.surface).whole(p.at.face)
         self._commit(
-            {
-                "op": "place",
-                "element": element.to_dict(),
-                "at": p.at.to_dict(),
-                "rotation": p.rotation,
-                "scale": p.scale,
-            },
+            _record(
+                "place",
+                PlacementError,
+                element=element,
+                at=p.at,
+                rotation=p.rotation,
+                scale=p.scale,
+            ),
             replace(
                 s,
                 placements=(*s.placements, p),
@@ -303,16 +468,33 @@ class Design:
     def paste(
         self, at: Any, *, rotation: float | None = None, scale: float | None = None
     ) -> Placement:
-        """Place a copy of the selected placement's element (same rotation and scale unless given)."""
+        """Place a copy of the selected placement's element; the copy becomes the selection.
+
+        Parameters
+        ----------
+        at : (3,) float or SurfacePoint
+        rotation, scale : float, optional
+            Default: the selected placement's.
+
+        Returns
+        -------
+        Placement
+
+        Raises
+        ------
+        PlacementError
+            Nothing is selected, or as :meth:`place`.
+        """
         src = self.selected
         if src is None:
             raise PlacementError("nothing is selected to paste: place or select an element first")
         s = self._state
+        self._check_count(1)
         rot = src.rotation if rotation is None else rotation
         sc = src.scale if scale is None else scale
         p = self._make(s.next_id, src.element, at, rot, sc)
         self._commit(
-            {"op": "paste", "at": p.at.to_dict(), "rotation": p.rotation, "scale": p.scale},
+            _record("paste", PlacementError, at=p.at, rotation=p.rotation, scale=p.scale),
             replace(s, placements=(*s.placements, p), selected=p.id, next_id=s.next_id + 1),
         )
         return p
@@ -325,30 +507,58 @@ class Design:
         rotation: float | None = None,
         scale: float | None = None,
     ) -> Placement:
-        """Move a placement (and optionally turn or scale it)."""
+        """Move a placement (and optionally turn or scale it); its id stays.
+
+        Parameters
+        ----------
+        placement : Placement or int
+            The placement or its id.
+        to : (3,) float or SurfacePoint
+        rotation, scale : float, optional
+            Default: the placement's own.
+
+        Returns
+        -------
+        Placement
+            The moved placement.
+
+        Raises
+        ------
+        PlacementError
+            No such placement, or as :meth:`place`.
+        """
         old = self._find(placement)
         rot = old.rotation if rotation is None else rotation
         sc = old.scale if scale is None else scale
         p = self._make(old.id, old.element, to, rot, sc)
         s = self._state
         self._commit(
-            {
-                "op": "move",
-                "id": old.id,
-                "to": p.at.to_dict(),
-                "rotation": p.rotation,
-                "scale": p.scale,
-            },
+            _record("move", PlacementError, id=old.id, to=p.at, rotation=p.rotation, scale=p.scale),
             replace(s, placements=tuple(p if q.id == old.id else q for q in s.placements)),
         )
         return p
 
     def remove(self, placement: Placement | int) -> None:
-        """Remove a placement (the selection is cleared if it was selected)."""
+        """Remove a placement (the selection is cleared if it was selected).
+
+        Parameters
+        ----------
+        placement : Placement or int
+            The placement or its id.
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        PlacementError
+            If there is no such placement.
+        """
         old = self._find(placement)
         s = self._state
         self._commit(
-            {"op": "remove", "id": old.id},
+            _record("remove", PlacementError, id=old.id),
             replace(
                 s,
                 placements=tuple(q for q in s.placements if q.id != old.id),
@@ -357,46 +567,114 @@ class Design:
         )
 
     def select(self, placement: Placement | int | None) -> Placement | None:
-        """Select a placement (or None to clear the selection)."""
+        """Select a placement, or clear the selection with None.
+
+        Parameters
+        ----------
+        placement : Placement, int or None
+
+        Returns
+        -------
+        Placement or None
+            The selection.
+
+        Raises
+        ------
+        PlacementError
+            If there is no such placement.
+        """
         pid = None if placement is None else self._find(placement).id
-        self._commit({"op": "select", "id": pid}, replace(self._state, selected=pid))
+        self._commit(_record("select", PlacementError, id=pid), replace(self._state, selected=pid))
         return self.selected
 
     def texture(
         self, kind: str = "bump", *, min_gap: float | None = None, **params: Any
     ) -> Texture:
-        """Set how elements become geometry: ``'bump'`` (height=), ``'deboss'`` (depth=),
-        ``'hole'`` (depth=: the thickest wall it may cut), ``'hollow'`` (thickness=, depth=)."""
+        """Set how elements become geometry.
+
+        Parameters
+        ----------
+        kind : {'bump', 'deboss', 'hole', 'hollow'}
+        min_gap : float, optional
+            Footprints closer than this (mm) are merged; default: keep the current one.
+        **params : float
+            The kind's sizes (mm): ``height`` (bump), ``depth`` (deboss; for ``hole`` the thickest
+            wall it may cut), ``thickness`` and ``depth`` (hollow).
+
+        Returns
+        -------
+        Texture
+
+        Raises
+        ------
+        BuildError
+            An unknown kind, a parameter the kind does not take, or a value that is not a
+            positive finite number.
+        """
+        if not isinstance(kind, str):
+            raise BuildError(f"the texture kind must be a name such as 'bump', got {kind!r:.40}")
         gap = self._state.texture.min_gap if min_gap is None else min_gap
         tex = Texture.make(kind, min_gap=gap, **params)
-        self._commit({"op": "texture", **tex.to_dict()}, replace(self._state, texture=tex))
+        self._commit(
+            _record("texture", BuildError, **tex.to_dict()), replace(self._state, texture=tex)
+        )
         return tex
 
     def undo(self) -> None:
-        """Go back one operation."""
+        """Go back one operation (the undo is itself logged).
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        TabbyError
+            If there is nothing to undo.
+        """
         if not self._undo:
             raise TabbyError("nothing to undo")
         self._redo.append(self._state)
         state = self._undo.pop()
-        self._commit({"op": "undo"}, state, undoable=False)
+        self._commit(_record("undo"), state, undoable=False)
 
     def redo(self) -> None:
-        """Redo the last undone operation."""
+        """Redo the last undone operation (logged).
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        TabbyError
+            If there is nothing to redo.
+        """
         if not self._redo:
             raise TabbyError("nothing to redo")
         self._undo.append(self._state)
         state = self._redo.pop()
-        self._commit({"op": "redo"}, state, undoable=False)
+        self._commit(_record("redo"), state, undoable=False)
 
     # ------------------------------------------------------------------ regions
     @property
     def region(self) -> Region | None:
-        """The faces the current work fills (set by the first placement), or None."""
+        """The faces the current work fills (set by the first placement), or None.
+
+        Returns
+        -------
+        Region or None
+        """
         return self._state.region
 
     @property
     def segment_labels(self) -> np.ndarray:
-        """(m,) int: the candidate region of every face, computed once per surface."""
+        """The candidate region of every face, computed once per surface.
+
+        Returns
+        -------
+        labels : (m,) int
+        """
         return selector(self.surface).labels
 
     def _infer_region(self, at: SurfacePoint, method: str | None = None) -> Region:
@@ -409,28 +687,99 @@ class Design:
         return self._state.region
 
     def select_region(self, at: Any, *, method: str | None = None) -> Region:
-        """Make the region under ``at`` (a 3D point or SurfacePoint) the current one."""
-        sp = self.surface.snap(at)
+        """Make the region under ``at`` the current one.
+
+        Parameters
+        ----------
+        at : (3,) float or SurfacePoint
+        method : {'grow', 'harmonic'}, optional
+            How the region is inferred; default the selector's.
+
+        Returns
+        -------
+        Region
+
+        Raises
+        ------
+        PlacementError
+            ``at`` is not a point on or near the part.
+        TabbyError
+            An unknown method, or no region can be inferred there.
+        """
+        if method is not None and not isinstance(method, str):
+            raise TabbyError(f"the region method must be a name such as 'grow', got {method!r:.40}")
+        sp = self._snap(at)
         region = self._infer_region(sp, method)
-        rec: dict[str, Any] = {"op": "select_region", "at": sp.to_dict(), "method": method}
+        rec = _record("select_region", TabbyError, at=sp, method=method)
         self._commit(rec, replace(self._state, region=region))
         return region
 
     def grow_region(self, rings: int = 1) -> Region:
-        """Grow the region by ``rings`` rings of faces."""
-        region = selector(self.surface).grow(self._need_region(), _rings(rings))
-        self._commit({"op": "grow_region", "rings": rings}, replace(self._state, region=region))
+        """Grow the region by ``rings`` rings of faces.
+
+        Parameters
+        ----------
+        rings : int
+            From 1 to 10000.
+
+        Returns
+        -------
+        Region
+
+        Raises
+        ------
+        TabbyError
+            There is no region yet, or ``rings`` is not a whole number in range.
+        """
+        n = _rings(rings)
+        region = selector(self.surface).grow(self._need_region(), n)
+        self._commit(_record("grow_region", rings=n), replace(self._state, region=region))
         return region
 
     def shrink_region(self, rings: int = 1) -> Region:
-        """Shrink the region by ``rings`` rings of faces."""
-        region = selector(self.surface).shrink(self._need_region(), _rings(rings))
-        self._commit({"op": "shrink_region", "rings": rings}, replace(self._state, region=region))
+        """Shrink the region by ``rings`` rings of faces.
+
+        Parameters
+        ----------
+        rings : int
+            From 1 to 10000.
+
+        Returns
+        -------
+        Region
+
+        Raises
+        ------
+        TabbyError
+            There is no region yet, or ``rings`` is not a whole number in range.
+        """
+        n = _rings(rings)
+        region = selector(self.surface).shrink(self._need_region(), n)
+        self._commit(_record("shrink_region", rings=n), replace(self._state, region=region))
         return region
 
     def paint_region(self, faces: Any, *, erase: bool = False) -> Region:
-        """Add faces to the region (a brush stroke), or remove them with ``erase=True``."""
+        """Add faces to the region (a brush stroke), or remove them with ``erase=True``.
+
+        Parameters
+        ----------
+        faces : (k,) int array-like
+            Face indices of the surface.
+        erase : bool
+
+        Returns
+        -------
+        Region
+
+        Raises
+        ------
+        TabbyError
+            ``faces`` are not face indices of this surface, ``erase`` is not a bool, or there is
+            no region to erase from.
+        """
         idx = _face_list(faces, len(self.surface.faces))
+        if not isinstance(erase, (bool, np.bool_)):
+            raise TabbyError(f"erase must be True or False, got {erase!r:.40}")
         sel = selector(self.surface)
         current = self._state.region
         if current is None:
@@ -439,7 +788,7 @@ class Design:
             current = Region(np.zeros(0, dtype=np.int64), len(self.surface.faces))
         region = sel.remove(current, idx) if erase else sel.add(current, idx)
         self._commit(
-            {"op": "paint_region", "faces": idx.tolist(), "erase": bool(erase)},
+            _record("paint_region", faces=idx, erase=bool(erase)),
             replace(self._state, region=region),
         )
         return region
@@ -452,7 +801,13 @@ class Design:
 
     @property
     def suggestions(self) -> list[suggest.Suggestion]:
-        """Ranked pattern suggestions for the current demonstration (may be empty)."""
+        """Ranked pattern suggestions for the current demonstration (may be empty).
+
+        Returns
+        -------
+        list of Suggestion
+            Best first; computed on demand and cached until the demonstration changes.
+        """
         s = self._state
         demos = suggest.demonstration(self._free_placements())
         if s.region is None or len(demos) < 2:
@@ -470,14 +825,33 @@ class Design:
 
     @property
     def suggestion(self) -> suggest.Suggestion | None:
-        """The best suggestion, or None."""
+        """The best suggestion, or None.
+
+        Returns
+        -------
+        Suggestion or None
+        """
         found = self.suggestions
         return found[0] if found else None
 
     def suggestion_shadow(self, index: int = 0) -> tuple[np.ndarray, np.ndarray]:
         """Footprints of suggestion ``index`` bent onto the surface, for drawing.
 
-        Returns ``vertices (k, 3)``, ``faces (j, 3)``; elements that do not fit are left out.
+        Elements that do not fit are left out.
+
+        Parameters
+        ----------
+        index : int
+
+        Returns
+        -------
+        vertices : (k, 3) float
+        faces : (j, 3) int
+
+        Raises
+        ------
+        TabbyError
+            If there is no such suggestion.
         """
         found = self.suggestions
         if not 0 <= index < len(found):
@@ -516,26 +890,45 @@ class Design:
         return out, pid
 
     def accept(self, index: int = 0) -> list[Placement]:
-        """Accept suggestion ``index`` (the best by default): its placements replace the
-        demonstration and become a pattern, adjustable through :attr:`pattern`."""
+        """Accept suggestion ``index`` (the best by default).
+
+        Its placements replace the demonstration and become a pattern, adjustable through
+        :attr:`pattern`; elements that do not fit where the pattern puts them are left out.
+
+        Parameters
+        ----------
+        index : int
+
+        Returns
+        -------
+        list of Placement
+            The placements the pattern made.
+
+        Raises
+        ------
+        TabbyError
+            There is no suggestion, or no suggestion ``index``.
+        PlacementError
+            The design would hold more than ``tw.limits.max_elements`` elements.
+        """
         found = self.suggestions
         if not found:
             raise TabbyError(
                 "there is no suggestion to accept: place an element and paste a copy or two"
             )
-        if (
-            isinstance(index, bool)
-            or not isinstance(index, (int, np.integer))
-            or not (0 <= index < len(found))
-        ):
-            raise TabbyError(f"there is no suggestion {index!r} (there are {len(found)})")
-        sug = found[int(index)]
+        i = _suggestion_index(index, len(found))
+        sug = found[i]
         s = self._state
         demo_ids = {p.id for p in suggest.demonstration(self._free_placements())}
+        self._check_count(
+            len(sug.specs),
+            len(demo_ids),
+            f"this pattern would make {len(sug.specs):,} elements",
+        )
         made, next_id = self._realise(sug.pattern, list(sug.specs), s.next_id)
         region = self._need_region()
         self._commit(
-            {"op": "accept", "index": int(index), "key": sug.key},
+            _record("accept", index=i, key=sug.key),
             replace(
                 s,
                 placements=tuple(p for p in s.placements if p.id not in demo_ids) + tuple(made),
@@ -550,59 +943,124 @@ class Design:
         return made
 
     def reject(self, index: int = 0) -> None:
-        """Turn down suggestion ``index`` (the best by default); it is not offered again."""
+        """Turn down suggestion ``index`` (the best by default); it is not offered again.
+
+        Parameters
+        ----------
+        index : int
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        TabbyError
+            There is no suggestion, or no suggestion ``index``.
+        """
         found = self.suggestions
         if not found:
             raise TabbyError("there is no suggestion to reject")
-        if (
-            isinstance(index, bool)
-            or not isinstance(index, (int, np.integer))
-            or not (0 <= index < len(found))
-        ):
-            raise TabbyError(f"there is no suggestion {index!r} (there are {len(found)})")
-        key = found[int(index)].key
+        i = _suggestion_index(index, len(found))
+        key = found[i].key
         s = self._state
         self._commit(
-            {"op": "reject", "index": int(index), "key": key},
+            _record("reject", index=i, key=key),
             replace(s, rejected=s.rejected | {key}),
         )
 
     @property
     def pattern(self) -> PatternHandle | None:
-        """The most recently accepted pattern, to adjust with ``.update(...)``; or None."""
+        """The most recently accepted pattern, to adjust with ``.update(...)``; or None.
+
+        Returns
+        -------
+        PatternHandle or None
+        """
         return PatternHandle(self, len(self._state.patterns) - 1) if self._state.patterns else None
 
     @property
     def patterns(self) -> list[PatternHandle]:
+        """Every accepted pattern, oldest first.
+
+        Returns
+        -------
+        list of PatternHandle
+        """
         return [PatternHandle(self, i) for i in range(len(self._state.patterns))]
 
     def update_pattern(self, index: int = -1, **changes: Any) -> list[Placement]:
-        """Change an accepted pattern (spacing, count, rotation, scale, element, region,
-        fill, ...): its placements are regenerated, all other placements stay."""
+        """Change an accepted pattern; its placements are regenerated, all others stay.
+
+        Parameters
+        ----------
+        index : int
+            Which pattern (negative counts from the last).
+        **changes
+            ``spacing``, ``spacing_v``, ``count`` / ``count_u``, ``count_v``, ``rotation``,
+            ``scale``, ``rotation_step``, ``scale_step``, ``fill`` ('drop' | 'clip'), ``loop``,
+            ``min_gap``, ``step_u``, ``step_v``, ``element`` (an Element), ``region`` (a Region).
+
+        Returns
+        -------
+        list of Placement
+            The placements the changed pattern made.
+
+        Raises
+        ------
+        TabbyError
+            No such pattern, or a region of another mesh.
+        PatternError
+            A change the pattern does not take or an invalid value; or the pattern would make
+            more than ``tw.limits.max_elements`` elements (estimated before generating it).
+        """
         s = self._state
         if not s.patterns:
             raise TabbyError("there is no accepted pattern to update")
-        if not -len(s.patterns) <= index < len(s.patterns):
-            raise TabbyError(f"there is no pattern {index} (there are {len(s.patterns)})")
-        k = index % len(s.patterns)
+        n = len(s.patterns)
+        index = Whole().norm(index, "the pattern index", TabbyError)
+        if not -n <= index < n:
+            raise TabbyError(f"there is no pattern {index} (there are {n})")
+        k = index % n
         ap = s.patterns[k]
-        region = changes.pop("region", ap.region)
-        if not isinstance(region, Region):
-            raise TabbyError(f"region must be a tw.Region, got {type(region).__name__}")
-        pattern = ap.pattern.update(**changes) if changes else ap.pattern
-        made, next_id = self._realise(
-            pattern, pattern.generate(self.surface, region.mask), s.next_id
-        )
+        if "region" in changes and not isinstance(changes["region"], Region):
+            raise TabbyError(f"region must be a tw.Region, got {type(changes['region']).__name__}")
+        # normalised first, so that the live call and its replay see the very same values
+        rec = _record("update_pattern", PatternError, index=k, changes=changes)
+        given = Changes().decode(rec["changes"])
+        region = given.pop("region", ap.region)
+        m = len(self.surface.faces)
+        for sp in (given.get("at"), *given.get("points", ())):
+            if sp is not None and not sp.face < m:
+                raise TabbyError(f"face {sp.face} is not on this surface (it has {m} faces)")
+        if region.face_count != len(self.surface.faces):
+            raise TabbyError(
+                f"the region is of a mesh with {region.face_count} faces; this one has "
+                f"{len(self.surface.faces)}"
+            )
+        pattern = ap.pattern.update(**given) if given else ap.pattern
         old = set(ap.ids)
-        rec_changes = {
-            key: (v.to_dict() if hasattr(v, "to_dict") else v) for key, v in changes.items()
-        }
-        if region is not ap.region:
-            rec_changes["region"] = region.to_dict()
+        others = sum(1 for p in s.placements if p.id not in old)
+        estimate = _estimate_count(self.surface, pattern, region)
+        if estimate is not None:
+            limits.check(
+                "max_elements",
+                others + estimate,
+                PatternError,
+                f"this pattern would make about {estimate:,} elements",
+            )
+        specs = pattern.generate(self.surface, region.mask)
+        limits.check(
+            "max_elements",
+            others + len(specs),
+            PatternError,
+            f"this pattern would make {len(specs):,} elements",
+        )
+        made, next_id = self._realise(pattern, specs, s.next_id)
         patterns = list(s.patterns)
         patterns[k] = AcceptedPattern(pattern, region, tuple(p.id for p in made))
         self._commit(
-            {"op": "update_pattern", "index": k, "changes": rec_changes},
+            rec,
             replace(
                 s,
                 placements=tuple(p for p in s.placements if p.id not in old) + tuple(made),
@@ -615,7 +1073,18 @@ class Design:
 
     # ------------------------------------------------------------------ output
     def build(self) -> trimesh.Trimesh:
-        """The textured solid: watertight and a volume, or :class:`BuildError`."""
+        """The textured solid (cached until the placements or the texture change).
+
+        Returns
+        -------
+        trimesh.Trimesh
+            Watertight and a volume.
+
+        Raises
+        ------
+        BuildError
+            If the texture cannot be made into a watertight solid with these settings.
+        """
         s = self._state
         key = (s.placements, s.texture)
         if self._built is None or self._built[0] != key:
@@ -629,51 +1098,167 @@ class Design:
 
         The file is written atomically and only after its bytes read back as a watertight
         solid; ``check=False`` skips that read-back (your choice, not the default).
+
+        Parameters
+        ----------
+        path : str or Path
+        check : bool
+
+        Returns
+        -------
+        Path
+            The file written.
+
+        Raises
+        ------
+        BuildError
+            As :meth:`build`.
+        ExportError
+            An unknown suffix, a file that cannot be written, or one that does not read back
+            as a watertight solid.
         """
         return write_solid(self.build(), path, check=check)
 
     # ------------------------------------------------------------------ log, replay
     def apply(self, record: dict[str, Any]) -> Any:
-        """Run one log record as an operation (what replay does)."""
+        """Run one log record as an operation (what replay does).
+
+        Parameters
+        ----------
+        record : dict
+            A record of :attr:`log`; validated and normalised first.
+
+        Returns
+        -------
+        Any
+            What the operation returns.
+
+        Raises
+        ------
+        LogError
+            A malformed record.
+        TabbyError
+            As the operation.
+        """
         return oplog.apply(self, record)
 
     def save(self, path: str | Path) -> Path:
-        """Write the design (surface reference + log) as JSON."""
+        """Write the design (where its surface comes from, and the log) as JSON.
+
+        A sample is named with its parameters, an unchanged mesh file by path and hash, and
+        any other mesh is embedded. The file is written atomically.
+
+        Parameters
+        ----------
+        path : str or Path
+
+        Returns
+        -------
+        Path
+
+        Raises
+        ------
+        ExportError
+            The folder does not exist, ``path`` is a folder, or the file cannot be written.
+        """
         p = Path(path)
+        if p.is_dir():
+            raise ExportError(f"cannot save the design as {p}: it is a folder")
+        if not p.parent.is_dir():
+            raise ExportError(f"cannot save the design in {p.parent}: no such folder")
         doc = oplog.document(self.surface, self._log, base=p.parent)
+        text = json.dumps(doc, indent=1, allow_nan=False)
         tmp = p.with_name(f".{p.name}.tmp")
-        tmp.write_text(json.dumps(doc, indent=1))
-        tmp.replace(p)
+        try:
+            tmp.write_text(text)
+            tmp.replace(p)
+        except OSError as exc:
+            raise ExportError(f"cannot save the design as {p}: {exc.strerror or exc}") from None
+        finally:
+            tmp.unlink(missing_ok=True)
         return p
 
     @classmethod
     def load(cls, path: str | Path) -> Design:
-        """Read a saved design and replay its log."""
+        """Read a saved design and replay its log.
+
+        Parameters
+        ----------
+        path : str or Path
+
+        Returns
+        -------
+        Design
+
+        Raises
+        ------
+        LogError
+            No such file, a folder, a file over ``tw.limits.max_file_bytes``, not JSON, nested
+            deeper than ``tw.limits.max_json_depth``, not a design, or an operation that cannot
+            be replayed (the message names it).
+        """
+        if not isinstance(path, (str, Path)):
+            raise LogError(f"a design file name must be a string or Path, got {path!r:.40}")
         p = Path(path)
+        if p.is_dir():
+            raise LogError(f"{p} is a folder, not a saved design")
         try:
-            doc = json.loads(p.read_text())
+            size = p.stat().st_size
+            limits.check("max_file_bytes", size, LogError, f"{p.name} is {size:,} bytes")
+            data = p.read_bytes()
         except FileNotFoundError:
             raise LogError(f"no such design file: {p}") from None
-        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise LogError(f"{p.name} is not a saved design (not JSON: {exc})") from None
-        return cls.from_document(doc, base=p.parent)
+        except OSError as exc:
+            raise LogError(f"cannot read {p}: {exc.strerror or exc}") from None
+        return cls.from_document(oplog.parse(data, p.name), base=p.parent)
 
     @classmethod
     def from_document(cls, doc: Any, base: Path | None = None) -> Design:
-        """Replay a design document (the JSON of :meth:`save`)."""
+        """Replay a design document (the JSON of :meth:`save`).
+
+        Parameters
+        ----------
+        doc : dict
+        base : Path, optional
+            The folder relative mesh paths are resolved against.
+
+        Returns
+        -------
+        Design
+
+        Raises
+        ------
+        LogError
+            As :meth:`load`.
+        """
         surface, records = oplog.read_document(doc, base=base)
         design = cls(surface)
         for i, rec in enumerate(records):
             try:
                 design.apply(rec)
             except TabbyError as exc:
+                op = rec.get("op")
+                name = repr(op) if isinstance(op, str) else "?"
                 raise LogError(
-                    f"operation {i + 1} ({rec.get('op')!r}) could not be replayed: {exc}"
+                    f"operation {i + 1} ({name[:40]}) could not be replayed: {exc}"
                 ) from exc
         return design
 
     def to_code(self) -> str:
-        """Python source that rebuilds this design step by step."""
+        """Python source that rebuilds this design step by step.
+
+        Built only from validated values; it imports only ``tabby_widget as tw`` and uses no
+        name but ``tw``, ``design`` and ``surface``.
+
+        Returns
+        -------
+        str
+
+        Raises
+        ------
+        LogError
+            If a record cannot be printed safely (never for a log this design made).
+        """
         return oplog.to_code(self.surface, self._log)
 
 
@@ -686,26 +1271,71 @@ class PatternHandle:
 
     @property
     def pattern(self) -> Pattern:
+        """The accepted pattern rule.
+
+        Returns
+        -------
+        Pattern
+        """
         return self._design.state.patterns[self._index].pattern
 
     @property
     def region(self) -> Region:
+        """The region the pattern fills.
+
+        Returns
+        -------
+        Region
+        """
         return self._design.state.patterns[self._index].region
 
     @property
     def placements(self) -> list[Placement]:
+        """The placements the pattern made (those still in the design).
+
+        Returns
+        -------
+        list of Placement
+        """
         ids = set(self._design.state.patterns[self._index].ids)
         return [p for p in self._design.placements if p.id in ids]
 
     @property
     def kind(self) -> str:
+        """The pattern's kind.
+
+        Returns
+        -------
+        {'row', 'grid', 'curve'}
+        """
         return self.pattern.kind
 
     def label(self) -> str:
+        """A short description, e.g. "grid 7 x 5, 4.0 mm".
+
+        Returns
+        -------
+        str
+        """
         return self.pattern.label()
 
     def update(self, **changes: Any) -> list[Placement]:
-        """Change the pattern (see :meth:`Design.update_pattern`)."""
+        """Change the pattern as one logged operation (see :meth:`Design.update_pattern`).
+
+        Parameters
+        ----------
+        **changes
+            As :meth:`Design.update_pattern`.
+
+        Returns
+        -------
+        list of Placement
+
+        Raises
+        ------
+        TabbyError, PatternError
+            As :meth:`Design.update_pattern`.
+        """
         return self._design.update_pattern(self._index, **changes)
 
     def __repr__(self) -> str:
@@ -713,23 +1343,39 @@ class PatternHandle:
 
 
 def _rings(rings: Any) -> int:
-    if (
-        isinstance(rings, bool)
-        or not isinstance(rings, (int, np.integer))
-        or not 0 < rings <= 10_000
-    ):
-        raise TabbyError(f"rings must be a whole number from 1 to 10000, got {rings!r}")
-    return int(rings)
+    """``rings`` as checked by the registry's field for it."""
+    return int(Whole(1, 10_000).norm(rings, "rings", TabbyError))
 
 
 def _face_list(faces: Any, count: int) -> np.ndarray:
-    try:
-        idx = np.asarray(faces)
-    except (TypeError, ValueError):
-        idx = np.asarray([None])
-    if idx.ndim != 1 or (len(idx) and not np.issubdtype(idx.dtype, np.integer)):
-        raise TabbyError(f"faces must be a list of face indices, got {faces!r:.60}")
-    idx = idx.astype(np.int64)
-    if len(idx) and (idx.min() < 0 or idx.max() >= count):
-        raise TabbyError(f"face indices must be in 0..{count - 1}")
+    """(k,) int64 sorted unique face indices, each in ``0..count-1``."""
+    idx = np.asarray(Faces().norm(faces, "faces", TabbyError), dtype=np.int64)
+    if len(idx) and idx.max() >= count:
+        raise TabbyError(f"face indices must be in 0..{count - 1}, got {int(idx.max())}")
     return np.unique(idx)
+
+
+def _suggestion_index(index: Any, count: int) -> int:
+    """A suggestion index in ``0..count-1`` (TabbyError otherwise)."""
+    whole = isinstance(index, (int, np.integer)) and not isinstance(index, (bool, np.bool_))
+    if not whole or not 0 <= index < count:
+        raise TabbyError(f"there is no suggestion {index!r:.40} (there are {count})")
+    return int(index)
+
+
+def _estimate_count(surface: Surface, pattern: Pattern, region: Region) -> int | None:
+    """About how many elements a lattice pattern puts in ``region`` (before generating it).
+
+    The region's area over the lattice cell's (``|u x v|``) for grids, with the counts
+    capped by ``count_u`` / ``count_v``; None for rows and curves (their generation is
+    cheap and bounded, and counted exactly).
+    """
+    if pattern.kind != "grid" or pattern.step_v is None:
+        return None
+    u, v = np.array(pattern.step_u), np.array(pattern.step_v)
+    cell = abs(float(u[0] * v[1] - u[1] * v[0]))
+    area = float(surface.face_areas[region.faces].sum())
+    n = area / max(cell, 1e-300)
+    if pattern.count_u is not None and pattern.count_v is not None:
+        n = min(n, float(pattern.count_u) * float(pattern.count_v))
+    return int(min(n, 1e18))
