@@ -5,51 +5,54 @@ fill policy) and :meth:`Pattern.generate` is a pure function of ``(surface, mask
 returns the placements (:class:`Spec`) it stands for:
 
 ``row`` / ``grid``
-    Geodesic walking from the anchor, one convention (geodesic steps do not commute on
-    curved surfaces): first along ``step_u`` (the spine), then from every spine point along
-    the direction ``step_v`` makes with the spine, transported along it. Elements are
-    oriented by the transported frame. Where the surface (or the region) is a surface of
-    revolution and the row runs within :data:`LOOP_ANGLE` of a parallel, ``loop=True`` rows
-    follow the parallel exactly with ``N = round(C / s)`` elements at equal angles, so the
-    pattern closes with no seam; grid columns then follow the meridian (a geodesic).
+    A lattice grown from the anchor by geodesic steps (:func:`tabby_widget.lattice.grow`),
+    one convention (geodesic steps do not commute on curved surfaces): the anchor's row
+    along ``step_u``, columns along the direction ``step_v`` makes with it, transported;
+    row steps fill in where a column cannot continue. Elements are oriented by the
+    transported frame. Where the lattice meets itself (it wrapped round a closed body,
+    or columns converged) it stops in a seam: no two elements are closer than
+    :data:`SEAM` times the shortest lattice step. Where the surface (or the region) is a
+    surface of revolution and the row runs within :data:`LOOP_ANGLE` of a parallel,
+    ``loop=True`` rows follow the parallel exactly with ``N = round(C / s)`` elements at
+    equal angles, so the pattern closes with no seam; grid columns then follow the
+    meridian (a geodesic walk, :func:`tabby_widget.walks.walks`, that stops before its
+    first sample outside the region).
 ``curve``
     Elements along a curve through surface points, spaced by arc length, oriented by the
     tangent; a curve whose ends meet closes with a snapped spacing.
 
-Fill policy: an element is kept if its centre's face is in the region mask and (``fill=
-'drop'``) its centre is at least ``radius * scale`` from the region boundary (measured by
-:func:`boundary_clearance`: the Euclidean distance to the boundary curve, a lower bound on
-the geodesic one, so no kept footprint crosses the boundary; the boundary's KD-tree is
-cached per surface and mask); elements never overlap (nor come closer than ``min_gap``)
-unless the demonstrated spacing itself overlaps; lattice elements whose neighbour spacing
-deviates more than :data:`REGULARITY` from the demonstrated spacing (a lattice that cannot
-stay regular, e.g. towards the poles of a sphere) are dropped.
+Fill policy (:mod:`tabby_widget.fill`): an element is kept if its centre's face is in
+the region mask and (``fill='drop'``) its centre is at least ``radius * scale`` from the
+region boundary (measured by :func:`boundary_clearance`: the Euclidean distance to the
+boundary curve, a lower bound on the geodesic one, so no kept footprint crosses the
+boundary); elements never overlap (nor come closer than ``min_gap``) unless the
+demonstrated spacing itself overlaps.
 
-Walks (spine and columns) stop before their first sample outside the region. Each is
-traced in chunks, the first as long as its start's clearance from the boundary suggests,
-each next one (twice as long) on from the last sample with the direction of the traced
-segment there, so no walk is traced far beyond the region.
+Work is capped: :meth:`Pattern.generate` refuses (:class:`PatternError`, with the message
+of :data:`tabby_widget.limits.limits`) a pattern of more than ``max_count`` elements,
+before the work where the region's area or the loop's rings already tell.
 """
 
 from __future__ import annotations
 
-import hashlib
 import math
-import weakref
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ._checks import number
 from .elements import Element
 from .errors import TabbyError
+from .fill import boundary_clearance, cache, digest, no_overlap
+from .lattice import grow
+from .limits import Limits, limits
 from .surface import Surface, SurfacePoint
+from .walks import both_ways
 
 __all__ = [
     "LOOP_ANGLE",
-    "REGULARITY",
+    "SEAM",
     "Pattern",
     "PatternError",
     "Spec",
@@ -59,13 +62,18 @@ __all__ = [
 
 #: A row within this many degrees of a parallel of a surface of revolution closes as a loop.
 LOOP_ANGLE = 15.0
-#: Lattice elements whose neighbour spacing deviates more than this fraction are dropped.
-REGULARITY = 0.05
 #: Rows of a loop grid away from the anchor's row are kept if their snapped spacing is
 #: within this fraction of the demonstrated one.
 LOOP_ROW_TOLERANCE = 0.03
-#: Most elements one pattern generates (a guard against degenerate tiny spacings).
-MAX_ELEMENTS = 20_000
+#: A lattice node is not laid where it would come closer than this fraction of the
+#: shortest lattice step to a node already laid (the lattice has met itself: a seam).
+SEAM = 0.9
+#: A pattern whose region (grids), rings (loops) or length (curves) already tell of more
+#: than this many times the element limit is refused before the work; a growing lattice
+#: stops once it has laid that many nodes.
+_PRECHECK = 1.5
+#: Most steps one walk takes (a guard against degenerate tiny spacings).
+MAX_STEPS = 20_000
 
 KINDS = ("row", "grid", "curve")
 FILLS = ("drop", "clip")
@@ -92,22 +100,6 @@ class Spec:
     scale: float
 
 
-# ---------------------------------------------------------------------- caches
-_CACHE: weakref.WeakKeyDictionary[Surface, dict[Any, Any]] = weakref.WeakKeyDictionary()
-
-
-def _cache(surface: Surface) -> dict[Any, Any]:
-    c = _CACHE.get(surface)
-    if c is None:
-        c = {}
-        _CACHE[surface] = c
-    return c
-
-
-def _digest(mask: np.ndarray) -> str:
-    return hashlib.blake2b(np.packbits(mask).tobytes(), digest_size=16).hexdigest()
-
-
 def _as_mask(surface: Surface, mask: Any) -> np.ndarray:
     if mask is None:
         return np.ones(len(surface.faces), dtype=bool)
@@ -120,137 +112,6 @@ def _as_mask(surface: Surface, mask: Any) -> np.ndarray:
     return m
 
 
-@dataclass(frozen=True)
-class _Boundary:
-    """A region's boundary segments and a KD-tree over samples along them."""
-
-    tree: cKDTree
-    sample_segment: np.ndarray  # (s,) segment of each sample
-    start: np.ndarray  # (k, 3) segment starts
-    delta: np.ndarray  # (k, 3) segment vectors
-    length2: np.ndarray  # (k,) squared segment lengths
-    spacing: float  # largest sample spacing along a segment
-    face_bound: np.ndarray  # (m,) lower bound per face (filled lazily, nan = not yet)
-
-
-def _boundary(surface: Surface, mask: np.ndarray) -> _Boundary | None:
-    """The region's boundary as segments with a KD-tree over samples along them, or None.
-
-    The boundary is every edge shared by a face inside and a face outside the mask, plus
-    vertices where inside and outside faces meet only at a corner. Cached per (surface,
-    mask); None when the region has no boundary (the whole of a closed surface).
-    """
-    cache = _cache(surface)
-    key = ("boundary", _digest(mask))
-    if key in cache:
-        return cache[key]
-    f = surface.faces
-    nv = len(surface.vertices)
-    inside = np.zeros(nv, dtype=bool)
-    outside = np.zeros(nv, dtype=bool)
-    inside[f[mask].ravel()] = True
-    outside[f[~mask].ravel()] = True
-    on = inside & outside
-    result = None
-    if on.any():
-        near = on[f].sum(axis=1) >= 2  # only these faces can have a boundary edge
-
-        def edge_keys(faces: np.ndarray) -> np.ndarray:
-            e = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-            e = np.sort(e[on[e].all(axis=1)], axis=1)
-            return np.unique(e[:, 0].astype(np.int64) * nv + e[:, 1])
-
-        keys = np.intersect1d(edge_keys(f[near & mask]), edge_keys(f[near & ~mask]), True)
-        ea, eb = keys // nv, keys % nv
-        corner = np.setdiff1d(np.flatnonzero(on), np.r_[ea, eb])
-        ea, eb = np.r_[ea, corner], np.r_[eb, corner]
-        a = surface.vertices[ea]
-        d = surface.vertices[eb] - a
-        ln = np.sqrt((d * d).sum(axis=1))
-        pos = ln[ln > 0]
-        delta = 0.5 * float(np.median(pos)) if len(pos) else 1e-3 * surface.scale
-        k = np.maximum(np.ceil(ln / delta).astype(np.int64), 1)
-        seg = np.repeat(np.arange(len(a)), k + 1)
-        start = np.cumsum(k + 1) - (k + 1)
-        frac = (np.arange(len(seg)) - start[seg]) / k[seg]
-        samples = a[seg] + frac[:, None] * d[seg]
-        result = _Boundary(
-            cKDTree(samples), seg, a, d, (d * d).sum(axis=1), delta, np.full(len(f), np.nan)
-        )
-    cache[key] = result
-    return result
-
-
-#: Nearest boundary samples examined per point by :func:`boundary_clearance`.
-_NEIGHBOURS = 16
-
-
-def boundary_clearance(
-    surface: Surface,
-    mask: np.ndarray,
-    points: np.ndarray,
-    upto: float = np.inf,
-    faces: np.ndarray | None = None,
-) -> np.ndarray:
-    """(k,) lower bound on the geodesic distance of ``points (k, 3)`` to the region boundary,
-    capped at ``upto``.
-
-    The Euclidean distance to the boundary curve, which no path on the surface can beat,
-    so a footprint of geodesic radius up to this value never crosses the boundary (where
-    the surface folds back within that radius it is conservative). Exact (point to
-    boundary segments) wherever the nearest samples along the boundary prove it, else the
-    distance to the nearest sample less half the sample spacing. ``inf`` everywhere when
-    the region has no boundary. A finite ``upto`` makes far points cheap (KD-tree queries
-    are slow when many samples are nearly equidistant, e.g. from a cylinder's rims), and
-    with the points' ``faces`` a bound per face (cached) settles most points at once.
-    """
-    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    b = _boundary(surface, mask)
-    if b is None:
-        return np.full(len(p), np.inf)
-    if faces is None or not np.isfinite(upto) or len(p) == 0:
-        return _clearance(b, p, upto)
-    faces = np.asarray(faces, dtype=np.int64)
-    bound = b.face_bound[faces]
-    new = np.unique(faces[np.isnan(bound)])
-    if len(new):
-        tri = surface.vertices[surface.faces[new]]
-        centre = tri.mean(axis=1)
-        reach = np.sqrt(((tri - centre[:, None]) ** 2).sum(axis=2)).max(axis=1)
-        cap = max(2.0 * upto, 0.05 * surface.scale)
-        b.face_bound[new] = _clearance(b, centre, cap) - reach
-        bound = b.face_bound[faces]
-    out = np.full(len(p), float(upto))
-    todo = np.flatnonzero(bound < upto)
-    out[todo] = _clearance(b, p[todo], upto)
-    return out
-
-
-def _clearance(b: _Boundary, p: np.ndarray, upto: float) -> np.ndarray:
-    """:func:`boundary_clearance` of points ``p (k, 3)`` from the boundary ``b``."""
-    half = 0.5 * b.spacing
-    d1, _ = b.tree.query(p, distance_upper_bound=upto + half)
-    out = np.minimum(np.maximum(d1 - half, 0.0), upto)
-    near = np.flatnonzero(d1 - half < upto)
-    if len(near) == 0:
-        return out
-    q = p[near]
-    k = min(_NEIGHBOURS, b.tree.n)
-    dist, idx = b.tree.query(q, k=k)
-    dist, idx = dist.reshape(len(q), k), idx.reshape(len(q), k)
-    seg = b.sample_segment[idx]  # (n, k)
-    a, d, l2 = b.start[seg], b.delta[seg], b.length2[seg]
-    w = q[:, None, :] - a
-    t = np.clip(np.einsum("nkc,nkc->nk", w, d) / np.maximum(l2, 1e-300), 0.0, 1.0)
-    r = w - t[..., None] * d
-    exact = np.sqrt(np.einsum("nkc,nkc->nk", r, r).min(axis=1))
-    # the nearest segment has a sample within spacing/2 of its nearest point: if that
-    # is closer than the k-th sample, the nearest segment was among those examined
-    proven = (dist[:, -1] > exact + half) | (k == b.tree.n)
-    out[near[proven]] = np.minimum(exact[proven], upto)
-    return out
-
-
 def revolution_axis(surface: Surface, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """The axis of revolution of the region, as ``(centre (3,), direction (3,))``, or None.
 
@@ -260,11 +121,11 @@ def revolution_axis(surface: Surface, mask: np.ndarray) -> tuple[np.ndarray, np.
     Faces whose normals are parallel to the axis (flat caps) carry no information and are
     ignored. Cached per (surface, mask).
     """
-    cache = _cache(surface)
-    key = ("axis", _digest(mask))
-    if key in cache:
-        return cache[key]
-    cache[key] = result = _fit_axis(surface, mask)
+    store = cache(surface)
+    key = ("axis", digest(mask))
+    if key in store:
+        return store[key]
+    store[key] = result = _fit_axis(surface, mask)
     return result
 
 
@@ -353,156 +214,6 @@ def _angle2(a: tuple[float, float] | np.ndarray) -> float:
     return math.atan2(a[1], a[0])
 
 
-_NO_LIMIT = 2**63 - 1
-#: A walk is first traced for its start's clearance from the boundary (at most this many
-#: steps), then for twice as many steps while it stays inside.
-_GUESS_STEPS = 32
-
-
-@dataclass(frozen=True)
-class _Samples:
-    """Samples of several walks, ordered by walk then step."""
-
-    points: np.ndarray  # (k, 3)
-    tangents: np.ndarray  # (k, 3) unit, along the walk
-    faces: np.ndarray  # (k,)
-    bary: np.ndarray  # (k, 3)
-    walk: np.ndarray  # (k,) index of the walk
-    step: np.ndarray  # (k,) 1, 2, ... along it
-
-
-def _polyline_samples(
-    polys: list[np.ndarray], spacing: float, counts: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Points at arc lengths ``spacing * (1..counts[w])`` along every polyline ``polys[w]``.
-
-    Returns
-    -------
-    points (k, 3), unit tangents (k, 3), walk (k,), step (k,)
-      Ordered by polyline then step; a polyline shorter than its count has fewer samples.
-    """
-    sizes = np.array([len(p) for p in polys], dtype=np.int64)
-    allp = np.concatenate(polys)
-    owner = np.repeat(np.arange(len(polys)), sizes)
-    seg = allp[1:] - allp[:-1]
-    ln = np.sqrt((seg * seg).sum(axis=1))
-    keep = (ln > 1e-12) & (owner[1:] == owner[:-1])
-    seg, ln, start, owner = seg[keep], ln[keep], allp[:-1][keep], owner[:-1][keep]
-    nseg = np.bincount(owner, minlength=len(polys))
-    first = np.cumsum(nseg) - nseg
-    cum = np.cumsum(ln) - ln  # arc length at each segment's start, over all polylines
-    total = np.bincount(owner, weights=ln, minlength=len(polys))
-    want = np.where(nseg > 0, counts, 0)
-    walk = np.repeat(np.arange(len(polys)), want)
-    step = np.arange(len(walk)) - np.repeat(np.cumsum(want) - want, want) + 1
-    t = spacing * step
-    ok = t <= total[walk] * (1 + 1e-9)
-    walk, step, t = walk[ok], step[ok], t[ok]
-    if len(t) == 0:
-        return np.zeros((0, 3)), np.zeros((0, 3)), walk, step
-    base = cum[first[walk]]
-    i = np.searchsorted(cum, base + t, side="right") - 1
-    i = np.clip(i, first[walk], first[walk] + nseg[walk] - 1)
-    frac = ((t - (cum[i] - base)) / ln[i])[:, None]
-    return start[i] + frac * seg[i], seg[i] / ln[i][:, None], walk, step
-
-
-def _walks(
-    surface: Surface,
-    faces: np.ndarray,
-    bary: np.ndarray,
-    directions: np.ndarray,
-    spacing: float,
-    limits: np.ndarray,
-    mask: np.ndarray,
-) -> _Samples:
-    """Samples every ``spacing`` along the geodesics leaving ``(faces[w], bary[w])`` in
-    ``directions[w]``, at most ``limits[w]`` of them, stopping before the first sample whose
-    face is outside ``mask``.
-
-    Each geodesic is traced in chunks: first for the steps its start's clearance from the
-    region boundary suggests (a couple more), then on from its last sample, with the
-    direction of the traced segment there, for twice as many steps each time, while it is
-    still inside.
-    """
-    limits = np.asarray(limits, dtype=np.int64)
-    unit = directions / np.linalg.norm(directions, axis=1, keepdims=True)
-    face = np.asarray(faces, dtype=np.int64).copy()
-    bary = np.array(bary, dtype=np.float64)
-    starts = surface.points(face, bary)
-    clear = boundary_clearance(surface, mask, starts, _GUESS_STEPS * spacing, face)
-    chunk = np.minimum(np.floor(clear / spacing) + 2, limits).astype(np.int64)
-    done_steps = np.zeros(len(face), dtype=np.int64)
-    trace = surface.tracer.bound_tracer.trace_geodesic_from_face
-    active = np.flatnonzero(limits > 0)
-    parts: list[tuple[np.ndarray, ...]] = []
-    while len(active):
-        n = chunk[active]
-        polys = [
-            np.asarray(
-                trace(int(face[w]), bary[w], unit[w] * (spacing * (chunk[w] + 0.5)), _NO_LIMIT)
-            )
-            for w in active
-        ]
-        pts, tan, local, step = _polyline_samples(polys, spacing, n)
-        pts, fcs, bar = surface.closest(pts)
-        out = ~mask[fcs]
-        first_out = np.full(len(active), _NO_LIMIT, dtype=np.int64)
-        np.minimum.at(first_out, local[out], step[out])
-        got = np.bincount(local, minlength=len(active))
-        take = step < first_out[local]
-        parts.append(
-            (
-                pts[take],
-                tan[take],
-                fcs[take],
-                bar[take],
-                active[local[take]],
-                done_steps[active[local[take]]] + step[take],
-            )
-        )
-        done_steps[active] += got
-        more = (first_out == _NO_LIMIT) & (got == n) & (done_steps[active] < limits[active])
-        # carry on from each walk's last sample
-        last = np.flatnonzero(np.r_[local[1:] != local[:-1], True]) if len(local) else local
-        cont = active[more]
-        sel = last[more[local[last]]] if len(last) else last
-        face[cont], bary[cont], unit[cont] = fcs[sel], bar[sel], tan[sel]
-        chunk[cont] = np.minimum(2 * chunk[cont], limits[cont] - done_steps[cont])
-        active = cont
-    if not parts:
-        z = np.zeros((0, 3))
-        e = np.zeros(0, dtype=np.int64)
-        return _Samples(z, z, e, z, e, e)
-    cat = [np.concatenate(c) for c in zip(*parts, strict=True)]
-    order = np.lexsort((cat[5], cat[4]))
-    return _Samples(*(c[order] for c in cat))
-
-
-def _both_ways(
-    surface: Surface,
-    faces: Any,
-    bary: np.ndarray,
-    directions: np.ndarray,
-    spacing: float,
-    forwards: int,
-    backwards: int,
-    mask: np.ndarray,
-) -> _Samples:
-    """:func:`_walks` from every start along ``directions`` (walk ``2k``, up to
-    ``forwards`` steps) and against them (walk ``2k + 1``, up to ``backwards``)."""
-    k = len(directions)
-    return _walks(
-        surface,
-        np.repeat(np.asarray(faces, dtype=np.int64), 2),
-        np.repeat(bary, 2, axis=0),
-        np.stack([directions, -directions], axis=1).reshape(2 * k, 3),
-        spacing,
-        np.tile([forwards, backwards], k),
-        mask,
-    )
-
-
 # ---------------------------------------------------------------------- the pattern
 def _pair(value: Any, name: str) -> tuple[float, float]:
     try:
@@ -512,6 +223,20 @@ def _pair(value: Any, name: str) -> tuple[float, float]:
     if not (math.isfinite(a) and math.isfinite(b)) or math.hypot(a, b) <= 0:
         raise PatternError(f"{name} must be a finite, non-zero step in mm, got {value!r}")
     return a, b
+
+
+def _whole(value: Any, name: str) -> int:
+    """``value`` as a positive whole number, or :class:`PatternError` naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise PatternError(f"{name} must be a positive whole number, got {value!r}")
+    return int(value)
+
+
+def _refuse(count: int, cap: int, more: bool = False) -> None:
+    """Raise the element limit's :class:`PatternError` if ``count`` elements exceed ``cap``
+    (``more``: at least that many, the work stopped there)."""
+    what = f"this pattern would make {'more than ' if more else ''}{count:,} elements"
+    Limits(max_elements=cap).check("max_elements", count, PatternError, what)
 
 
 def _count(value: Any, name: str) -> int | None:
@@ -734,24 +459,57 @@ class Pattern:
         return f"{head}{around}, {sp}{prog}"
 
     # ------------------------------------------------------------------ generation
-    def generate(self, surface: Surface, mask: np.ndarray | None = None) -> list[Spec]:
+    def generate(
+        self, surface: Surface, mask: np.ndarray | None = None, max_count: int | None = None
+    ) -> list[Spec]:
         """The placements of this pattern inside the region ``mask`` ((m,) bool, per face).
+
+        Parameters
+        ----------
+        surface : Surface
+        mask : (m,) bool, optional
+          The region, per face; default the whole surface.
+        max_count : int, optional
+          Most elements the pattern may make; default ``tw.limits.max_elements``.
 
         Returns
         -------
         list of Spec
           Ordered by distance (in steps) from the anchor; the anchor first if kept.
+
+        Raises
+        ------
+        PatternError
+          When the pattern would make more than ``max_count`` elements (refused before
+          the work where the region's area already tells, else as soon as it is seen).
         """
         m = _as_mask(surface, mask)
+        cap = limits.max_elements if max_count is None else _whole(max_count, "max_count")
+        self._precheck(surface, m, cap)
+        raw: tuple[Any, ...] | None = None
         if self.kind == "curve":
-            raw = self._curve(surface, m)
+            raw = self._curve(surface, m, cap)
         else:
-            raw = None
             if self.loop:
-                raw = self._loop(surface, m)
+                raw = self._loop(surface, m, cap)
             if raw is None:
-                raw = self._lattice(surface, m)
-        return self._filter(surface, m, *raw)
+                raw = self._grown(surface, m, cap)
+        specs = self._filter(surface, m, *raw)
+        _refuse(len(specs), cap)
+        return specs
+
+    def _precheck(self, surface: Surface, mask: np.ndarray, cap: int) -> None:
+        """Refuse at once a grid whose lattice cells alone would far exceed ``cap``
+        elements in the region's area."""
+        if self.kind == "grid" and self.step_v is not None:
+            u, v = np.array(self.step_u), np.array(self.step_v)
+            cell = abs(float(u[0] * v[1] - u[1] * v[0]))
+            area = float(surface.face_areas[mask].sum())
+            estimate = area / cell
+            if self.count_u is not None and self.count_v is not None:
+                estimate = min(estimate, self.count_u * self.count_v)
+            if estimate > _PRECHECK * cap:
+                _refuse(int(estimate), cap)
 
     def _base(self, surface: Surface) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Anchor frame at rotation 0, and the anchor element's x axis: x0, y0, n0, ex."""
@@ -766,49 +524,41 @@ class Pattern:
         return 0, count - 1
 
     def _max_steps(self, surface: Surface, spacing: float) -> int:
-        return int(min(2.0 * surface.scale / spacing, MAX_ELEMENTS)) + 1
+        return int(min(2.0 * surface.scale / spacing, MAX_STEPS)) + 1
 
-    def _lattice(self, surface: Surface, mask: np.ndarray) -> tuple[Any, ...]:
-        """Geodesic walking: spine along u, then columns along the transported v."""
+    def _grown(self, surface: Surface, mask: np.ndarray, cap: int) -> tuple[Any, ...]:
+        """A lattice grown from the anchor with seams (:func:`~tabby_widget.lattice.grow`)."""
         x0, y0, _n0, _ex = self._base(surface)
         su = np.array(self.step_u)
-        u3 = su[0] * x0 + su[1] * y0
         s_u = float(np.linalg.norm(su))
+        u3 = (su[0] * x0 + su[1] * y0) / s_u
         alpha = math.radians(self.rotation) - _angle2(su)  # element x relative to u
-        bary0 = np.asarray(self.at.bary)
         back, fwd = self._limits(self.count_u, self._max_steps(surface, s_u))
-        p0 = surface.point(self.at)
-        w = _both_ways(surface, [self.at.face], bary0[None], u3[None], s_u, fwd, back, mask)
-        sign = 1 - 2 * w.walk  # the walk is 0 forwards, 1 backwards
-        sp_p = np.concatenate([p0[None], w.points])
-        sp_t = np.concatenate([u3[None] / s_u, sign[:, None] * w.tangents])
-        sp_f = np.concatenate([[self.at.face], w.faces]).astype(np.int64)
-        sp_b = np.concatenate([bary0[None], w.bary])
-        sp_i = np.concatenate([[0], sign * w.step]).astype(np.int64)
-        sp_n = surface.face_normals[sp_f]
-        x_el = _turn(sp_t, sp_n, alpha)
-        ij = np.stack([sp_i, np.zeros_like(sp_i)], axis=1)
-        if self.kind == "row" or self.step_v is None:
-            return sp_p, sp_f, sp_b, x_el, ij, True
-        sv = np.array(self.step_v)
-        s_v = float(np.linalg.norm(sv))
-        phi = _angle2(sv) - _angle2(su)
-        vdir = _turn(sp_t, sp_n, phi)
-        vback, vfwd = self._limits(self.count_v, self._max_steps(surface, s_v))
-        c = _both_ways(surface, sp_f, sp_b, vdir, s_v, vfwd, vback, mask)
-        sign = 1 - 2 * (c.walk % 2)
-        x_c = _turn(sign[:, None] * c.tangents, surface.face_normals[c.faces], alpha - phi)
-        ij_c = np.stack([sp_i[c.walk // 2], sign * c.step], axis=1)
-        return (
-            np.concatenate([sp_p, c.points]),
-            np.concatenate([sp_f, c.faces]),
-            np.concatenate([sp_b, c.bary]),
-            np.concatenate([x_el, x_c]),
-            np.concatenate([ij, ij_c]),
-            True,
+        phi: float | None = None
+        s_v, vback, vfwd = s_u, 0, 0
+        if self.kind == "grid" and self.step_v is not None:
+            sv = np.array(self.step_v)
+            s_v = float(np.linalg.norm(sv))
+            phi = _angle2(sv) - _angle2(su)
+            vback, vfwd = self._limits(self.count_v, self._max_steps(surface, s_v))
+        g = grow(
+            surface,
+            mask,
+            self.at.face,
+            np.asarray(self.at.bary),
+            u3,
+            s_u,
+            phi,
+            s_v,
+            SEAM * self._lattice_min(),
+            (-back, fwd, -vback, vfwd),
+            int(_PRECHECK * cap) + 64,
+            lambda n: _refuse(n, cap, more=True),
         )
+        x_el = _turn(g.u, surface.face_normals[g.faces], alpha)
+        return g.points, g.faces, g.bary, x_el, g.ij
 
-    def _loop(self, surface: Surface, mask: np.ndarray) -> tuple[Any, ...] | None:
+    def _loop(self, surface: Surface, mask: np.ndarray, cap: int) -> tuple[Any, ...] | None:
         """Rows along parallels of a surface of revolution, columns along meridians."""
         axis = revolution_axis(surface, mask)
         if axis is None:
@@ -856,7 +606,7 @@ class Pattern:
             back, fwd = self._limits(self.count_v, self._max_steps(surface, abs(vm)))
             bary0 = np.asarray(self.at.bary)
             d = m_dir * math.copysign(1.0, vm)
-            w = _both_ways(surface, [self.at.face], bary0[None], d[None], abs(vm), fwd, back, mask)
+            w = both_ways(surface, [self.at.face], bary0[None], d[None], abs(vm), fwd, back, mask)
             for way in (0, 1):
                 sel = w.walk == way
                 sgn = 1 - 2 * way
@@ -895,6 +645,8 @@ class Pattern:
         if len(R) == 0:
             return None
         count = nj if self.count_u is None else np.minimum(self.count_u, nj)
+        if count.sum() > _PRECHECK * cap:
+            _refuse(int(count.sum()), cap)
         whole = (rj == 0) if self.count_u is None else (self.count_u >= nj)
         closed = bool(whole.any())
         row = np.repeat(np.arange(len(R)), count)
@@ -906,13 +658,13 @@ class Pattern:
         x_dir = _rotate_about(rx[row], a, theta)
         # progressions count steps along the row, both ways from the anchor
         kk = np.where(k > nj[row] // 2, k - nj[row], k)
-        return pts, faces, bary, x_dir, np.stack([kk, rj[row]], axis=1), False
+        return pts, faces, bary, x_dir, np.stack([kk, rj[row]], axis=1)
 
-    def _curve(self, surface: Surface, mask: np.ndarray) -> tuple[Any, ...]:
+    def _curve(self, surface: Surface, mask: np.ndarray, cap: int) -> tuple[Any, ...]:
         """Elements every ``spacing`` (arc length) along a smooth curve through the points."""
         ctrl = np.array([surface.point(p) for p in self.points])
         s = float(self.spacing)  # type: ignore[arg-type]
-        closed = len(ctrl) > 2 and np.linalg.norm(ctrl[0] - ctrl[-1]) < 0.5 * s
+        closed = bool(len(ctrl) > 2 and np.linalg.norm(ctrl[0] - ctrl[-1]) < 0.5 * s)
         if closed:
             ctrl = ctrl[:-1]
         dense = _catmull_rom(ctrl, closed, s / 8.0)
@@ -924,6 +676,8 @@ class Pattern:
         p_at = surface.point(self.at)
         i0 = int(np.argmin(np.linalg.norm(dense - p_at, axis=1)))
         t0 = float(cum[i0])
+        if total / s > _PRECHECK * cap:
+            _refuse(math.ceil(total / s), cap)
         if closed:
             n = max(round(total / s), 1)
             s = total / n
@@ -949,7 +703,7 @@ class Pattern:
         alpha = math.atan2(float(np.cross(ta, ex) @ n0), float(ta @ ex))
         x = _turn(tangent[j], nrm, alpha)
         self._extra["closed"] = bool(closed)
-        return pts, faces, bary, x, np.stack([k, 0 * k], axis=1), False
+        return pts, faces, bary, x, np.stack([k, 0 * k], axis=1)
 
     def _filter(
         self,
@@ -960,7 +714,6 @@ class Pattern:
         bary: np.ndarray,
         x_dir: np.ndarray,
         ij: np.ndarray,
-        check_regular: bool,
     ) -> list[Spec]:
         """Apply the fill policy; record counts for :meth:`label`."""
         faces = np.asarray(faces, dtype=np.int64)
@@ -974,12 +727,10 @@ class Pattern:
             reach = float(radius.max(initial=0.0))
             clear = boundary_clearance(surface, mask, pts[keep], reach, faces[keep])
             keep[keep] &= clear >= radius[keep]
-        if check_regular and self.kind == "grid" and keep.any():
-            keep &= self._regular(pts, ij, keep)
         # priority: steps from the anchor
         order = np.lexsort((np.abs(ij[:, 1]), np.abs(ij[:, 0]) + np.abs(ij[:, 1])))
         order = order[keep[order]]
-        kept = _no_overlap(pts[order], radius[order], self.min_gap, self._overlap_limit())
+        kept = no_overlap(pts[order], radius[order], self.min_gap, self._overlap_limit())
         sel = order[kept]
         sel = sel[np.lexsort((np.abs(ij[sel, 1]), np.abs(ij[sel, 0]) + np.abs(ij[sel, 1])))]
         self._extra["count"] = len(sel)
@@ -994,37 +745,6 @@ class Pattern:
         s = self._lattice_min()
         need = 2 * self.element.radius * self.scale + self.min_gap
         return None if s >= need * (1 - 1e-6) else 0.5 * s
-
-    def _regular(self, pts: np.ndarray, ij: np.ndarray, keep: np.ndarray) -> np.ndarray:
-        """(k,) bool: False where a row neighbour's spacing deviates > REGULARITY.
-
-        Of the two elements of such a pair, the one farther from the anchor (in ``|j|``,
-        then ``|i|``) goes. Lattice indices are unique.
-        """
-        s_u = self.spacings[0]
-        ok = np.ones(len(pts), dtype=bool)
-        ij = np.asarray(ij, dtype=np.int64)
-        lo = ij.min(axis=0)
-        width = int(ij[:, 1].max() - lo[1]) + 1
-        key = (ij[:, 0] - lo[0]) * width + (ij[:, 1] - lo[1])
-        order = np.argsort(key, kind="stable")
-        sorted_key = key[order]
-        nxt = key + width  # the index (i + 1, j)
-        pos = np.minimum(np.searchsorted(sorted_key, nxt), len(key) - 1)
-        found = sorted_key[pos] == nxt
-        n = np.flatnonzero(keep & found)
-        m = order[pos[n]]
-        live = keep[m]
-        n, m = n[live], m[live]
-        gap = np.linalg.norm(pts[n] - pts[m], axis=1)
-        bad = np.abs(gap - s_u) / s_u > REGULARITY
-        n, m = n[bad], m[bad]
-        aj, ai = np.abs(ij[n, 1]), np.abs(ij[n, 0])
-        bj, bi = np.abs(ij[m, 1]), np.abs(ij[m, 0])
-        far = (bj > aj) | ((bj == aj) & (bi > ai))
-        ok[m[far]] = False
-        ok[n[~far]] = False
-        return ok
 
 
 def _specs(faces: np.ndarray, bary: np.ndarray, rots: np.ndarray, scales: np.ndarray) -> list[Spec]:
@@ -1057,33 +777,6 @@ def _specs(faces: np.ndarray, bary: np.ndarray, rots: np.ndarray, scales: np.nda
         fields["at"], fields["rotation"], fields["scale"] = sp, r, k
         out.append(spec)
     return out
-
-
-def _no_overlap(pts: np.ndarray, radius: np.ndarray, gap: float, dup: float | None) -> np.ndarray:
-    """Greedy (in the given order) selection of points whose footprints stay apart.
-
-    Two elements conflict when their centres are closer than ``r_a + r_b + gap``, or, if
-    ``dup`` is given (the demonstration overlaps), closer than ``dup``.
-    """
-    n = len(pts)
-    if n < 2:
-        return np.ones(n, dtype=bool)
-    tree = cKDTree(pts)
-    reach = dup if dup is not None else 2 * float(radius.max()) + gap
-    pairs = tree.query_pairs(reach * (1 - 1e-9), output_type="ndarray")
-    if len(pairs) == 0:
-        return np.ones(n, dtype=bool)
-    if dup is None:
-        d = np.linalg.norm(pts[pairs[:, 0]] - pts[pairs[:, 1]], axis=1)
-        lim = (radius[pairs[:, 0]] + radius[pairs[:, 1]] + gap) * (1 - 1e-6)
-        pairs = pairs[d < lim]
-    keep = np.ones(n, dtype=bool)
-    pairs = np.sort(pairs, axis=1)
-    pairs = pairs[np.argsort(pairs[:, 0], kind="stable")]
-    for a, b in pairs:
-        if keep[a]:
-            keep[b] = False
-    return keep
 
 
 def _catmull_rom(ctrl: np.ndarray, closed: bool, step: float) -> np.ndarray:
