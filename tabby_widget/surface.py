@@ -71,7 +71,7 @@ class SurfacePoint:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> SurfacePoint:
-        return cls(d["face"], tuple(d["bary"]))  # type: ignore[arg-type]
+        return cls(d["face"], tuple(d["bary"]))
 
 
 class Surface:

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 from . import log as oplog
 from .elements import Element
 from .errors import LogError, TabbyError
+from .ops import Changes
 
 if TYPE_CHECKING:
     from .design import Design
@@ -164,7 +165,7 @@ def _variant_records(design: Design, change: dict[str, Any]) -> list[dict[str, A
     return records
 
 
-def variant_documents(design: Design, **axes: Any) -> tuple[list[dict[str, Any]], list[str]]:
+def variant_documents(design: Design, **axes: Any) -> tuple[list[dict[str, Any]], list[str | None]]:
     """Every combination of the axes, as a change and the saved document that builds it.
 
     Parameters
@@ -178,19 +179,26 @@ def variant_documents(design: Design, **axes: Any) -> tuple[list[dict[str, Any]]
     -------
     changes : list of dict
         For each variant, the axis values it uses.
-    documents : list of str
-        For each variant, the JSON of its design document (the design's log plus the change).
+    documents : list of str or None
+        For each variant, the JSON of its design document (the design's log plus the
+        change), or None where the change itself is refused.
     """
     values = _axis_values(axes)
     if any(k in PATTERN_AXES for k in values) and not design.patterns:
         names = ", ".join(k for k in values if k in PATTERN_AXES)
         raise TabbyError(f"sweeping {names} needs an accepted pattern; accept a suggestion first")
     base = oplog.document(design.surface, design.log)
-    changes, documents = [], []
+    changes: list[dict[str, Any]] = []
+    documents: list[str | None] = []
     for combo in itertools.product(*values.values()):
         change = dict(zip(values, combo, strict=True))
-        doc = dict(base, log=[*base["log"], *_variant_records(design, change)])
         changes.append(change)
+        try:
+            records = _variant_records(design, change)
+        except TabbyError:  # refused as a record: that variant's row says why (_problem)
+            documents.append(None)
+            continue
+        doc = dict(base, log=[*base["log"], *records])
         documents.append(json.dumps(doc, sort_keys=True))
     return changes, documents
 
@@ -199,13 +207,12 @@ def _problem(design: Design, change: dict[str, Any]) -> str | None:
     """Why a variant's change is refused before building (None if it is well formed)."""
     from .build import Texture
 
-    records = _variant_records(design, change)
     try:
-        for rec in records:
+        for rec in _variant_records(design, change):
             if rec["op"] == "texture":
                 Texture.make(**{k: v for k, v in rec.items() if k not in ("v", "op")})
             else:
-                changes = oplog.decode_changes(rec["changes"])
+                changes = Changes().decode(rec["changes"])
                 design.patterns[rec["index"]].pattern.update(**changes)
     except TabbyError as exc:
         return str(exc)

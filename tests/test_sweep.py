@@ -57,7 +57,7 @@ def test_kind_by_height_gives_four_rows(design: tw.Design, tmp_path: Path) -> No
     assert low["volume"] > 24.0 * 16.0 * 3.0  # the plate plus its bumps
     for row in table[2:]:  # a failed variant is a row with the designer's message
         assert row["file"] is None and row["volume"] is None
-        assert "height does not apply to a 'deboss' texture" in row["error"]
+        assert "height' does not apply to a 'deboss' texture" in row["error"]
     assert design.log == log_before  # the design itself is unchanged
     assert "bump" in repr(table) and "<table>" in table._repr_html_()
 
