@@ -41,6 +41,7 @@ from shapely import affinity
 
 from ._checks import number
 from .errors import MeshError
+from .provenance import register_sample
 
 __all__ = [
     "animal",
@@ -696,6 +697,7 @@ def _mesh(
         "sample": name,
         "params": {k: float(v) for k, v in params.items()},
     }
+    register_sample(mesh, name, params)  # what Surface trusts (metadata can be forged)
     return mesh
 
 
