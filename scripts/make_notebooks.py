@@ -388,13 +388,14 @@ for name, (design, solid, label, _) in results.items():
     assert solid.is_watertight and solid.is_volume, name
 """),
     md("""
-The results, each seen from the direction the first element faces (its surface normal):
+The results, each seen from about the direction the first element faces (its surface
+normal), turned 35° to one side so the bumps stand out:
 """),
     code("""
 for name, (design, solid, _, _) in results.items():
     n = design.placements[0].normal
-    elevation = float(np.clip(np.degrees(np.arcsin(n[2])), 20.0, 60.0))
-    azimuth = float(np.degrees(np.arctan2(n[1], n[0])))
+    elevation = float(np.clip(np.degrees(np.arcsin(n[2])), 20.0, 55.0))
+    azimuth = float(np.degrees(np.arctan2(n[1], n[0]))) - 35.0
     print(name)
     show(solid, view=(elevation, azimuth), size=(480, 300))
 """),
