@@ -160,7 +160,7 @@ class Design:
         self._listeners: list[Listener] = []
         self._patches: dict[tuple[Any, ...], Patch] = {}
         self._built: tuple[tuple[Any, ...], trimesh.Trimesh] | None = None
-        self._suggested: tuple[tuple[Any, ...], list[suggest.Suggestion]] | None = None
+        self._suggested: tuple[tuple[Any, ...], list[suggest.Suggestion], list[str]] | None = None
 
     def __repr__(self) -> str:
         return (
@@ -815,11 +815,14 @@ class Design:
         key = (tuple(demos), s.region, s.rejected)
         cached = self._suggested
         if cached is None or cached[0] != key:
+            refused: list[str] = []
             try:
-                found = suggest.infer(self.surface, demos, s.region.mask, s.rejected)
+                found = suggest.infer(
+                    self.surface, demos, s.region.mask, s.rejected, refused=refused
+                )
             except TabbyError:  # a demonstration that suggests nothing is not an error
                 found = []
-            self._suggested = (key, found)
+            self._suggested = (key, found, refused)
             cached = self._suggested
         return list(cached[1])
 
@@ -913,6 +916,9 @@ class Design:
         """
         found = self.suggestions
         if not found:
+            refused = self._suggested[2] if self._suggested is not None else []
+            if refused:  # candidates were made and refused: say why, not "demonstrate"
+                raise PlacementError(f"there is no suggestion to accept: {refused[0]}")
             raise TabbyError(
                 "there is no suggestion to accept: place an element and paste a copy or two"
             )

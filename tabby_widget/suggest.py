@@ -161,6 +161,7 @@ def infer(
     rejected: frozenset[str] = frozenset(),
     *,
     fill: bool = True,
+    refused: list[str] | None = None,
 ) -> list[Suggestion]:
     """Ranked suggestions completing the demonstrations ``demos`` inside the region.
 
@@ -175,6 +176,9 @@ def infer(
       :attr:`Suggestion.key` s not to offer again.
     fill : bool
       Generate the specs (and counts in labels); False for inference alone.
+    refused : list of str, optional
+      Filled with the reasons candidates were dropped while generating them (e.g. a
+      pattern over ``tw.limits.max_elements``), so a caller can say why nothing is offered.
 
     Returns
     -------
@@ -199,7 +203,11 @@ def infer(
         seen.add(key)
         try:
             specs = tuple(pat.generate(surface, m)) if fill else ()
-        except (TabbyError, ValueError, IndexError):
+        except TabbyError as exc:
+            if refused is not None:
+                refused.append(f"{pat.label()}: {exc}")
+            continue
+        except (ValueError, IndexError):
             continue
         if fill:
             specs = _with_demos(surface, specs, demos, pat)
