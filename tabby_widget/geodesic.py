@@ -124,7 +124,19 @@ def _cap(
     ccw = (t[:, 1, 0] - t[:, 0, 0]) * (t[:, 2, 1] - t[:, 0, 1]) - (t[:, 1, 1] - t[:, 0, 1]) * (
         t[:, 2, 0] - t[:, 0, 0]
     ) > 0
-    return np.where(ccw[:, None], tri, tri[:, ::-1])
+    tri = np.where(ccw[:, None], tri, tri[:, ::-1])
+    # The cap must close the very outline the walls are built on; a sliver dropped by the
+    # centroid test (or a flat triangle) would leave the prism open: use the fine mesh then.
+    if not _same_edges(boundary_edges(tri), boundary):
+        return fine
+    return tri
+
+
+def _same_edges(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two ``(k, 2)`` directed edge lists hold the same edges."""
+    if len(a) != len(b):
+        return False
+    return bool(np.array_equal(np.unique(a, axis=0), np.unique(b, axis=0)))
 
 
 def map_patch(

@@ -1,0 +1,46 @@
+"""Robustness of the build: every solid it returns is closed, every failure a BuildError.
+
+Regression tests for footprints that broke the prisms (a floor cap that did not close
+the outline), native crashes in Triangle, and degenerate designs (issue 9 items 2 and 5).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from shapely import affinity
+
+import tabby_widget as tw
+from tabby_widget.geodesic import plane_mesh
+from tabby_widget.triangulate import boundary_edges
+
+
+def merged_stars(seed: int) -> shapely.Geometry:
+    """A few overlapping stars united and gap-closed, as ``build.footprints`` does."""
+    rng = np.random.default_rng(seed)
+    star = tw.Element.star(
+        points=int(rng.integers(3, 9)), outer=1.0, inner=float(rng.uniform(0.15, 0.6))
+    ).geometry
+    parts = [
+        affinity.translate(
+            affinity.rotate(star, float(rng.uniform(0, 360)), origin=(0, 0)), *rng.normal(0, 0.8, 2)
+        )
+        for _ in range(int(rng.integers(2, 5)))
+    ]
+    united = shapely.unary_union(parts).buffer(0.15, join_style="mitre")
+    return shapely.make_valid(united.buffer(-0.15, join_style="mitre"))
+
+
+def _edge_set(edges: np.ndarray) -> set[tuple[int, int]]:
+    return {(int(a), int(b)) for a, b in edges}
+
+
+def test_the_floor_cap_closes_the_same_outline_as_the_top() -> None:
+    # seed 1 is a union whose boundary-only cap lost slivers (manifold3d: "Not manifold")
+    for seed in range(12):
+        geom = merged_stars(seed)
+        if geom.geom_type not in ("Polygon", "MultiPolygon"):
+            continue
+        _, _, boundary, cap = plane_mesh(geom)
+        assert _edge_set(boundary_edges(cap)) == _edge_set(boundary), seed
+        assert len(boundary_edges(cap)) == len(boundary)
