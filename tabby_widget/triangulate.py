@@ -8,6 +8,11 @@ degrees, whose boundary is made of the polygon's own ring vertices (plus, when
 
 The output is deterministic: the same geometry and ``max_edge`` give the same arrays,
 byte for byte.
+
+Everything handed to Triangle is checked first (finite, valid, no feature finer than
+:data:`MIN_FEATURE` of the extent): near-coincident vertices or a vertex almost on another
+ring's edge make its quality refinement run out of double precision and crash the whole
+interpreter (issue 9, item 2), so such geometry is snap-rounded to a fine grid first.
 """
 
 from __future__ import annotations
@@ -30,6 +35,9 @@ __all__ = ["boundary_edges", "triangulate"]
 MIN_ANGLE = 30.0
 #: Refinement passes used to bring every edge under ``max_edge``.
 _REFINE_PASSES = 8
+#: Smallest feature (ring edge, gap between a vertex and another edge) Triangle is given,
+#: as a fraction of the geometry's larger extent; finer ones are snapped away first.
+MIN_FEATURE = 2.0**-20
 
 
 def triangulate(
@@ -53,7 +61,9 @@ def triangulate(
     -------
     uv : (n, 2) float64
         Vertex positions. Boundary vertices are the ring vertices of ``geom`` (exact
-        coordinates), plus the points splitting long segments when ``max_edge`` is set.
+        coordinates), plus the points splitting long segments when ``max_edge`` is set;
+        a geometry with features finer than :data:`MIN_FEATURE` of its extent is first
+        snap-rounded to a grid of that size (and its vertices are the snapped ones).
     faces : (m, 3) int64
         Triangles as indices into ``uv``, counter-clockwise (positive signed area).
 
@@ -71,6 +81,7 @@ def triangulate(
         raise ElementError(
             f"the element geometry is not a valid polygon ({shapely.is_valid_reason(region)})"
         )
+    region, polygons = _separated(region, polygons)
 
     vertices, segments = _pslg(polygons, max_edge)
     data: dict[str, np.ndarray] = {"vertices": vertices, "segments": segments}
@@ -137,6 +148,31 @@ def _polygons(geom: BaseGeometry) -> list[Polygon]:
     if not np.all(np.isfinite(coords)):
         raise ElementError("the element geometry has non-finite coordinates")
     return parts
+
+
+def _separated(region: BaseGeometry, polygons: list[Polygon]) -> tuple[BaseGeometry, list[Polygon]]:
+    """``region`` with no feature finer than :data:`MIN_FEATURE` of its extent.
+
+    GEOS snap rounding (``set_precision``) puts every vertex on the grid and reroutes any
+    edge passing within half a cell of another vertex through it, so the result keeps
+    vertices a cell apart and edges half a cell away from other vertices.
+    """
+    x0, y0, x1, y1 = region.bounds
+    grid = max(x1 - x0, y1 - y0) * MIN_FEATURE
+    if shapely.minimum_clearance(region) >= grid:
+        return region, polygons
+    snapped = shapely.set_precision(region, grid)
+    parts = [p for p in getattr(snapped, "geoms", [snapped]) if isinstance(p, Polygon)]
+    parts = [orient(p, 1.0) for p in parts if p.area > 0]
+    if not parts:
+        raise ElementError("the element geometry has no area: there is nothing to triangulate")
+    out = MultiPolygon(parts) if len(parts) > 1 else parts[0]
+    if not out.is_valid or shapely.minimum_clearance(out) < 0.25 * grid:
+        raise ElementError(
+            f"the element geometry has details finer than {grid:.2g} mm that cannot be "
+            "meshed safely; simplify the shape"
+        )
+    return out, parts
 
 
 def _pslg(polygons: list[Polygon], max_edge: float | None) -> tuple[np.ndarray, np.ndarray]:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 import shapely
@@ -10,7 +13,7 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
 
 from tabby_widget.errors import ElementError
-from tabby_widget.triangulate import boundary_edges, triangulate
+from tabby_widget.triangulate import MIN_FEATURE, boundary_edges, triangulate
 
 
 def signed_areas(uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -190,3 +193,40 @@ def test_random_polygons(geom: Polygon, max_edge: float | None) -> None:
     check_mesh(geom, uv, faces)
     if max_edge is not None:
         assert longest_edges(uv, faces).max() <= 1.5 * max_edge
+
+
+# A merged footprint of issue 9's lampshade design: a rectangle whose first corner comes
+# back one float step away (a ring edge of 1e-16). Triangle's refinement crashed on it.
+NEAR_DUPLICATE = [
+    (3.5172083455628433, -0.3775431014251113),
+    (3.4639618710546562, 0.6731176041347972),
+    (6.460116728829646, 0.8249598519821452),
+    (6.53603785275332, -0.6731175769053493),
+    (3.5398829949783304, -0.8249598247526974),
+    (3.5172083455628433, -0.3775431014251112),
+]
+
+
+def test_near_duplicate_vertices_do_not_crash_triangle() -> None:
+    # in a subprocess: before the fix this killed the interpreter (SIGSEGV)
+    code = (
+        "from shapely.geometry import Polygon\n"
+        "from tabby_widget.triangulate import triangulate\n"
+        f"uv, faces = triangulate(Polygon({NEAR_DUPLICATE!r}), 1.0, 20.0)\n"
+        "print(len(uv), len(faces))\n"
+    )
+    res = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False
+    )
+    assert res.returncode == 0, res.stderr
+    uv, faces = triangulate(Polygon(NEAR_DUPLICATE), 1.0, 20.0)
+    assert signed_areas(uv, faces).sum() == pytest.approx(Polygon(NEAR_DUPLICATE).area, rel=1e-6)
+    edges = boundary_edges(faces)
+    shortest = np.linalg.norm(uv[edges[:, 0]] - uv[edges[:, 1]], axis=1).min()
+    assert shortest > MIN_FEATURE * 3.0  # the 1e-16 edge is gone; the others are > 0.4
+
+
+def test_geometry_without_fine_features_is_kept_bit_for_bit() -> None:
+    ring = NEAR_DUPLICATE[:-1]
+    uv, _ = triangulate(Polygon(ring), 1.0, 20.0)
+    assert set(ring) <= {tuple(p) for p in uv}
