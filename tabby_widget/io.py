@@ -1,29 +1,25 @@
 """Reading, repairing and writing meshes.
 
 ``read_mesh`` turns a file into one trimesh (scenes are flattened with their transforms),
-``prepare`` makes it a closed, consistently wound volume or explains why it cannot, and
-``write_solid`` writes STL / 3MF / OBJ atomically and reads the file back to check it is
-still watertight before reporting success.
+``prepare`` makes it a closed, consistently wound volume or explains why it cannot.
+Writing (``write_solid``, ``encode``, ``decode``) lives in :mod:`tabby_widget.export` and
+is re-exported here.
 """
 
 from __future__ import annotations
 
-import io as _io
 import os
-import tempfile
-import zipfile
 from pathlib import Path
 
 import manifold3d as m3d
 import numpy as np
 import trimesh
 
-from .errors import ExportError, MeshError
+from .errors import MeshError
+from .export import EXPORT_SUFFIXES, decode, encode, solid_problem, write_solid
 
 #: File types :func:`read_mesh` accepts, by suffix.
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf")
-#: File types :func:`write_solid` writes, by suffix.
-EXPORT_SUFFIXES = (".stl", ".3mf", ".obj")
 
 #: Bodies whose volume is below this fraction of the largest one are slivers to drop.
 SLIVER_FRACTION = 1e-4
@@ -194,105 +190,15 @@ def from_manifold(solid: m3d.Manifold) -> trimesh.Trimesh:
     return trimesh.Trimesh(v, f, process=False)
 
 
-# ---------------------------------------------------------------------- writing
-def encode(mesh: trimesh.Trimesh, suffix: str) -> bytes:
-    """Deterministic file bytes of a mesh for ``suffix`` (.stl, .3mf, .obj)."""
-    suffix = suffix.lower()
-    if suffix == ".stl":
-        return trimesh.exchange.stl.export_stl(mesh)
-    if suffix == ".obj":
-        text = trimesh.exchange.obj.export_obj(
-            mesh, include_normals=False, include_texture=False, include_color=False, digits=9
-        )
-        return text.encode()
-    if suffix == ".3mf":
-        return _encode_3mf(mesh)
-    raise ExportError(f"cannot export {suffix!r}; use one of {', '.join(EXPORT_SUFFIXES)}")
-
-
-def _encode_3mf(mesh: trimesh.Trimesh) -> bytes:
-    """A minimal 3MF package with fixed timestamps, so equal meshes give equal bytes."""
-    v = np.asarray(mesh.vertices, dtype=np.float64)
-    f = np.asarray(mesh.faces, dtype=np.int64)
-    verts = "".join(f'<vertex x="{x:.9g}" y="{y:.9g}" z="{z:.9g}"/>' for x, y, z in v.tolist())
-    tris = "".join(f'<triangle v1="{a}" v2="{b}" v3="{c}"/>' for a, b, c in f.tolist())
-    model = (
-        '<?xml version="1.0" encoding="UTF-8"?>\n'
-        '<model unit="millimeter" xml:lang="en-US" '
-        'xmlns="http://schemas.microsoft.com/3dmanufacturing/core/2015/02">'
-        '<metadata name="Application">tabby_widget</metadata>'
-        f'<resources><object id="1" type="model"><mesh><vertices>{verts}</vertices>'
-        f"<triangles>{tris}</triangles></mesh></object></resources>"
-        '<build><item objectid="1"/></build></model>'
-    )
-    content_types = (
-        '<?xml version="1.0" encoding="UTF-8"?>\n'
-        '<Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types">'
-        '<Default Extension="rels" ContentType="application/vnd.openxmlformats-package.relationships+xml"/>'
-        '<Default Extension="model" ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/>'
-        "</Types>"
-    )
-    rels = (
-        '<?xml version="1.0" encoding="UTF-8"?>\n'
-        '<Relationships xmlns="http://schemas.openxmlformats.org/package/2006/relationships">'
-        '<Relationship Target="/3D/3dmodel.model" Id="rel0" '
-        'Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/>'
-        "</Relationships>"
-    )
-    buf = _io.BytesIO()
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
-        for arcname, data in (
-            ("[Content_Types].xml", content_types),
-            ("_rels/.rels", rels),
-            ("3D/3dmodel.model", model),
-        ):
-            info = zipfile.ZipInfo(arcname, date_time=(1980, 1, 1, 0, 0, 0))
-            info.compress_type = zipfile.ZIP_DEFLATED
-            z.writestr(info, data)
-    return buf.getvalue()
-
-
-def decode(data: bytes, suffix: str) -> trimesh.Trimesh:
-    """Read file bytes back into a mesh, merging vertices as a slicer would."""
-    loaded = trimesh.load(
-        _io.BytesIO(data), file_type=suffix.lower().lstrip("."), force="mesh", process=False
-    )
-    mesh = trimesh.Trimesh(loaded.vertices, loaded.faces, process=False)
-    mesh.merge_vertices()
-    return mesh
-
-
-def write_solid(mesh: trimesh.Trimesh, path: str | os.PathLike[str], *, check: bool = True) -> Path:
-    """Write a solid atomically, after checking its file reads back watertight.
-
-    The bytes are encoded in memory, decoded again and checked (watertight, consistent
-    winding, positive volume) before anything touches the disk; then they go to a
-    temporary file in the target folder that is renamed over ``path``. With
-    ``check=False`` (a deliberate choice by the caller) an unchecked file is written.
-    """
-    p = Path(path)
-    suffix = p.suffix.lower()
-    if suffix not in EXPORT_SUFFIXES:
-        raise ExportError(
-            f"cannot export {p.name}: unknown type {suffix or '(no suffix)'!r}; "
-            f"use one of {', '.join(EXPORT_SUFFIXES)}"
-        )
-    data = encode(mesh, suffix)
-    if check:
-        back = decode(data, suffix)
-        if not (back.is_watertight and back.is_winding_consistent and back.volume > 0):
-            raise ExportError(
-                f"{p.name} was not written: the {suffix[1:].upper()} file would not read back as "
-                f"a watertight solid (float32 rounding merged or split vertices)"
-            )
-    if not p.parent.is_dir():
-        raise ExportError(f"cannot write {p}: the folder {p.parent} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, p)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise ExportError(f"cannot write {p}: {exc.strerror}") from exc
-    return p
+__all__ = [
+    "EXPORT_SUFFIXES",
+    "MESH_SUFFIXES",
+    "decode",
+    "encode",
+    "from_manifold",
+    "prepare",
+    "read_mesh",
+    "solid_problem",
+    "to_manifold",
+    "write_solid",
+]
