@@ -7,6 +7,12 @@ united in 2D in one shared chart (so no two prisms have coincident tops or floor
 sliver trap of DESIGN.md section 3) and gaps narrower than ``min_gap`` are closed. Then all
 prisms go into ONE ``Manifold.batch_boolean`` with the body: a union for bumps, a
 difference for debossed marks, holes and hollows.
+
+The result is made exact in float32 (:func:`printable`), the precision of STL: its
+vertices are snapped to float32 and checked as a file reader would see them (distinct
+vertices, every edge paired, positive volume); edges the boolean left shorter than the
+format can tell apart are collapsed first (``Manifold.simplify``) when the snap alone is
+not clean. So a solid that builds also writes to STL, 3MF and OBJ and reads back the same.
 """
 
 from __future__ import annotations
@@ -25,9 +31,10 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ._checks import number
-from .errors import BuildError
+from .errors import BuildError, TabbyError
+from .export import solid_problem
 from .geodesic import Patch, in_chart, log_coords, map_patch
-from .io import from_manifold, to_manifold
+from .io import to_manifold
 
 if TYPE_CHECKING:
     from .design import Placement
@@ -155,8 +162,22 @@ def footprints(
             )
         united = shapely.make_valid(united)
         x, y, _ = surface.tangent_frame(anchor.at, anchor.rotation)
-        out.append(Footprint(tuple(members), map_patch(surface, anchor.at, x, y, united)))
+        try:
+            patch = map_patch(surface, anchor.at, x, y, united)
+        except TabbyError as exc:
+            raise BuildError(
+                f"{_label(members)} overlap (or come closer than {min_gap:g} mm) and are "
+                f"built as one footprint, which does not fit on the surface there: {exc}. "
+                "Move them apart."
+            ) from exc
+        out.append(Footprint(tuple(members), patch))
     return out
+
+
+def _label(members: Sequence[int]) -> str:
+    """'element #3' or 'elements #1, #2' (1-based placement numbers)."""
+    names = ", ".join(f"#{k + 1}" for k in members)
+    return ("elements " if len(members) > 1 else "element ") + names
 
 
 def _geometry_in_chart(surface: Surface, anchor: Placement, other: Placement) -> shapely.Geometry:
@@ -272,7 +293,7 @@ def solids(surface: Surface, texture: Texture, prints: Sequence[Footprint]) -> l
     """One closed prism per footprint, for ``texture``."""
     out = []
     for fp in prints:
-        label = "element #" + ", #".join(str(k + 1) for k in fp.members)
+        label = _label(fp.members)
         low, high = offsets(surface, texture, fp.patch, label)
         out.append(prism(fp.patch, low, high, HIDDEN_SIDE.get(texture.kind)))
     return out
@@ -289,14 +310,23 @@ def combine(surface: Surface, texture: Texture, parts: Sequence[Prism]) -> trime
     """
     body = surface_manifold(surface)
     if not parts:
-        solid = body
+        solid, status = body, body.status()
     else:
         layers = [_pack_layer([parts[i] for i in layer]) for layer in _layers(parts)]
         op = m3d.OpType.Add if texture.kind == "bump" else m3d.OpType.Subtract
-        solid = m3d.Manifold.batch_boolean([body, *layers], op)
-    if solid.status() != m3d.Error.NoError or solid.is_empty() or solid.volume() <= 0:
-        raise BuildError(f"the boolean failed ({solid.status().name})")
-    return from_manifold(solid)
+        try:
+            solid = m3d.Manifold.batch_boolean([body, *layers], op)
+            status = solid.status()
+        except m3d.ManifoldError as exc:  # pragma: no cover - layers are checked above
+            raise BuildError(f"the texture could not be combined with the part ({exc})") from exc
+    if status != m3d.Error.NoError:
+        raise BuildError(f"the texture could not be combined with the part ({status.name})")
+    if solid.is_empty() or solid.volume() <= 0:
+        raise BuildError(
+            f"the {texture.kind} texture leaves nothing of the part: "
+            "the elements remove all of it. Use fewer or smaller elements."
+        )
+    return printable(solid)
 
 
 def _layers(parts: Sequence[Prism]) -> list[list[int]]:
@@ -328,10 +358,65 @@ def _pack_layer(parts: Sequence[Prism]) -> m3d.Manifold:
     counts = np.cumsum([0] + [len(v) for v, _ in parts])
     v = np.concatenate([v for v, _ in parts])
     f = np.concatenate([f + off for (_, f), off in zip(parts, counts[:-1], strict=True)])
-    man = m3d.Manifold(m3d.Mesh64(vert_properties=v, tri_verts=f.astype(np.uint64)))
-    if man.status() != m3d.Error.NoError:
-        raise BuildError(f"an element solid is not closed ({man.status().name})")
+    if not np.isfinite(v).all():
+        raise BuildError("an element solid has non-finite coordinates (the element is too large)")
+    try:
+        man = m3d.Manifold(m3d.Mesh64(vert_properties=v, tri_verts=f.astype(np.uint64)))
+        status = man.status()
+    except m3d.ManifoldError as exc:
+        status = None
+        reason = str(exc)
+    else:
+        reason = status.name
+    if status != m3d.Error.NoError:
+        raise BuildError(
+            f"the solid of an element is not closed ({reason}); "
+            "this is a bug worth reporting with the design file"
+        )
     return man
+
+
+#: Relative size (of the solid's largest coordinate) of the float32 step: 2**-24 rounds
+#: to the nearest float32 within half of it.
+F32_STEP = 2.0**-23
+#: Tolerances ``Manifold.simplify`` tries, in float32 steps, when the plain snap is not
+#: clean (measured: 16 steps cleaned 5 of 6 random failures, 256 the last).
+SIMPLIFY_STEPS = (16.0, 256.0, 4096.0)
+
+
+def printable(solid: m3d.Manifold) -> trimesh.Trimesh:
+    """The solid with float32 coordinates that every export format keeps exactly.
+
+    Snaps the vertices to float32 and checks the snapped mesh as a file reader sees it
+    (:func:`~tabby_widget.export.solid_problem`); if the boolean left edges too short for
+    float32, they are collapsed with ``Manifold.simplify`` at a few float32 steps (well
+    under a micron for parts up to metres) and the check runs again.
+
+    Raises
+    ------
+    BuildError
+      If no such tolerance gives a clean solid (features finer than float32 can hold).
+    """
+    box = solid.bounding_box()
+    scale = float(np.abs(np.asarray(box, dtype=np.float64)).max())
+    candidate = solid
+    for steps in (0.0, *SIMPLIFY_STEPS):
+        if steps:
+            candidate = solid.simplify(steps * F32_STEP * scale)
+        out = candidate.to_mesh64()
+        v = np.asarray(out.vert_properties[:, :3], dtype=np.float32).astype(np.float64)
+        f = np.asarray(out.tri_verts, dtype=np.int64)
+        problem = solid_problem(v, f)
+        if problem is None:
+            volume = candidate.volume()
+            if abs(volume - solid.volume()) <= 1e-6 * max(solid.volume(), 1e-300):
+                return trimesh.Trimesh(v, f, process=False)
+            problem = f"cleaning it changed the volume by {abs(volume / solid.volume() - 1):.1e}"
+    raise BuildError(
+        f"the textured solid has details finer than a file can store ({problem} after "
+        f"rounding to float32, {F32_STEP * scale:.1e} mm steps). Make the elements larger "
+        "or keep them further apart."
+    )
 
 
 def surface_manifold(surface: Surface) -> m3d.Manifold:

@@ -152,7 +152,9 @@ def test_nearly_touching_elements_are_merged_and_the_slot_closed(plate: tw.Surfa
 def test_empty_design_builds_the_body(grip: tw.Surface) -> None:
     solid = tw.Design(grip).build()
     _solid_ok(solid)
-    assert solid.volume == pytest.approx(grip.mesh.volume, rel=1e-9)
+    # built solids carry float32 coordinates (what STL stores): equal up to that rounding
+    assert np.array_equal(solid.vertices, solid.vertices.astype(np.float32))
+    assert solid.volume == pytest.approx(grip.mesh.volume, rel=1e-6)
 
 
 def test_build_is_deterministic(grip: tw.Surface) -> None:

@@ -6,14 +6,24 @@ the outline), native crashes in Triangle, and degenerate designs (issue 9 items 
 
 from __future__ import annotations
 
+import io
 import subprocess
 import sys
+import tempfile
+from pathlib import Path
 
+import manifold3d as m3d
 import numpy as np
+import pytest
 import shapely
+import trimesh
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
 from shapely import affinity
 
 import tabby_widget as tw
+from tabby_widget.build import printable
+from tabby_widget.export import decode, encode, solid_problem
 from tabby_widget.geodesic import plane_mesh
 from tabby_widget.triangulate import boundary_edges
 
@@ -83,3 +93,132 @@ def test_issue_9_lampshade_design_does_not_kill_the_interpreter() -> None:
     assert res.returncode == 0, res.stderr[-2000:]
     last = res.stdout.strip().splitlines()[-1]
     assert last == "built True True True" or last.startswith("BuildError")
+
+
+# ------------------------------------------------------------ float32-exact solids
+def cube_with_split_edge(eps: float) -> tuple[np.ndarray, np.ndarray]:
+    """A 10 mm cube whose first edge is split ``eps`` from one end (a sub-float32 edge)."""
+    box = trimesh.creation.box((10.0, 10.0, 10.0))
+    v, f = box.vertices.copy(), box.faces.copy()
+    a, b = int(f[0, 0]), int(f[0, 1])
+    twin = next(
+        i for i in range(1, len(f)) if any((f[i, k], f[i, (k + 1) % 3]) == (b, a) for k in range(3))
+    )
+    v = np.vstack([v, v[a] + eps * (v[b] - v[a]) / np.linalg.norm(v[b] - v[a])])
+    m = len(v) - 1
+    out = []
+    for i, t in enumerate(f):
+        if i in (0, twin):
+            k = next(k for k in range(3) if {t[k], t[(k + 1) % 3]} == {a, b})
+            x, y, z = t[k], t[(k + 1) % 3], t[(k + 2) % 3]
+            out += [[x, m, z], [m, y, z]]
+        else:
+            out.append(list(t))
+    return v, np.array(out)
+
+
+def _manifold(v: np.ndarray, f: np.ndarray) -> m3d.Manifold:
+    return m3d.Manifold(m3d.Mesh64(vert_properties=v, tri_verts=f.astype(np.uint64)))
+
+
+def test_printable_collapses_edges_float32_cannot_hold() -> None:
+    v, f = cube_with_split_edge(1e-9)
+    assert solid_problem(v, f) is None  # closed in double precision ...
+    snapped = v.astype(np.float32).astype(np.float64)
+    assert "same coordinates" in str(solid_problem(snapped, f))  # ... but not as an STL
+    solid = printable(_manifold(v, f))
+    assert solid_problem(solid.vertices, solid.faces) is None
+    assert np.array_equal(solid.vertices, solid.vertices.astype(np.float32))
+    assert len(solid.vertices) == 8
+    assert solid.volume == pytest.approx(1000.0, rel=1e-9)
+
+
+def test_printable_refuses_bodies_closer_than_float32() -> None:
+    a = trimesh.creation.box((10.0, 10.0, 10.0))
+    b = a.copy()
+    b.apply_translation((10.0 + 1e-9,) * 3)  # corner to corner, 1e-9 apart
+    v = np.vstack([a.vertices, b.vertices])
+    f = np.vstack([a.faces, b.faces + len(a.vertices)])
+    with pytest.raises(tw.BuildError, match="finer than a file can store"):
+        printable(_manifold(v, f))
+
+
+# ---------------------------------------------------- every build exports (property)
+_STL_SURFACES: dict[str, tw.Surface] = {}
+
+
+def stl_surface(name: str) -> tw.Surface:
+    """A sample written to a float32 STL and loaded back, as a user's part would be."""
+    if name not in _STL_SURFACES:
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / f"{name}.stl"
+            tw.samples.get(name).export(path)
+            _STL_SURFACES[name] = tw.Surface.load(path)
+    return _STL_SURFACES[name]
+
+
+def cusp_path(size: float, lobes: int) -> tw.Element:
+    """An SVG-like outline with cusps: |cos| lobes meeting at sharp inner points."""
+    t = np.linspace(0.0, 2 * np.pi, 48, endpoint=False)
+    r = size * (0.55 + 0.45 * np.abs(np.cos(lobes * t / 2)))
+    return tw.Element.from_points(np.c_[r * np.cos(t), r * np.sin(t)])
+
+
+@st.composite
+def designs(draw: st.DrawFn) -> dict:
+    shape = draw(st.sampled_from(["star", "thin", "cusps"]))
+    size = draw(st.floats(0.5, 3.0))
+    if shape == "star":
+        element = tw.Element.star(
+            points=draw(st.integers(3, 9)), outer=size, inner=size * draw(st.floats(0.12, 0.6))
+        )
+    elif shape == "thin":
+        element = tw.Element.rectangle(width=size, height=size * draw(st.floats(0.04, 0.3)))
+    else:
+        element = cusp_path(size, draw(st.integers(2, 5)))
+    name = draw(st.sampled_from(["plate", "cylinder_grip", "sphere"]))
+    kinds = ["bump", "deboss"] + ([] if name == "sphere" else ["hole"])
+    return {
+        "surface": name,
+        "element": element,
+        "kind": draw(st.sampled_from(kinds)),
+        "anchor": draw(st.integers(0, 10**6)),
+        "offsets": draw(st.lists(st.tuples(*[st.floats(-4, 4)] * 3), min_size=1, max_size=8)),
+        "rotation": draw(st.floats(0, 360)),
+        "scale": draw(st.floats(0.5, 2.0)),
+    }
+
+
+def read_back(data: bytes, suffix: str) -> trimesh.Trimesh:
+    """trimesh's own reading of file bytes, vertices merged as a slicer would."""
+    loaded = trimesh.load(io.BytesIO(data), file_type=suffix[1:], force="mesh", process=False)
+    mesh = trimesh.Trimesh(loaded.vertices, loaded.faces, process=False)
+    mesh.merge_vertices()
+    return mesh
+
+
+@pytest.mark.slow
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(designs())
+def test_every_build_exports_to_every_format(case: dict) -> None:
+    surface = stl_surface(case["surface"])
+    design = tw.Design(surface)
+    centre = surface.vertices[case["anchor"] % len(surface.vertices)]
+    try:
+        design.place(case["element"], at=centre, rotation=case["rotation"], scale=case["scale"])
+        for off in case["offsets"]:
+            design.paste(at=centre + np.array(off))
+        params = {"depth": 0.5} if case["kind"] == "deboss" else {}
+        design.texture(kind=case["kind"], **params)
+    except tw.TabbyError:
+        assume(False)
+    try:
+        solid = design.build()
+    except tw.BuildError:
+        return
+    for suffix in (".stl", ".3mf", ".obj"):
+        data = encode(solid, suffix)
+        assert solid_problem(*decode(data, suffix)) is None, suffix
+        back = read_back(data, suffix)
+        assert back.is_watertight and back.is_winding_consistent, suffix
+        assert back.volume == pytest.approx(solid.volume, rel=1e-4), suffix
