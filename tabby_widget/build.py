@@ -194,7 +194,11 @@ def _geometry_in_chart(surface: Surface, anchor: Placement, other: Placement) ->
 
 # ---------------------------------------------------------------------- prisms
 def prism(
-    patch: Patch, low: np.ndarray, high: np.ndarray, hidden: str | None = None
+    patch: Patch,
+    low: np.ndarray,
+    high: np.ndarray,
+    hidden: str | None = None,
+    axis: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """A closed solid between two offsets of a patch along its normals.
 
@@ -207,6 +211,10 @@ def prism(
       A side that ends up inside the body (a bump's floor) or in the air (a deboss
       cutter's top) is never seen, so it uses the patch's coarse cap: fewer triangles
       for the boolean.
+    axis : (3,) float or None
+      Offset the floor along this one unit direction instead of the vertex normals: a
+      straight cutter, for floors deeper than the surface's radius of curvature (where
+      the normals cross and a floor along them would turn inside out).
 
     Returns
     -------
@@ -216,7 +224,8 @@ def prism(
       Outward-wound triangles.
     """
     n = len(patch.points)
-    floor = patch.points + low[:, None] * patch.normals
+    floor_dirs = patch.normals if axis is None else np.asarray(axis, dtype=np.float64)
+    floor = patch.points + low[:, None] * floor_dirs
     top = patch.points + high[:, None] * patch.normals
     floor_tri = patch.cap if hidden == "floor" else patch.triangles
     top_tri = patch.cap if hidden == "top" else patch.triangles
@@ -231,6 +240,8 @@ def offsets(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Floor and top offsets (n,) of a footprint's solid for ``texture``.
 
+    For holes the floor offsets are along :func:`hole_axis` (see :func:`prism`).
+
     Raises :class:`BuildError` when the wall under the element cannot take the texture
     (a deboss that would break through, a hole through a wall thicker than its depth, a
     hollow that does not fit).
@@ -244,7 +255,10 @@ def offsets(
         h = float(p["height"])  # type: ignore[arg-type]
         sink = min(max(0.3 * h, 0.02), 0.45 * float(wall.min()))
         return np.full(n, -sink), np.full(n, h)
-    wall = surface.thickness(patch.points, patch.normals)
+    if kind == "hole":  # a straight cut: measure the wall along the cut
+        wall = surface.thickness(patch.points, np.broadcast_to(hole_axis(patch), (n, 3)))
+    else:
+        wall = surface.thickness(patch.points, patch.normals)
     thinnest = float(wall.min())
     thickest = float(wall.max())
     if kind == "deboss":
@@ -282,6 +296,17 @@ def offsets(
     raise BuildError(f"unknown texture kind {kind!r}")  # pragma: no cover - validated earlier
 
 
+def hole_axis(patch: Patch) -> np.ndarray:
+    """(3,) unit direction a hole is cut along: the patch's mean outward normal.
+
+    Cutting along the vertex normals would send a hole through a solid ball through the
+    centre, where the normals of a round element cross: the cutter's floor came out
+    inside out and the boolean ran for minutes (issue 9, item 7).
+    """
+    mean = patch.normals.mean(axis=0)
+    return mean / max(float(np.linalg.norm(mean)), 1e-300)
+
+
 #: Which side of each kind's solid nobody sees (see :func:`prism`).
 HIDDEN_SIDE = {"bump": "floor", "deboss": "top"}
 
@@ -295,7 +320,8 @@ def solids(surface: Surface, texture: Texture, prints: Sequence[Footprint]) -> l
     for fp in prints:
         label = _label(fp.members)
         low, high = offsets(surface, texture, fp.patch, label)
-        out.append(prism(fp.patch, low, high, HIDDEN_SIDE.get(texture.kind)))
+        axis = hole_axis(fp.patch) if texture.kind == "hole" else None
+        out.append(prism(fp.patch, low, high, HIDDEN_SIDE.get(texture.kind), axis))
     return out
 
 

@@ -7,6 +7,7 @@ import pytest
 import trimesh
 
 import tabby_widget as tw
+from tabby_widget.build import footprints, solids
 from tests.conftest import place_grid
 
 CASES = [("plate", "top"), ("grip", "side"), ("sphere", "ball"), ("cone", "side")]
@@ -164,3 +165,42 @@ def test_build_is_deterministic(grip: tw.Surface) -> None:
         d.texture(kind="bump", height=0.5)
     sa, sb = a.build(), b.build()
     assert np.array_equal(sa.vertices, sb.vertices) and np.array_equal(sa.faces, sb.faces)
+
+
+def _four_holes_through_the_ball(sphere: tw.Surface) -> tw.Design:
+    design = tw.Design(sphere)
+    r = float(np.linalg.norm(sphere.vertices, axis=1).max())
+    for k, a in enumerate(np.radians([0.0, 50.0, 100.0, 150.0])):
+        at = (r * np.cos(a), r * np.sin(a), 0.3 * r)
+        if k == 0:
+            design.place(tw.Element.circle(radius=R), at=at)
+        else:
+            design.paste(at=at)
+    design.texture(kind="hole", depth=2.2 * r)
+    return design
+
+
+def test_hole_cutters_through_a_ball_are_straight(sphere: tw.Surface) -> None:
+    # along the vertex normals the cutter's floor passed the ball's centre, where the
+    # normals cross, and came out inside out (the boolean then ran for minutes)
+    design = _four_holes_through_the_ball(sphere)
+    patches = [design.patch(p) for p in design.placements]
+    prints = footprints(sphere, design.placements, patches, 0.3)
+    for fp, (v, f) in zip(prints, solids(sphere, design.texture_settings, prints), strict=True):
+        cutter = trimesh.Trimesh(v, f, process=False)
+        assert cutter.is_watertight and cutter.is_winding_consistent
+        n = len(fp.patch.points)
+        floor = trimesh.Trimesh(v[:n], fp.patch.triangles[:, ::-1], process=False)
+        axis = fp.patch.normals.mean(axis=0)
+        assert (floor.face_normals @ axis < 0).all()  # the floor faces away from the top
+        depth = np.linalg.norm(v[:n] - fp.patch.points, axis=1)
+        assert depth.min() > 2 * 0.95 * np.linalg.norm(fp.patch.points, axis=1).min()
+        # at least the straight tube under the footprint (plus what sticks out on top)
+        assert cutter.volume > 0.95 * fp.patch.plane_area * depth.mean()
+
+
+def test_four_holes_through_a_solid_ball(sphere: tw.Surface) -> None:
+    solid = _four_holes_through_the_ball(sphere).build()
+    _solid_ok(solid)
+    # four straight tunnels meeting at the centre: 8 openings, genus 2 * 4 - 1
+    assert solid.euler_number == 2 - 2 * 7
