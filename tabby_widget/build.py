@@ -117,6 +117,7 @@ def footprints(
     placements: Sequence[Placement],
     patches: Sequence[Patch],
     min_gap: float,
+    shapes: Sequence[shapely.Geometry | None] | None = None,
 ) -> list[Footprint]:
     """Group placements whose footprints overlap or nearly touch, and unite each group.
 
@@ -125,7 +126,11 @@ def footprints(
     placements : sequence of Placement
     patches : sequence of Patch
       Each placement's own patch (in the same order).
+    shapes : sequence of shapely geometry or None, optional
+      Footprints that differ from the scaled element (clipped ones, :func:`clip_shape`),
+      in each placement's own chart; None where the element is whole.
     """
+    shape_of = list(shapes) if shapes is not None else [None] * len(placements)
     n = len(placements)
     if n == 0:
         return []
@@ -137,8 +142,8 @@ def footprints(
     for i, j in pairs:
         if np.linalg.norm(centers[i] - centers[j]) > radii[i] + radii[j] + min_gap:
             continue
-        gi = _geometry_in_chart(surface, placements[i], placements[i])
-        gj = _geometry_in_chart(surface, placements[i], placements[j])
+        gi = _geometry_in_chart(surface, placements[i], placements[i], shape_of[i])
+        gj = _geometry_in_chart(surface, placements[i], placements[j], shape_of[j])
         if gi.distance(gj) < min_gap:
             rows.append(i)
             cols.append(j)
@@ -154,7 +159,7 @@ def footprints(
             out.append(Footprint((members[0],), patches[members[0]]))
             continue
         anchor = placements[members[0]]
-        parts = [_geometry_in_chart(surface, anchor, placements[k]) for k in members]
+        parts = [_geometry_in_chart(surface, anchor, placements[k], shape_of[k]) for k in members]
         united = shapely.unary_union(parts)
         if min_gap > 0:  # close slots narrower than the gap
             united = united.buffer(min_gap / 2, join_style="mitre").buffer(
@@ -180,16 +185,114 @@ def _label(members: Sequence[int]) -> str:
     return ("elements " if len(members) > 1 else "element ") + names
 
 
-def _geometry_in_chart(surface: Surface, anchor: Placement, other: Placement) -> shapely.Geometry:
-    """``other``'s footprint, scaled and turned, in the plane chart of ``anchor``."""
-    if other is anchor:
-        return shapely.affinity.scale(
-            other.element.geometry, anchor.scale, anchor.scale, origin=(0.0, 0.0)
+def _geometry_in_chart(
+    surface: Surface,
+    anchor: Placement,
+    other: Placement,
+    shape: shapely.Geometry | None = None,
+) -> shapely.Geometry:
+    """``other``'s footprint (``shape``, else its scaled element) in the chart of ``anchor``."""
+    own = shape
+    if own is None:
+        own = shapely.affinity.scale(
+            other.element.geometry, other.scale, other.scale, origin=(0.0, 0.0)
         )
+    if other is anchor:
+        return own
     x, y, _ = surface.tangent_frame(anchor.at, anchor.rotation)
     uv, jac = log_coords(surface, anchor.at, x, y, other.point)
     ox, _, _ = surface.tangent_frame(other.at, other.rotation)
-    return in_chart(other.element.geometry, uv, jac, ox, other.scale)
+    return in_chart(own, uv, jac, ox, 1.0)
+
+
+# ---------------------------------------------------------------------- clipping
+def clip_shape(
+    surface: Surface, placement: Placement, patch: Patch, mask: np.ndarray
+) -> shapely.Geometry | None:
+    """The part of a placed footprint inside a region, in the placement's own chart.
+
+    The signed distance to the region's boundary (its edges between faces in and out of
+    ``mask``; positive inside) is evaluated at the patch vertices, and the footprint is
+    cut along its zero line, interpolated linearly over the patch triangles (exact where
+    the boundary is a straight crease: distances on both sides are linear in the
+    unfolded chart). The cut keeps :data:`CLIP_MARGIN` of the footprint's size inside.
+
+    Returns
+    -------
+    shapely geometry or None
+      None when the footprint lies wholly inside (nothing to clip); an empty geometry
+      when nothing of it is inside.
+    """
+    geom = shapely.affinity.scale(
+        placement.element.geometry, placement.scale, placement.scale, origin=(0.0, 0.0)
+    )
+    x0, y0, x1, y1 = geom.bounds
+    size = max(x1 - x0, y1 - y0)
+    sd = _signed_boundary_distance(surface, mask, patch) - CLIP_MARGIN * size
+    if (sd > 0).all():
+        return None
+    inside = sd > 0
+    tri = patch.triangles
+    full = inside[tri].all(axis=1)
+    pieces = [shapely.Polygon(t) for t in patch.uv[tri[full]]]
+    for t in tri[inside[tri].any(axis=1) & ~full]:
+        ring = _clip_triangle(patch.uv[t], sd[t])
+        if len(ring) >= 3:
+            pieces.append(shapely.Polygon(ring))
+    if not pieces:
+        return shapely.Polygon()
+    kept = shapely.make_valid(shapely.intersection(shapely.union_all(pieces), geom))
+    parts = [g for g in getattr(kept, "geoms", [kept]) if isinstance(g, shapely.Polygon)]
+    parts = [g for g in parts if g.area > 1e-4 * geom.area]
+    if not parts:
+        return shapely.Polygon()
+    return shapely.MultiPolygon(parts) if len(parts) > 1 else parts[0]
+
+
+#: How far inside the region a clipped footprint's cut lies, as a fraction of its size.
+CLIP_MARGIN = 1e-3
+
+
+def _signed_boundary_distance(surface: Surface, mask: np.ndarray, patch: Patch) -> np.ndarray:
+    """(n,) distance of the patch vertices to the region boundary, negative outside."""
+    adj = surface.face_adjacency
+    cut = mask[adj[:, 0]] != mask[adj[:, 1]]
+    edges = np.asarray(surface.mesh.face_adjacency_edges, dtype=np.int64)[cut]
+    pts = patch.points
+    sign = np.where(mask[patch.faces], 1.0, -1.0)
+    if len(edges) == 0:
+        return sign * np.inf
+    a, b = surface.vertices[edges[:, 0]], surface.vertices[edges[:, 1]]
+    # only boundary edges within reach of the patch matter
+    centre = pts.mean(axis=0)
+    reach = float(np.linalg.norm(pts - centre, axis=1).max())
+    near = _segment_distance(centre[None, :], a, b)[0] <= 2.0 * reach
+    if not near.any():
+        return sign * np.inf
+    dist = _segment_distance(pts, a[near], b[near]).min(axis=1)
+    return sign * dist
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(n, k) distances of points ``p (n, 3)`` to segments ``a, b (k, 3)``."""
+    ab = b - a
+    t = np.einsum("nkc,kc->nk", p[:, None, :] - a[None], ab) / np.maximum((ab * ab).sum(1), 1e-300)
+    q = a[None] + np.clip(t, 0.0, 1.0)[..., None] * ab[None]
+    return np.linalg.norm(p[:, None, :] - q, axis=2)
+
+
+def _clip_triangle(uv: np.ndarray, sd: np.ndarray) -> list[tuple[float, float]]:
+    """The part of a triangle ``uv (3, 2)`` where the linear ``sd (3,)`` is positive."""
+    out: list[tuple[float, float]] = []
+    for k in range(3):
+        i, j = k, (k + 1) % 3
+        if sd[i] > 0:
+            out.append((float(uv[i, 0]), float(uv[i, 1])))
+        if (sd[i] > 0) != (sd[j] > 0):
+            t = sd[i] / (sd[i] - sd[j])
+            q = uv[i] + t * (uv[j] - uv[i])
+            out.append((float(q[0]), float(q[1])))
+    return out
 
 
 # ---------------------------------------------------------------------- prisms
@@ -459,15 +562,44 @@ def build_solid(
     placements: Sequence[Placement],
     patches: Sequence[Patch],
     texture: Texture,
+    clip: Sequence[np.ndarray | None] | None = None,
 ) -> trimesh.Trimesh:
     """The textured solid: watertight and a volume, or :class:`BuildError`.
 
-    manifold3d guarantees a closed, consistently wound result when its status is clean,
-    so no second (and as slow as the boolean) check runs here; exports read their file
-    back and check it in full (:func:`tabby_widget.io.write_solid`).
+    Parameters
+    ----------
+    clip : sequence of (face_count,) bool or None, optional
+      Per placement, the region mask its footprint is clipped to (a pattern with
+      ``fill='clip'``), or None to build it whole. Footprints wholly outside are left out.
+
+    The result is float32-exact and checked as a file reader would see it
+    (:func:`printable`), so it writes to every export format.
     """
-    prints = footprints(surface, placements, patches, texture.min_gap)
+    placements, patches = list(placements), list(patches)
+    shapes: list[shapely.Geometry | None] = [None] * len(placements)
+    if clip is not None:
+        keep = []
+        for i, mask in enumerate(clip):
+            if mask is not None:
+                shapes[i] = clip_shape(surface, placements[i], patches[i], np.asarray(mask))
+                if shapes[i] is not None:
+                    if shapes[i].is_empty:
+                        continue
+                    patches[i] = _clipped_patch(surface, placements[i], shapes[i])
+            keep.append(i)
+        placements = [placements[i] for i in keep]
+        patches = [patches[i] for i in keep]
+        shapes = [shapes[i] for i in keep]
+    prints = footprints(surface, placements, patches, texture.min_gap, shapes)
     return combine(surface, texture, solids(surface, texture, prints))
+
+
+def _clipped_patch(surface: Surface, placement: Placement, shape: shapely.Geometry) -> Patch:
+    x, y, _ = surface.tangent_frame(placement.at, placement.rotation)
+    try:
+        return map_patch(surface, placement.at, x, y, shape)
+    except TabbyError as exc:  # pragma: no cover - a part of a footprint that fitted
+        raise BuildError(f"the clipped footprint of a placement does not fit: {exc}") from exc
 
 
 def texture_summary(texture: Texture) -> str:
@@ -481,6 +613,7 @@ __all__ = [
     "Footprint",
     "Texture",
     "build_solid",
+    "clip_shape",
     "footprints",
     "prism",
 ]

@@ -7,7 +7,7 @@ import pytest
 import trimesh
 
 import tabby_widget as tw
-from tabby_widget.build import footprints, solids
+from tabby_widget.build import build_solid, clip_shape, footprints, solids
 from tests.conftest import place_grid
 
 CASES = [("plate", "top"), ("grip", "side"), ("sphere", "ball"), ("cone", "side")]
@@ -204,3 +204,47 @@ def test_four_holes_through_a_solid_ball(sphere: tw.Surface) -> None:
     _solid_ok(solid)
     # four straight tunnels meeting at the centre: 8 openings, genus 2 * 4 - 1
     assert solid.euler_number == 2 - 2 * 7
+
+
+@pytest.fixture(scope="module")
+def cube() -> tw.Surface:
+    """A 20 x 20 x 10 box, subdivided to 1 mm edges (sharp 90 degree creases)."""
+    box = trimesh.creation.box((20.0, 20.0, 10.0))
+    v, f = trimesh.remesh.subdivide_to_size(box.vertices, box.faces, max_edge=1.0)
+    return tw.Surface(trimesh.Trimesh(v, f))
+
+
+def test_clipped_footprint_stays_on_its_face(cube: tw.Surface) -> None:
+    top = cube.face_normals[:, 2] > 0.99
+    design = tw.Design(cube)
+    p = design.place(tw.Element.circle(radius=2.0), at=(9.0, 0.0, 5.0))  # 1 mm from the crease
+    patch = design.patch(p)
+    assert patch.points[:, 0].max() == pytest.approx(10.0)  # whole, it bends over the crease
+    shape = clip_shape(cube, p, patch, top)
+    # the circle less the segment beyond the crease, 1 mm from the centre
+    expected = np.pi * 4.0 - (4.0 * np.arccos(0.5) - np.sqrt(3.0))
+    assert shape.area == pytest.approx(expected, rel=0.02)
+    texture = tw.build.Texture.make("bump", height=0.6)
+    solid = build_solid(cube, [p], [patch], texture, clip=[top])
+    _solid_ok(solid)
+    assert solid.vertices[:, 0].max() <= 10.0  # nothing on the neighbouring face
+    assert solid.volume - cube.mesh.volume == pytest.approx(shape.area * 0.6, rel=0.02)
+    whole = build_solid(cube, [p], [patch], texture)
+    assert whole.vertices[:, 0].max() > 10.5  # unclipped, the bump wraps over the crease
+
+
+def test_fill_clip_pattern_builds_within_its_face(cube: tw.Surface) -> None:
+    design = tw.Design(cube)
+    design.place(tw.Element.circle(radius=1.2), at=(0.0, 0.0, 5.0))
+    design.paste(at=(3.0, 0.0, 5.0))
+    design.paste(at=(0.0, 3.0, 5.0))
+    design.accept()
+    kept = len(design.placements)
+    design.pattern.update(fill="clip")
+    assert len(design.placements) > kept  # elements over the edges are kept, to be clipped
+    solid = design.build()
+    _solid_ok(solid)
+    lo, hi = solid.vertices.min(axis=0), solid.vertices.max(axis=0)
+    assert np.all(np.abs(lo[:2]) <= 10.0) and np.all(hi[:2] <= 10.0)  # no bump on a side
+    assert hi[2] == pytest.approx(5.6, abs=1e-6)
+    assert lo[2] == pytest.approx(-5.0, abs=1e-6)
