@@ -617,10 +617,14 @@ class Design:
     def build(self) -> trimesh.Trimesh:
         """The textured solid: watertight and a volume, or :class:`BuildError`."""
         s = self._state
-        key = (s.placements, s.texture)
+        # placements of a fill='clip' pattern are clipped to its region at build time
+        clipped = tuple((ap.region, ap.ids) for ap in s.patterns if ap.pattern.fill == "clip")
+        key = (s.placements, s.texture, clipped)
         if self._built is None or self._built[0] != key:
             patches = [self.patch(p) for p in s.placements]
-            mesh = build_solid(self.surface, s.placements, patches, s.texture)
+            clip_to = {pid: region.mask for region, ids in clipped for pid in ids}
+            clip = [clip_to.get(p.id) for p in s.placements] if clip_to else None
+            mesh = build_solid(self.surface, s.placements, patches, s.texture, clip)
             self._built = (key, mesh)
         return self._built[1].copy()
 
