@@ -18,6 +18,7 @@ from __future__ import annotations
 import io
 import os
 import tempfile
+import threading
 import warnings
 import zipfile
 from pathlib import Path
@@ -105,12 +106,22 @@ def _encode_obj(v: np.ndarray, f: np.ndarray) -> bytes:
 
 def _encode_3mf(v: np.ndarray, f: np.ndarray) -> bytes:
     """A minimal 3MF package with fixed timestamps, so equal meshes give equal bytes."""
-    model = _MODEL_HEAD + _values(_VERTEX, v) + _MODEL_MID + _values(_TRIANGLE, f) + _MODEL_TAIL
+    return _package(_model(v, f))
+
+
+def _model(v: np.ndarray, f: np.ndarray) -> bytes:
+    """The 3MF model part (XML) of a mesh."""
+    text = _MODEL_HEAD + _values(_VERTEX, v) + _MODEL_MID + _values(_TRIANGLE, f) + _MODEL_TAIL
+    return text.encode("ascii")
+
+
+def _package(model: bytes) -> bytes:
+    """The 3MF zip package around a model part (deflate releases the GIL)."""
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w") as z:
         for arcname, data in (
-            ("[Content_Types].xml", _CONTENT_TYPES),
-            ("_rels/.rels", _RELS),
+            ("[Content_Types].xml", _CONTENT_TYPES.encode("ascii")),
+            ("_rels/.rels", _RELS.encode("ascii")),
             (_MODEL_PART, model),
         ):
             info = zipfile.ZipInfo(arcname, date_time=(1980, 1, 1, 0, 0, 0))
@@ -186,6 +197,11 @@ def _obj_arrays(data: bytes) -> tuple[np.ndarray, np.ndarray]:
 def _3mf_arrays(data: bytes) -> tuple[np.ndarray, np.ndarray]:
     with zipfile.ZipFile(io.BytesIO(data)) as z:
         model = z.read(_MODEL_PART)
+    return _model_arrays(model)
+
+
+def _model_arrays(model: bytes) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and triangles of a 3MF model part this module wrote."""
     a = model.index(b"<vertices>") + len(b"<vertices>")
     b = model.index(b"</vertices>")
     c = model.index(b"<triangles>") + len(b"<triangles>")
@@ -254,14 +270,16 @@ def write_solid(mesh: trimesh.Trimesh, path: str | os.PathLike[str], *, check: b
             f"cannot export {p.name}: unknown type {suffix or '(no suffix)'!r}; "
             f"use one of {', '.join(EXPORT_SUFFIXES)}"
         )
-    data = encode(mesh, suffix)
-    if check:
-        problem = solid_problem(*_written(mesh, data, suffix))
-        if problem is not None:
-            raise ExportError(
-                f"{p.name} was not written: the {suffix[1:].upper()} file would not read back "
-                f"as a watertight solid ({problem})"
-            )
+    if suffix == ".3mf":
+        data, problem = _checked_3mf(mesh, check)
+    else:
+        data = encode(mesh, suffix)
+        problem = solid_problem(*_written(mesh, data, suffix)) if check else None
+    if problem is not None:
+        raise ExportError(
+            f"{p.name} was not written: the {suffix[1:].upper()} file would not read back "
+            f"as a watertight solid ({problem})"
+        )
     if not p.parent.is_dir():
         raise ExportError(f"cannot write {p}: the folder {p.parent} does not exist")
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
@@ -274,6 +292,25 @@ def write_solid(mesh: trimesh.Trimesh, path: str | os.PathLike[str], *, check: b
         Path(tmp).unlink(missing_ok=True)
         raise ExportError(f"cannot write {p}: {exc.strerror}") from exc
     return p
+
+
+def _checked_3mf(mesh: trimesh.Trimesh, check: bool) -> tuple[bytes, str | None]:
+    """3MF bytes and the check of their model part, the deflate running meanwhile.
+
+    The model part is decoded and checked from the very bytes that go into the zip
+    (deflate is lossless and readers verify its CRC), while another thread compresses it.
+    """
+    model = _model(np.asarray(mesh.vertices, np.float64), np.asarray(mesh.faces, np.int64))
+    packed: list[bytes] = []
+    worker = threading.Thread(target=lambda: packed.append(_package(model)))
+    worker.start()
+    try:
+        problem = solid_problem(*_model_arrays(model)) if check else None
+    except ValueError as exc:
+        problem = f"the model part does not parse back ({exc})"
+    finally:
+        worker.join()
+    return packed[0], problem
 
 
 def _written(mesh: trimesh.Trimesh, data: bytes, suffix: str) -> tuple[np.ndarray, np.ndarray]:
