@@ -38,3 +38,10 @@ def test_bench_regions_smoke() -> None:
     rows = [line.split() for line in smoke("bench_regions.py") if line.strip().startswith("20k")]
     assert len(rows) >= 2
     assert all(float(r[4]) > 0 for r in rows)  # precompute seconds printed
+
+
+def test_bench_export_smoke() -> None:
+    rows = [line.split() for line in smoke("bench_export.py") if line.split()[:1]]
+    table = {r[0]: r for r in rows if r[0] in ("stl", "3mf", "obj")}
+    assert sorted(table) == ["3mf", "obj", "stl"]
+    assert all(len(r) == 4 and float(r[3]) > 0 for r in table.values())  # export/build ratio
