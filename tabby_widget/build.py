@@ -580,12 +580,14 @@ def build_solid(
     if clip is not None:
         keep = []
         for i, mask in enumerate(clip):
+            shape = None
             if mask is not None:
-                shapes[i] = clip_shape(surface, placements[i], patches[i], np.asarray(mask))
-                if shapes[i] is not None:
-                    if shapes[i].is_empty:
-                        continue
-                    patches[i] = _clipped_patch(surface, placements[i], shapes[i])
+                shape = clip_shape(surface, placements[i], patches[i], np.asarray(mask))
+            if shape is not None:
+                if shape.is_empty:  # wholly outside its region: left out
+                    continue
+                patches[i] = _clipped_patch(surface, placements[i], shape)
+            shapes[i] = shape
             keep.append(i)
         placements = [placements[i] for i in keep]
         patches = [patches[i] for i in keep]
