@@ -122,6 +122,7 @@ def test_overlapping_elements_give_a_watertight_stl(plate: tw.Surface, tmp_path)
     design.texture(kind="bump", height=0.8)
     out = design.export(tmp_path / "stars.stl")
     back = trimesh.load(out, process=False)
+    assert isinstance(back, trimesh.Trimesh)
     back.merge_vertices()
     assert back.is_watertight and back.is_winding_consistent and back.volume > 0
     # united first: one raised island, so the plate stays a single genus-0 body
@@ -221,6 +222,7 @@ def test_clipped_footprint_stays_on_its_face(cube: tw.Surface) -> None:
     patch = design.patch(p)
     assert patch.points[:, 0].max() == pytest.approx(10.0)  # whole, it bends over the crease
     shape = clip_shape(cube, p, patch, top)
+    assert shape is not None
     # the circle less the segment beyond the crease, 1 mm from the centre
     expected = np.pi * 4.0 - (4.0 * np.arccos(0.5) - np.sqrt(3.0))
     assert shape.area == pytest.approx(expected, rel=0.02)
@@ -240,6 +242,7 @@ def test_fill_clip_pattern_builds_within_its_face(cube: tw.Surface) -> None:
     design.paste(at=(0.0, 3.0, 5.0))
     design.accept()
     kept = len(design.placements)
+    assert design.pattern is not None
     design.pattern.update(fill="clip")
     assert len(design.placements) > kept  # elements over the edges are kept, to be clipped
     solid = design.build()

@@ -192,6 +192,7 @@ def designs(draw: st.DrawFn) -> dict:
 def read_back(data: bytes, suffix: str) -> trimesh.Trimesh:
     """trimesh's own reading of file bytes, vertices merged as a slicer would."""
     loaded = trimesh.load(io.BytesIO(data), file_type=suffix[1:], force="mesh", process=False)
+    assert isinstance(loaded, trimesh.Trimesh)
     mesh = trimesh.Trimesh(loaded.vertices, loaded.faces, process=False)
     mesh.merge_vertices()
     return mesh

@@ -40,6 +40,7 @@ def test_decode_gives_back_the_float32_mesh_exactly(suffix: str) -> None:
 def test_trimesh_reads_the_same_solid(suffix: str) -> None:
     mesh = float32_sphere()
     loaded = trimesh.load(io.BytesIO(encode(mesh, suffix)), file_type=suffix[1:], force="mesh")
+    assert isinstance(loaded, trimesh.Trimesh)
     loaded.merge_vertices()
     assert loaded.is_watertight and loaded.is_winding_consistent
     assert loaded.volume == pytest.approx(mesh.volume, rel=1e-9)
@@ -86,8 +87,7 @@ def test_solid_problem_names_each_defect() -> None:
 
 def test_minus_zero_and_zero_are_the_same_vertex() -> None:
     mesh = float32_sphere()
-    v = mesh.vertices.copy()
-    v = np.vstack([v, v[:1]])
+    v = np.vstack([mesh.vertices, mesh.vertices[:1]])
     v[0, 2], v[-1, 2] = 0.0, -0.0
     f = mesh.faces.copy()
     f[0] = np.where(f[0] == 0, len(v) - 1, f[0])
