@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 from shapely import affinity
 
 import tabby_widget as tw
-from tabby_widget.build import printable
+from tabby_widget.build import _pack_layer, printable
 from tabby_widget.export import decode, encode, solid_problem
 from tabby_widget.geodesic import plane_mesh
 from tabby_widget.triangulate import boundary_edges
@@ -223,3 +223,58 @@ def test_every_build_exports_to_every_format(case: dict) -> None:
         back = read_back(data, suffix)
         assert back.is_watertight and back.is_winding_consistent, suffix
         assert back.volume == pytest.approx(solid.volume, rel=1e-4), suffix
+
+
+# ---------------------------------------- degenerate designs: a volume or a BuildError
+def _tiny_circle_on_sphere(sphere: tw.Surface) -> tw.Design:
+    d = tw.Design(sphere)
+    d.place(tw.Element.circle(radius=1.0), at=(0.0, 0.0, 30.0), scale=1e-9)
+    return d
+
+
+def _tiny_star_turned_far(grip: tw.Surface) -> tw.Design:
+    d = tw.Design(grip)
+    d.place(tw.Element.star(), at=(15.0, 0.0, 0.0), scale=1e-9, rotation=1e300)
+    return d
+
+
+def _two_star_holes_through_the_ball(sphere: tw.Surface) -> tw.Design:
+    d = tw.Design(sphere)
+    top = sphere.vertices[np.argmax(sphere.vertices[:, 2])]
+    d.place(tw.Element.star(points=5, outer=2.0, inner=0.8), at=top)
+    d.paste(at=top + np.array([1.5, 0.0, 0.0]))  # overlapping: one merged cutter
+    d.texture(kind="hole", depth=100.0)
+    return d
+
+
+def _part_a_micron_across(_: tw.Surface) -> tw.Design:
+    return tw.Design(tw.Surface(trimesh.creation.icosphere(2, radius=5e-7)))
+
+
+@pytest.mark.parametrize(
+    ("fixture", "make"),
+    [
+        ("sphere", _tiny_circle_on_sphere),
+        ("grip", _tiny_star_turned_far),
+        ("sphere", _two_star_holes_through_the_ball),
+        ("sphere", _part_a_micron_across),
+    ],
+)
+def test_degenerate_designs_build_a_volume_or_raise_build_error(
+    request: pytest.FixtureRequest, fixture: str, make
+) -> None:
+    design = make(request.getfixturevalue(fixture))
+    try:
+        solid = design.build()
+    except tw.BuildError as exc:
+        assert str(exc)
+        return
+    assert solid_problem(solid.vertices, solid.faces) is None
+    assert solid.is_watertight and solid.is_winding_consistent and solid.is_volume
+    assert solid.volume > 0
+
+
+def test_an_open_element_solid_is_a_build_error_not_a_manifold_error() -> None:
+    box = trimesh.creation.box((1.0, 1.0, 1.0))
+    with pytest.raises(tw.BuildError, match="is not closed"):
+        _pack_layer([(box.vertices, box.faces[1:])])  # one triangle missing
