@@ -339,11 +339,16 @@ def prism(
 
 
 def offsets(
-    surface: Surface, texture: Texture, patch: Patch, label: str
+    surface: Surface,
+    texture: Texture,
+    patch: Patch,
+    label: str,
+    axis: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Floor and top offsets (n,) of a footprint's solid for ``texture``.
 
-    For holes the floor offsets are along :func:`hole_axis` (see :func:`prism`).
+    With ``axis`` (holes, :func:`hole_axis`) the wall is measured along it, for a floor
+    offset along it (see :func:`prism`).
 
     Raises :class:`BuildError` when the wall under the element cannot take the texture
     (a deboss that would break through, a hole through a wall thicker than its depth, a
@@ -358,8 +363,8 @@ def offsets(
         h = float(p["height"])  # type: ignore[arg-type]
         sink = min(max(0.3 * h, 0.02), 0.45 * float(wall.min()))
         return np.full(n, -sink), np.full(n, h)
-    if kind == "hole":  # a straight cut: measure the wall along the cut
-        wall = surface.thickness(patch.points, np.broadcast_to(hole_axis(patch), (n, 3)))
+    if axis is not None:  # a straight cut: measure the wall along the cut
+        wall = surface.thickness(patch.points, np.broadcast_to(axis, (n, 3)))
     else:
         wall = surface.thickness(patch.points, patch.normals)
     thinnest = float(wall.min())
@@ -375,7 +380,13 @@ def offsets(
         return np.full(n, -d), np.full(n, max(0.3 * d, 0.05))
     if kind == "hole":
         d = float(p["depth"])  # type: ignore[arg-type]
-        if not np.isfinite(thickest) or thickest > d:
+        if not np.isfinite(thickest):
+            raise BuildError(
+                f"the hole under {label} would not come out of the part: cut straight in, "
+                "it runs along the surface instead of through a wall. Move it away from "
+                "the edge, or use a smaller element."
+            )
+        if thickest > d:
             raise BuildError(
                 f"the wall under {label} is {thickest:.2f} mm thick, more than the hole depth "
                 f"{d:g} mm. Pass depth={math.ceil(thickest * 10) / 10 + 0.1:g} (or more) to "
@@ -410,6 +421,14 @@ def hole_axis(patch: Patch) -> np.ndarray:
     return mean / max(float(np.linalg.norm(mean)), 1e-300)
 
 
+def _cut_axis(surface: Surface, patch: Patch) -> np.ndarray | None:
+    """The straight axis of a hole, or None (vertex normals) where some of the footprint
+    would not meet a wall along it (a footprint bent over an edge of the part)."""
+    axis = hole_axis(patch)
+    wall = surface.thickness(patch.points, np.broadcast_to(axis, patch.points.shape))
+    return axis if np.isfinite(wall).all() else None
+
+
 #: Which side of each kind's solid nobody sees (see :func:`prism`).
 HIDDEN_SIDE = {"bump": "floor", "deboss": "top"}
 
@@ -422,8 +441,8 @@ def solids(surface: Surface, texture: Texture, prints: Sequence[Footprint]) -> l
     out = []
     for fp in prints:
         label = _label(fp.members)
-        low, high = offsets(surface, texture, fp.patch, label)
-        axis = hole_axis(fp.patch) if texture.kind == "hole" else None
+        axis = _cut_axis(surface, fp.patch) if texture.kind == "hole" else None
+        low, high = offsets(surface, texture, fp.patch, label, axis)
         out.append(prism(fp.patch, low, high, HIDDEN_SIDE.get(texture.kind), axis))
     return out
 

@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 from shapely import affinity
 
 import tabby_widget as tw
-from tabby_widget.build import _pack_layer, printable
+from tabby_widget.build import _pack_layer, offsets, printable
 from tabby_widget.export import decode, encode, solid_problem
 from tabby_widget.geodesic import plane_mesh
 from tabby_widget.triangulate import boundary_edges
@@ -278,3 +278,13 @@ def test_an_open_element_solid_is_a_build_error_not_a_manifold_error() -> None:
     box = trimesh.creation.box((1.0, 1.0, 1.0))
     with pytest.raises(tw.BuildError, match="is not closed"):
         _pack_layer([(box.vertices, box.faces[1:])])  # one triangle missing
+
+
+def test_a_hole_that_meets_no_wall_is_a_build_error(plate: tw.Surface) -> None:
+    # a wall of infinite thickness (no wall along the cut) once made an OverflowError
+    design = tw.Design(plate)
+    p = design.place(tw.Element.circle(radius=1.5), at=(0.0, 0.0, 1.5))
+    texture = tw.build.Texture.make("hole", depth=4.0)
+    upward = np.array([0.0, 0.0, -1.0])  # rays along -axis leave the part at once
+    with pytest.raises(tw.BuildError, match="would not come out of the part"):
+        offsets(plate, texture, design.patch(p), "element #1", upward)
