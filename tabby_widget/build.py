@@ -9,10 +9,11 @@ prisms go into ONE ``Manifold.batch_boolean`` with the body: a union for bumps, 
 difference for debossed marks, holes and hollows.
 
 The result is made exact in float32 (:func:`printable`), the precision of STL: its
-vertices are snapped to float32 and checked as a file reader would see them (distinct
-vertices, every edge paired, positive volume); edges the boolean left shorter than the
-format can tell apart are collapsed first (``Manifold.simplify``) when the snap alone is
-not clean. So a solid that builds also writes to STL, 3MF and OBJ and reads back the same.
+vertices are snapped to float32 and must stay distinct there (manifold3d's output is
+closed and consistently wound by index, which the snap keeps); edges the boolean left
+shorter than the format can tell apart are collapsed first (``Manifold.simplify``) when
+the snap alone is not clean. So a solid that builds also writes to STL, 3MF and OBJ and
+reads back the same.
 """
 
 from __future__ import annotations
@@ -32,7 +33,6 @@ from scipy.spatial import cKDTree
 
 from ._checks import number
 from .errors import BuildError, TabbyError
-from .export import solid_problem
 from .geodesic import Patch, in_chart, log_coords, map_patch
 from .io import to_manifold
 
@@ -535,10 +535,13 @@ SIMPLIFY_STEPS = (16.0, 256.0, 4096.0)
 def printable(solid: m3d.Manifold) -> trimesh.Trimesh:
     """The solid with float32 coordinates that every export format keeps exactly.
 
-    Snaps the vertices to float32 and checks the snapped mesh as a file reader sees it
-    (:func:`~tabby_widget.export.solid_problem`); if the boolean left edges too short for
-    float32, they are collapsed with ``Manifold.simplify`` at a few float32 steps (well
-    under a micron for parts up to metres) and the check runs again.
+    Snaps the vertices to float32. manifold3d's output is closed and consistently wound
+    by index, and snapping keeps the indices, so what a file reader can still see broken
+    is two vertices landing on the same float32 point (an STL reader merges them); if
+    the boolean left edges that short, they are collapsed with ``Manifold.simplify`` at
+    a few float32 steps (well under a micron for parts up to metres) and the snap is
+    checked again. Exports check the written file in full
+    (:func:`~tabby_widget.export.solid_problem`).
 
     Raises
     ------
@@ -547,19 +550,23 @@ def printable(solid: m3d.Manifold) -> trimesh.Trimesh:
     """
     box = solid.bounding_box()
     scale = float(np.abs(np.asarray(box, dtype=np.float64)).max())
+    volume = solid.volume()
     candidate = solid
+    problem = "two vertices land on the same point"
     for steps in (0.0, *SIMPLIFY_STEPS):
         if steps:
             candidate = solid.simplify(steps * F32_STEP * scale)
         out = candidate.to_mesh64()
-        v = np.asarray(out.vert_properties[:, :3], dtype=np.float32).astype(np.float64)
-        f = np.asarray(out.tri_verts, dtype=np.int64)
-        problem = solid_problem(v, f)
-        if problem is None:
-            volume = candidate.volume()
-            if abs(volume - solid.volume()) <= 1e-6 * max(solid.volume(), 1e-300):
-                return trimesh.Trimesh(v, f, process=False)
-            problem = f"cleaning it changed the volume by {abs(volume / solid.volume() - 1):.1e}"
+        v32 = np.ascontiguousarray(out.vert_properties[:, :3], dtype=np.float32) + np.float32(0)
+        if len(np.unique(v32.view(np.dtype((np.void, 12))).ravel())) < len(v32):
+            continue
+        if abs(candidate.volume() - volume) > 1e-6 * max(volume, 1e-300):
+            problem = (
+                f"cleaning it changed the volume by {abs(candidate.volume() / volume - 1):.1e}"
+            )
+            continue
+        faces = np.asarray(out.tri_verts, dtype=np.int64)
+        return trimesh.Trimesh(v32.astype(np.float64), faces, process=False)
     raise BuildError(
         f"the textured solid has details finer than a file can store ({problem} after "
         f"rounding to float32, {F32_STEP * scale:.1e} mm steps). Make the elements larger "
