@@ -40,7 +40,9 @@ _STL_RECORD = np.dtype(
 )
 _STL_HEADER = b"binary STL written by tabby_widget".ljust(80, b" ")
 
-_VERTEX = '<vertex x="%.9g" y="%.9g" z="%.9g"/>'
+# 9 significant digits hold any float32 exactly; 'E' exponents keep the letters of the
+# markup (lower case) apart from the numbers, so decoding is one byte translation.
+_VERTEX = '<vertex x="%.9G" y="%.9G" z="%.9G"/>'
 _TRIANGLE = '<triangle v1="%d" v2="%d" v3="%d"/>'
 _MODEL_HEAD = (
     '<?xml version="1.0" encoding="UTF-8"?>\n'
@@ -100,7 +102,7 @@ def _values(fmt: str, a: np.ndarray) -> str:
 
 
 def _encode_obj(v: np.ndarray, f: np.ndarray) -> bytes:
-    text = _values("v %.9g %.9g %.9g\n", v) + _values("f %d %d %d\n", f + 1)
+    text = _values("v %.9G %.9G %.9G\n", v) + _values("f %d %d %d\n", f + 1)
     return text.encode("ascii")
 
 
@@ -170,18 +172,21 @@ def _stl_corners(data: bytes) -> np.ndarray:
     return np.frombuffer(data, dtype=_STL_RECORD, offset=84)["corners"]
 
 
-def _numbers(
-    text: bytes, fields: tuple[bytes, ...], count: int, dtype: type[np.generic]
-) -> np.ndarray:
-    """(count, 3) numbers of text made of ``fields[0] a fields[1] b fields[2] c fields[3]``."""
-    for token in fields:
-        text = text.replace(token, b" ")
+#: Byte tables that blank out the markup around the numbers of each text section.
+_BLANK_VERTEX = bytes.maketrans(b'<vertxyz="/>', b" " * 12)
+_BLANK_TRIANGLE = bytes.maketrans(b'<trianglev="/>', b" " * 14)
+_BLANK_OBJ_V = bytes.maketrans(b"v\n", b"  ")
+_BLANK_OBJ_F = bytes.maketrans(b"f\n", b"  ")
+
+
+def _numbers(text: bytes, table: bytes, count: int, cols: int, dtype: type) -> np.ndarray:
+    """(count, cols) numbers of ``text`` once ``table`` has blanked out its markup."""
     with warnings.catch_warnings():  # a parse stopping early warns; the count check says it
         warnings.simplefilter("ignore", DeprecationWarning)
-        out = np.fromstring(text, dtype=dtype, sep=" ")
-    if out.size != 3 * count:
-        raise ValueError(f"expected {3 * count} numbers, found {out.size}")
-    return out.reshape(count, 3)
+        out: np.ndarray = np.fromstring(text.translate(table), dtype=dtype, sep=" ")
+    if out.size != cols * count:
+        raise ValueError(f"expected {cols * count} numbers, found {out.size}")
+    return out.reshape(count, cols)
 
 
 def _obj_arrays(data: bytes) -> tuple[np.ndarray, np.ndarray]:
@@ -189,8 +194,8 @@ def _obj_arrays(data: bytes) -> tuple[np.ndarray, np.ndarray]:
     if cut <= 0:
         raise ValueError("no faces")
     head, tail = data[:cut], data[cut:]
-    v = _numbers(head, (b"v ", b"\n"), head.count(b"v "), np.float64)
-    f = _numbers(tail, (b"f ", b"\n"), tail.count(b"f "), np.int64) - 1
+    v = _numbers(head, _BLANK_OBJ_V, head.count(b"v "), 3, np.float64)
+    f = _numbers(tail, _BLANK_OBJ_F, tail.count(b"f "), 3, np.int64) - 1
     return v, f
 
 
@@ -207,9 +212,12 @@ def _model_arrays(model: bytes) -> tuple[np.ndarray, np.ndarray]:
     c = model.index(b"<triangles>") + len(b"<triangles>")
     d = model.index(b"</triangles>")
     vs, ts = model[a:b], model[c:d]
-    v = _numbers(vs, (b'<vertex x="', b'" y="', b'" z="', b'"/>'), vs.count(b"<v"), np.float64)
-    f = _numbers(ts, (b'<triangle v1="', b'" v2="', b'" v3="', b'"/>'), ts.count(b"<t"), np.int64)
-    return v, f
+    v = _numbers(vs, _BLANK_VERTEX, vs.count(b"<v"), 3, np.float64)
+    # the attribute names' digits come along: 1 a 2 b 3 c per triangle
+    t = _numbers(ts, _BLANK_TRIANGLE, ts.count(b"<t"), 6, np.int64)
+    if not np.all(t[:, 0::2] == (1, 2, 3)):
+        raise ValueError("the triangles' attributes are not v1, v2, v3")
+    return v, np.ascontiguousarray(t[:, 1::2])
 
 
 # ---------------------------------------------------------------------- checking

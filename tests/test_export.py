@@ -125,3 +125,18 @@ def test_write_solid_refuses_an_open_mesh_in_every_format(tmp_path: Path, suffix
     with pytest.raises(tw.ExportError, match="would not read back as a watertight solid"):
         write_solid(broken, tmp_path / f"broken{suffix}")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("suffix", SUFFIXES)
+@pytest.mark.parametrize("scale", [1e-6, 1e9])
+def test_exponents_round_trip(suffix: str, scale: float) -> None:
+    s = float32_sphere()
+    mesh = trimesh.Trimesh((s.vertices * scale).astype(np.float32).astype(np.float64), s.faces)
+    data = encode(mesh, suffix)
+    if suffix == ".obj":
+        assert b"E-0" in data or b"E+0" in data  # written with exponents
+    v, f = decode(data, suffix)
+    assert np.array_equal(v[f].astype(np.float32), mesh.vertices[mesh.faces].astype(np.float32))
+    loaded = trimesh.load(io.BytesIO(data), file_type=suffix[1:], force="mesh")
+    assert isinstance(loaded, trimesh.Trimesh)
+    assert loaded.volume == pytest.approx(mesh.volume, rel=1e-6)
