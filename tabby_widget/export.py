@@ -31,8 +31,8 @@ from .errors import ExportError
 #: File types :func:`write_solid` writes, by suffix.
 EXPORT_SUFFIXES = (".stl", ".3mf", ".obj")
 
-#: zlib level of the 3MF model part. Measured on the 874-bump grip (356k faces): level 1
-#: compresses in a quarter of the time of the default 6 for a file ~10% larger.
+#: zlib level of the 3MF model part. Measured on the 874-bump grip (349k faces, 31 MB of
+#: XML): level 1 deflates in 0.19-0.28 s to 5.8 MB, the default 6 in 1.1 s to 4.7 MB.
 ZIP_LEVEL = 1
 
 _STL_RECORD = np.dtype(
