@@ -528,7 +528,8 @@ def _pack_layer(parts: Sequence[Prism]) -> m3d.Manifold:
 #: to the nearest float32 within half of it.
 F32_STEP = 2.0**-23
 #: Tolerances ``Manifold.simplify`` tries, in float32 steps, when the plain snap is not
-#: clean (measured: 16 steps cleaned 5 of 6 random failures, 256 the last).
+#: clean (measured on six random designs that failed export: 2 steps cleaned four of
+#: them, 32 all six; 16 steps is 1e-4 mm on a 50 mm part).
 SIMPLIFY_STEPS = (16.0, 256.0, 4096.0)
 
 
