@@ -84,25 +84,44 @@ def triangulate(
     region, polygons = _separated(region, polygons)
 
     vertices, segments = _pslg(polygons, max_edge)
-    data: dict[str, np.ndarray] = {"vertices": vertices, "segments": segments}
     holes = _hole_points(region)
+    uv, faces = _mesh(region, vertices, segments, holes, max_edge, min_angle)
+    if len(holes) and not _covers(region, uv, faces):
+        # a hole point that Triangle sees on a segment (a hair-thin gap between merged
+        # parts) eats into the region: mesh the hull and drop the outside instead
+        uv, faces = _mesh(region, vertices, segments, holes[:0], max_edge, min_angle)
+    if len(faces) == 0 or not _covers(region, uv, faces):
+        raise ElementError("the element could not be triangulated: it has no area")
+    return uv, faces
+
+
+def _mesh(
+    region: BaseGeometry,
+    vertices: np.ndarray,
+    segments: np.ndarray,
+    holes: np.ndarray,
+    max_edge: float | None,
+    min_angle: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Triangle's quality mesh of the PSLG, cleaned to ``region``."""
+    data: dict[str, np.ndarray] = {"vertices": vertices, "segments": segments}
     if len(holes):
         data["holes"] = holes
-
     opts = f"pq{min_angle:g}Q"
     if max_edge is not None:
         area = max_edge * max_edge * math.sqrt(3.0) / 4.0
         opts += "a" + np.format_float_positional(area, trim="-")
     result = _triangle.triangulate(data, opts)
-    if max_edge is not None:
+    if max_edge is not None and "triangles" in result:
         result = _refine(result, max_edge, min_angle)
-
     uv = np.asarray(result.get("vertices", np.zeros((0, 2))), dtype=np.float64)
     faces = np.asarray(result.get("triangles", np.zeros((0, 3))), dtype=np.int64).reshape(-1, 3)
-    uv, faces = _clean(region, uv, faces)
-    if len(faces) == 0:
-        raise ElementError("the element could not be triangulated: it has no area")
-    return uv, faces
+    return _clean(region, uv, faces)
+
+
+def _covers(region: BaseGeometry, uv: np.ndarray, faces: np.ndarray) -> bool:
+    """Whether the triangles cover ``region`` (their area equals its area)."""
+    return bool(abs(_signed_areas(uv, faces).sum() - region.area) <= 1e-9 * region.area)
 
 
 def boundary_edges(faces: np.ndarray) -> np.ndarray:

@@ -230,3 +230,15 @@ def test_geometry_without_fine_features_is_kept_bit_for_bit() -> None:
     ring = NEAR_DUPLICATE[:-1]
     uv, _ = triangulate(Polygon(ring), 1.0, 20.0)
     assert set(ring) <= {tuple(p) for p in uv}
+
+
+def test_a_hole_point_that_eats_the_region_falls_back_to_the_hull(monkeypatch) -> None:
+    # Triangle once returned no triangles at all (KeyError 'triangles') for a merged
+    # footprint with a hair-thin gap: a hole point it saw on a segment ate the region
+    import tabby_widget.triangulate as tri
+
+    comb = SHAPES["comb"]
+    inside = np.array([[1.0, 1.5]])  # a "hole" point in the region: Triangle eats it all
+    monkeypatch.setattr(tri, "_hole_points", lambda region: inside)
+    uv, faces = triangulate(comb, 0.4)
+    check_mesh(comb, uv, faces)
