@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any
 import manifold3d as m3d
 import numpy as np
 import shapely
+import shapely.errors
 import trimesh
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
@@ -600,8 +601,34 @@ def build_solid(
       ``fill='clip'``), or None to build it whole. Footprints wholly outside are left out.
 
     The result is float32-exact and checked as a file reader would see it
-    (:func:`printable`), so it writes to every export format.
+    (:func:`printable`), so it writes to every export format. A failure inside a
+    geometry library is reported as a :class:`BuildError` too (with its cause chained),
+    never as the library's own exception.
     """
+    try:
+        return _build(surface, placements, patches, texture, clip)
+    except TabbyError:
+        raise
+    except (
+        ValueError,
+        KeyError,
+        IndexError,
+        shapely.errors.GEOSException,
+        m3d.ManifoldError,
+    ) as exc:
+        raise BuildError(
+            f"the build failed inside a geometry library ({type(exc).__name__}: {exc}). "
+            "This is a bug: please report it with the saved design."
+        ) from exc
+
+
+def _build(
+    surface: Surface,
+    placements: Sequence[Placement],
+    patches: Sequence[Patch],
+    texture: Texture,
+    clip: Sequence[np.ndarray | None] | None,
+) -> trimesh.Trimesh:
     placements, patches = list(placements), list(patches)
     shapes: list[shapely.Geometry | None] = [None] * len(placements)
     if clip is not None:

@@ -288,3 +288,19 @@ def test_a_hole_that_meets_no_wall_is_a_build_error(plate: tw.Surface) -> None:
     upward = np.array([0.0, 0.0, -1.0])  # rays along -axis leave the part at once
     with pytest.raises(tw.BuildError, match="would not come out of the part"):
         offsets(plate, texture, design.patch(p), "element #1", upward)
+
+
+def test_a_library_failure_inside_the_build_is_a_build_error(
+    grip: tw.Surface, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import tabby_widget.build as build
+
+    def broken(*args: object) -> None:
+        raise KeyError("triangles")  # what Triangle's wrapper raised once
+
+    design = tw.Design(grip)
+    design.place(tw.Element.star(), at=(15.0, 0.0, 0.0))
+    monkeypatch.setattr(build, "combine", broken)
+    with pytest.raises(tw.BuildError, match="inside a geometry library") as info:
+        design.build()
+    assert isinstance(info.value.__cause__, KeyError)
