@@ -81,6 +81,7 @@ else:
 """
 
 
+@pytest.mark.slow  # a fresh interpreter imports the package (2-9 s)
 def test_issue_9_lampshade_design_does_not_kill_the_interpreter() -> None:
     # Triangle segfaulted on a merged footprint of this design (issue 9, item 2)
     res = subprocess.run(
