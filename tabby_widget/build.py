@@ -7,6 +7,13 @@ united in 2D in one shared chart (so no two prisms have coincident tops or floor
 sliver trap of DESIGN.md section 3) and gaps narrower than ``min_gap`` are closed. Then all
 prisms go into ONE ``Manifold.batch_boolean`` with the body: a union for bumps, a
 difference for debossed marks, holes and hollows.
+
+The result is made exact in float32 (:func:`printable`), the precision of STL: its
+vertices are snapped to float32 and must stay distinct there (manifold3d's output is
+closed and consistently wound by index, which the snap keeps); edges the boolean left
+shorter than the format can tell apart are collapsed first (``Manifold.simplify``) when
+the snap alone is not clean. So a solid that builds also writes to STL, 3MF and OBJ and
+reads back the same.
 """
 
 from __future__ import annotations
@@ -19,15 +26,16 @@ from typing import TYPE_CHECKING, Any
 import manifold3d as m3d
 import numpy as np
 import shapely
+import shapely.errors
 import trimesh
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ._checks import number
-from .errors import BuildError
+from .errors import BuildError, TabbyError
 from .geodesic import Patch, in_chart, log_coords, map_patch
-from .io import from_manifold, to_manifold
+from .io import to_manifold
 
 if TYPE_CHECKING:
     from .design import Placement
@@ -110,6 +118,7 @@ def footprints(
     placements: Sequence[Placement],
     patches: Sequence[Patch],
     min_gap: float,
+    shapes: Sequence[shapely.Geometry | None] | None = None,
 ) -> list[Footprint]:
     """Group placements whose footprints overlap or nearly touch, and unite each group.
 
@@ -118,7 +127,11 @@ def footprints(
     placements : sequence of Placement
     patches : sequence of Patch
       Each placement's own patch (in the same order).
+    shapes : sequence of shapely geometry or None, optional
+      Footprints that differ from the scaled element (clipped ones, :func:`clip_shape`),
+      in each placement's own chart; None where the element is whole.
     """
+    shape_of = list(shapes) if shapes is not None else [None] * len(placements)
     n = len(placements)
     if n == 0:
         return []
@@ -130,8 +143,8 @@ def footprints(
     for i, j in pairs:
         if np.linalg.norm(centers[i] - centers[j]) > radii[i] + radii[j] + min_gap:
             continue
-        gi = _geometry_in_chart(surface, placements[i], placements[i])
-        gj = _geometry_in_chart(surface, placements[i], placements[j])
+        gi = _geometry_in_chart(surface, placements[i], placements[i], shape_of[i])
+        gj = _geometry_in_chart(surface, placements[i], placements[j], shape_of[j])
         if gi.distance(gj) < min_gap:
             rows.append(i)
             cols.append(j)
@@ -147,7 +160,7 @@ def footprints(
             out.append(Footprint((members[0],), patches[members[0]]))
             continue
         anchor = placements[members[0]]
-        parts = [_geometry_in_chart(surface, anchor, placements[k]) for k in members]
+        parts = [_geometry_in_chart(surface, anchor, placements[k], shape_of[k]) for k in members]
         united = shapely.unary_union(parts)
         if min_gap > 0:  # close slots narrower than the gap
             united = united.buffer(min_gap / 2, join_style="mitre").buffer(
@@ -155,25 +168,141 @@ def footprints(
             )
         united = shapely.make_valid(united)
         x, y, _ = surface.tangent_frame(anchor.at, anchor.rotation)
-        out.append(Footprint(tuple(members), map_patch(surface, anchor.at, x, y, united)))
+        try:
+            patch = map_patch(surface, anchor.at, x, y, united)
+        except TabbyError as exc:
+            raise BuildError(
+                f"{_label(members)} overlap (or come closer than {min_gap:g} mm) and are "
+                f"built as one footprint, which does not fit on the surface there: {exc}. "
+                "Move them apart."
+            ) from exc
+        out.append(Footprint(tuple(members), patch))
     return out
 
 
-def _geometry_in_chart(surface: Surface, anchor: Placement, other: Placement) -> shapely.Geometry:
-    """``other``'s footprint, scaled and turned, in the plane chart of ``anchor``."""
-    if other is anchor:
-        return shapely.affinity.scale(
-            other.element.geometry, anchor.scale, anchor.scale, origin=(0.0, 0.0)
+def _label(members: Sequence[int]) -> str:
+    """'element #3' or 'elements #1, #2' (1-based placement numbers)."""
+    names = ", ".join(f"#{k + 1}" for k in members)
+    return ("elements " if len(members) > 1 else "element ") + names
+
+
+def _geometry_in_chart(
+    surface: Surface,
+    anchor: Placement,
+    other: Placement,
+    shape: shapely.Geometry | None = None,
+) -> shapely.Geometry:
+    """``other``'s footprint (``shape``, else its scaled element) in the chart of ``anchor``."""
+    own = shape
+    if own is None:
+        own = shapely.affinity.scale(
+            other.element.geometry, other.scale, other.scale, origin=(0.0, 0.0)
         )
+    if other is anchor:
+        return own
     x, y, _ = surface.tangent_frame(anchor.at, anchor.rotation)
     uv, jac = log_coords(surface, anchor.at, x, y, other.point)
     ox, _, _ = surface.tangent_frame(other.at, other.rotation)
-    return in_chart(other.element.geometry, uv, jac, ox, other.scale)
+    return in_chart(own, uv, jac, ox, 1.0)
+
+
+# ---------------------------------------------------------------------- clipping
+def clip_shape(
+    surface: Surface, placement: Placement, patch: Patch, mask: np.ndarray
+) -> shapely.Geometry | None:
+    """The part of a placed footprint inside a region, in the placement's own chart.
+
+    The signed distance to the region's boundary (its edges between faces in and out of
+    ``mask``; positive inside) is evaluated at the patch vertices, and the footprint is
+    cut along its zero line, interpolated linearly over the patch triangles (exact where
+    the boundary is a straight crease: distances on both sides are linear in the
+    unfolded chart). The cut keeps :data:`CLIP_MARGIN` of the footprint's size inside.
+
+    Returns
+    -------
+    shapely geometry or None
+      None when the footprint lies wholly inside (nothing to clip); an empty geometry
+      when nothing of it is inside.
+    """
+    geom = shapely.affinity.scale(
+        placement.element.geometry, placement.scale, placement.scale, origin=(0.0, 0.0)
+    )
+    x0, y0, x1, y1 = geom.bounds
+    size = max(x1 - x0, y1 - y0)
+    sd = _signed_boundary_distance(surface, mask, patch) - CLIP_MARGIN * size
+    if (sd > 0).all():
+        return None
+    inside = sd > 0
+    tri = patch.triangles
+    full = inside[tri].all(axis=1)
+    pieces = [shapely.Polygon(t) for t in patch.uv[tri[full]]]
+    for t in tri[inside[tri].any(axis=1) & ~full]:
+        ring = _clip_triangle(patch.uv[t], sd[t])
+        if len(ring) >= 3:
+            pieces.append(shapely.Polygon(ring))
+    if not pieces:
+        return shapely.Polygon()
+    kept = shapely.make_valid(shapely.intersection(shapely.union_all(pieces), geom))
+    parts = [g for g in getattr(kept, "geoms", [kept]) if isinstance(g, shapely.Polygon)]
+    parts = [g for g in parts if g.area > 1e-4 * geom.area]
+    if not parts:
+        return shapely.Polygon()
+    return shapely.MultiPolygon(parts) if len(parts) > 1 else parts[0]
+
+
+#: How far inside the region a clipped footprint's cut lies, as a fraction of its size.
+CLIP_MARGIN = 1e-3
+
+
+def _signed_boundary_distance(surface: Surface, mask: np.ndarray, patch: Patch) -> np.ndarray:
+    """(n,) distance of the patch vertices to the region boundary, negative outside."""
+    adj = surface.face_adjacency
+    cut = mask[adj[:, 0]] != mask[adj[:, 1]]
+    edges = np.asarray(surface.mesh.face_adjacency_edges, dtype=np.int64)[cut]
+    pts = patch.points
+    sign = np.where(mask[patch.faces], 1.0, -1.0)
+    if len(edges) == 0:
+        return sign * np.inf
+    a, b = surface.vertices[edges[:, 0]], surface.vertices[edges[:, 1]]
+    # only boundary edges within reach of the patch matter
+    centre = pts.mean(axis=0)
+    reach = float(np.linalg.norm(pts - centre, axis=1).max())
+    near = _segment_distance(centre[None, :], a, b)[0] <= 2.0 * reach
+    if not near.any():
+        return sign * np.inf
+    dist = _segment_distance(pts, a[near], b[near]).min(axis=1)
+    return sign * dist
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(n, k) distances of points ``p (n, 3)`` to segments ``a, b (k, 3)``."""
+    ab = b - a
+    t = np.einsum("nkc,kc->nk", p[:, None, :] - a[None], ab) / np.maximum((ab * ab).sum(1), 1e-300)
+    q = a[None] + np.clip(t, 0.0, 1.0)[..., None] * ab[None]
+    return np.linalg.norm(p[:, None, :] - q, axis=2)
+
+
+def _clip_triangle(uv: np.ndarray, sd: np.ndarray) -> list[tuple[float, float]]:
+    """The part of a triangle ``uv (3, 2)`` where the linear ``sd (3,)`` is positive."""
+    out: list[tuple[float, float]] = []
+    for k in range(3):
+        i, j = k, (k + 1) % 3
+        if sd[i] > 0:
+            out.append((float(uv[i, 0]), float(uv[i, 1])))
+        if (sd[i] > 0) != (sd[j] > 0):
+            t = sd[i] / (sd[i] - sd[j])
+            q = uv[i] + t * (uv[j] - uv[i])
+            out.append((float(q[0]), float(q[1])))
+    return out
 
 
 # ---------------------------------------------------------------------- prisms
 def prism(
-    patch: Patch, low: np.ndarray, high: np.ndarray, hidden: str | None = None
+    patch: Patch,
+    low: np.ndarray,
+    high: np.ndarray,
+    hidden: str | None = None,
+    axis: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """A closed solid between two offsets of a patch along its normals.
 
@@ -186,6 +315,10 @@ def prism(
       A side that ends up inside the body (a bump's floor) or in the air (a deboss
       cutter's top) is never seen, so it uses the patch's coarse cap: fewer triangles
       for the boolean.
+    axis : (3,) float or None
+      Offset the floor along this one unit direction instead of the vertex normals: a
+      straight cutter, for floors deeper than the surface's radius of curvature (where
+      the normals cross and a floor along them would turn inside out).
 
     Returns
     -------
@@ -195,7 +328,8 @@ def prism(
       Outward-wound triangles.
     """
     n = len(patch.points)
-    floor = patch.points + low[:, None] * patch.normals
+    floor_dirs = patch.normals if axis is None else np.asarray(axis, dtype=np.float64)
+    floor = patch.points + low[:, None] * floor_dirs
     top = patch.points + high[:, None] * patch.normals
     floor_tri = patch.cap if hidden == "floor" else patch.triangles
     top_tri = patch.cap if hidden == "top" else patch.triangles
@@ -206,9 +340,16 @@ def prism(
 
 
 def offsets(
-    surface: Surface, texture: Texture, patch: Patch, label: str
+    surface: Surface,
+    texture: Texture,
+    patch: Patch,
+    label: str,
+    axis: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Floor and top offsets (n,) of a footprint's solid for ``texture``.
+
+    With ``axis`` (holes, :func:`hole_axis`) the wall is measured along it, for a floor
+    offset along it (see :func:`prism`).
 
     Raises :class:`BuildError` when the wall under the element cannot take the texture
     (a deboss that would break through, a hole through a wall thicker than its depth, a
@@ -223,7 +364,10 @@ def offsets(
         h = float(p["height"])  # type: ignore[arg-type]
         sink = min(max(0.3 * h, 0.02), 0.45 * float(wall.min()))
         return np.full(n, -sink), np.full(n, h)
-    wall = surface.thickness(patch.points, patch.normals)
+    if axis is not None:  # a straight cut: measure the wall along the cut
+        wall = surface.thickness(patch.points, np.broadcast_to(axis, (n, 3)))
+    else:
+        wall = surface.thickness(patch.points, patch.normals)
     thinnest = float(wall.min())
     thickest = float(wall.max())
     if kind == "deboss":
@@ -237,7 +381,13 @@ def offsets(
         return np.full(n, -d), np.full(n, max(0.3 * d, 0.05))
     if kind == "hole":
         d = float(p["depth"])  # type: ignore[arg-type]
-        if not np.isfinite(thickest) or thickest > d:
+        if not np.isfinite(thickest):
+            raise BuildError(
+                f"the hole under {label} would not come out of the part: cut straight in, "
+                "it runs along the surface instead of through a wall. Move it away from "
+                "the edge, or use a smaller element."
+            )
+        if thickest > d:
             raise BuildError(
                 f"the wall under {label} is {thickest:.2f} mm thick, more than the hole depth "
                 f"{d:g} mm. Pass depth={math.ceil(thickest * 10) / 10 + 0.1:g} (or more) to "
@@ -261,6 +411,25 @@ def offsets(
     raise BuildError(f"unknown texture kind {kind!r}")  # pragma: no cover - validated earlier
 
 
+def hole_axis(patch: Patch) -> np.ndarray:
+    """(3,) unit direction a hole is cut along: the patch's mean outward normal.
+
+    Cutting along the vertex normals would send a hole through a solid ball through the
+    centre, where the normals of a round element cross: the cutter's floor came out
+    inside out and the boolean ran for minutes (issue 9, item 7).
+    """
+    mean = patch.normals.mean(axis=0)
+    return mean / max(float(np.linalg.norm(mean)), 1e-300)
+
+
+def _cut_axis(surface: Surface, patch: Patch) -> np.ndarray | None:
+    """The straight axis of a hole, or None (vertex normals) where some of the footprint
+    would not meet a wall along it (a footprint bent over an edge of the part)."""
+    axis = hole_axis(patch)
+    wall = surface.thickness(patch.points, np.broadcast_to(axis, patch.points.shape))
+    return axis if np.isfinite(wall).all() else None
+
+
 #: Which side of each kind's solid nobody sees (see :func:`prism`).
 HIDDEN_SIDE = {"bump": "floor", "deboss": "top"}
 
@@ -272,9 +441,10 @@ def solids(surface: Surface, texture: Texture, prints: Sequence[Footprint]) -> l
     """One closed prism per footprint, for ``texture``."""
     out = []
     for fp in prints:
-        label = "element #" + ", #".join(str(k + 1) for k in fp.members)
-        low, high = offsets(surface, texture, fp.patch, label)
-        out.append(prism(fp.patch, low, high, HIDDEN_SIDE.get(texture.kind)))
+        label = _label(fp.members)
+        axis = _cut_axis(surface, fp.patch) if texture.kind == "hole" else None
+        low, high = offsets(surface, texture, fp.patch, label, axis)
+        out.append(prism(fp.patch, low, high, HIDDEN_SIDE.get(texture.kind), axis))
     return out
 
 
@@ -289,14 +459,23 @@ def combine(surface: Surface, texture: Texture, parts: Sequence[Prism]) -> trime
     """
     body = surface_manifold(surface)
     if not parts:
-        solid = body
+        solid, status = body, body.status()
     else:
         layers = [_pack_layer([parts[i] for i in layer]) for layer in _layers(parts)]
         op = m3d.OpType.Add if texture.kind == "bump" else m3d.OpType.Subtract
-        solid = m3d.Manifold.batch_boolean([body, *layers], op)
-    if solid.status() != m3d.Error.NoError or solid.is_empty() or solid.volume() <= 0:
-        raise BuildError(f"the boolean failed ({solid.status().name})")
-    return from_manifold(solid)
+        try:
+            solid = m3d.Manifold.batch_boolean([body, *layers], op)
+            status = solid.status()
+        except m3d.ManifoldError as exc:  # pragma: no cover - layers are checked above
+            raise BuildError(f"the texture could not be combined with the part ({exc})") from exc
+    if status != m3d.Error.NoError:
+        raise BuildError(f"the texture could not be combined with the part ({status.name})")
+    if solid.is_empty() or solid.volume() <= 0:
+        raise BuildError(
+            f"the {texture.kind} texture leaves nothing of the part: "
+            "the elements remove all of it. Use fewer or smaller elements."
+        )
+    return printable(solid)
 
 
 def _layers(parts: Sequence[Prism]) -> list[list[int]]:
@@ -328,10 +507,73 @@ def _pack_layer(parts: Sequence[Prism]) -> m3d.Manifold:
     counts = np.cumsum([0] + [len(v) for v, _ in parts])
     v = np.concatenate([v for v, _ in parts])
     f = np.concatenate([f + off for (_, f), off in zip(parts, counts[:-1], strict=True)])
-    man = m3d.Manifold(m3d.Mesh64(vert_properties=v, tri_verts=f.astype(np.uint64)))
-    if man.status() != m3d.Error.NoError:
-        raise BuildError(f"an element solid is not closed ({man.status().name})")
+    if not np.isfinite(v).all():
+        raise BuildError("an element solid has non-finite coordinates (the element is too large)")
+    try:
+        man = m3d.Manifold(m3d.Mesh64(vert_properties=v, tri_verts=f.astype(np.uint64)))
+        status = man.status()
+    except m3d.ManifoldError as exc:
+        status = None
+        reason = str(exc)
+    else:
+        reason = status.name
+    if status != m3d.Error.NoError:
+        raise BuildError(
+            f"the solid of an element is not closed ({reason}); "
+            "this is a bug worth reporting with the design file"
+        )
     return man
+
+
+#: Relative size (of the solid's largest coordinate) of the float32 step: 2**-24 rounds
+#: to the nearest float32 within half of it.
+F32_STEP = 2.0**-23
+#: Tolerances ``Manifold.simplify`` tries, in float32 steps, when the plain snap is not
+#: clean (measured on six random designs that failed export: 2 steps cleaned four of
+#: them, 32 all six; 16 steps is 1e-4 mm on a 50 mm part).
+SIMPLIFY_STEPS = (16.0, 256.0, 4096.0)
+
+
+def printable(solid: m3d.Manifold) -> trimesh.Trimesh:
+    """The solid with float32 coordinates that every export format keeps exactly.
+
+    Snaps the vertices to float32. manifold3d's output is closed and consistently wound
+    by index, and snapping keeps the indices, so what a file reader can still see broken
+    is two vertices landing on the same float32 point (an STL reader merges them); if
+    the boolean left edges that short, they are collapsed with ``Manifold.simplify`` at
+    a few float32 steps (well under a micron for parts up to metres) and the snap is
+    checked again. Exports check the written file in full
+    (:func:`~tabby_widget.export.solid_problem`).
+
+    Raises
+    ------
+    BuildError
+      If no such tolerance gives a clean solid (features finer than float32 can hold).
+    """
+    box = solid.bounding_box()
+    scale = float(np.abs(np.asarray(box, dtype=np.float64)).max())
+    volume = solid.volume()
+    candidate = solid
+    problem = "two vertices land on the same point"
+    for steps in (0.0, *SIMPLIFY_STEPS):
+        if steps:
+            candidate = solid.simplify(steps * F32_STEP * scale)
+        out = candidate.to_mesh64()
+        v32 = np.ascontiguousarray(out.vert_properties[:, :3], dtype=np.float32) + np.float32(0)
+        if len(np.unique(v32.view(np.dtype((np.void, 12))).ravel())) < len(v32):
+            continue
+        if abs(candidate.volume() - volume) > 1e-6 * max(volume, 1e-300):
+            problem = (
+                f"cleaning it changed the volume by {abs(candidate.volume() / volume - 1):.1e}"
+            )
+            continue
+        faces = np.asarray(out.tri_verts, dtype=np.int64)
+        return trimesh.Trimesh(v32.astype(np.float64), faces, process=False)
+    raise BuildError(
+        f"the textured solid has details finer than a file can store ({problem} after "
+        f"rounding to float32, {F32_STEP * scale:.1e} mm steps). Make the elements larger "
+        "or keep them further apart."
+    )
 
 
 def surface_manifold(surface: Surface) -> m3d.Manifold:
@@ -348,15 +590,72 @@ def build_solid(
     placements: Sequence[Placement],
     patches: Sequence[Patch],
     texture: Texture,
+    clip: Sequence[np.ndarray | None] | None = None,
 ) -> trimesh.Trimesh:
     """The textured solid: watertight and a volume, or :class:`BuildError`.
 
-    manifold3d guarantees a closed, consistently wound result when its status is clean,
-    so no second (and as slow as the boolean) check runs here; exports read their file
-    back and check it in full (:func:`tabby_widget.io.write_solid`).
+    Parameters
+    ----------
+    clip : sequence of (face_count,) bool or None, optional
+      Per placement, the region mask its footprint is clipped to (a pattern with
+      ``fill='clip'``), or None to build it whole. Footprints wholly outside are left out.
+
+    The result is float32-exact and checked as a file reader would see it
+    (:func:`printable`), so it writes to every export format. A failure inside a
+    geometry library is reported as a :class:`BuildError` too (with its cause chained),
+    never as the library's own exception.
     """
-    prints = footprints(surface, placements, patches, texture.min_gap)
+    try:
+        return _build(surface, placements, patches, texture, clip)
+    except TabbyError:
+        raise
+    except (
+        ValueError,
+        KeyError,
+        IndexError,
+        shapely.errors.GEOSException,
+        m3d.ManifoldError,
+    ) as exc:
+        raise BuildError(
+            f"the build failed inside a geometry library ({type(exc).__name__}: {exc}). "
+            "This is a bug: please report it with the saved design."
+        ) from exc
+
+
+def _build(
+    surface: Surface,
+    placements: Sequence[Placement],
+    patches: Sequence[Patch],
+    texture: Texture,
+    clip: Sequence[np.ndarray | None] | None,
+) -> trimesh.Trimesh:
+    placements, patches = list(placements), list(patches)
+    shapes: list[shapely.Geometry | None] = [None] * len(placements)
+    if clip is not None:
+        keep = []
+        for i, mask in enumerate(clip):
+            shape = None
+            if mask is not None:
+                shape = clip_shape(surface, placements[i], patches[i], np.asarray(mask))
+            if shape is not None:
+                if shape.is_empty:  # wholly outside its region: left out
+                    continue
+                patches[i] = _clipped_patch(surface, placements[i], shape)
+            shapes[i] = shape
+            keep.append(i)
+        placements = [placements[i] for i in keep]
+        patches = [patches[i] for i in keep]
+        shapes = [shapes[i] for i in keep]
+    prints = footprints(surface, placements, patches, texture.min_gap, shapes)
     return combine(surface, texture, solids(surface, texture, prints))
+
+
+def _clipped_patch(surface: Surface, placement: Placement, shape: shapely.Geometry) -> Patch:
+    x, y, _ = surface.tangent_frame(placement.at, placement.rotation)
+    try:
+        return map_patch(surface, placement.at, x, y, shape)
+    except TabbyError as exc:  # pragma: no cover - a part of a footprint that fitted
+        raise BuildError(f"the clipped footprint of a placement does not fit: {exc}") from exc
 
 
 def texture_summary(texture: Texture) -> str:
@@ -370,6 +669,7 @@ __all__ = [
     "Footprint",
     "Texture",
     "build_solid",
+    "clip_shape",
     "footprints",
     "prism",
 ]

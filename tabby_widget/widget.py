@@ -37,12 +37,12 @@ from anywidget.experimental import command
 from .design import Design, Placement
 from .elements import Element
 from .errors import ProtocolError, TabbyError
+from .export import checked_bytes
 from .intents import INTENT_FIELDS, MAX_ID_LENGTH, Intent, parse_intent
 from .surface import Surface, SurfacePoint
 from .view_state import (
     AMOUNT,
     MIME,
-    checked_bytes,
     element_shape,
     f32,
     i32,

@@ -45,3 +45,10 @@ def test_bench_task_smoke() -> None:
     assert len(rows) == 1
     assert int(rows[0][4]) > 9  # the accepted grid has more elements than the demonstration
     assert float(rows[0][-1]) > 0  # total / floor printed
+
+
+def test_bench_export_smoke() -> None:
+    rows = [line.split() for line in smoke("bench_export.py") if line.split()[:1]]
+    table = {r[0]: r for r in rows if r[0] in ("stl", "3mf", "obj")}
+    assert sorted(table) == ["3mf", "obj", "stl"]
+    assert all(len(r) == 4 and float(r[3]) > 0 for r in table.values())  # export/build ratio

@@ -7,6 +7,7 @@ import pytest
 import trimesh
 
 import tabby_widget as tw
+from tabby_widget.build import build_solid, clip_shape, footprints, solids
 from tests.conftest import place_grid
 
 CASES = [("plate", "top"), ("grip", "side"), ("sphere", "ball"), ("cone", "side")]
@@ -121,6 +122,7 @@ def test_overlapping_elements_give_a_watertight_stl(plate: tw.Surface, tmp_path)
     design.texture(kind="bump", height=0.8)
     out = design.export(tmp_path / "stars.stl")
     back = trimesh.load(out, process=False)
+    assert isinstance(back, trimesh.Trimesh)
     back.merge_vertices()
     assert back.is_watertight and back.is_winding_consistent and back.volume > 0
     # united first: one raised island, so the plate stays a single genus-0 body
@@ -152,7 +154,9 @@ def test_nearly_touching_elements_are_merged_and_the_slot_closed(plate: tw.Surfa
 def test_empty_design_builds_the_body(grip: tw.Surface) -> None:
     solid = tw.Design(grip).build()
     _solid_ok(solid)
-    assert solid.volume == pytest.approx(grip.mesh.volume, rel=1e-9)
+    # built solids carry float32 coordinates (what STL stores): equal up to that rounding
+    assert np.array_equal(solid.vertices, solid.vertices.astype(np.float32))
+    assert solid.volume == pytest.approx(grip.mesh.volume, rel=1e-6)
 
 
 def test_build_is_deterministic(grip: tw.Surface) -> None:
@@ -162,3 +166,88 @@ def test_build_is_deterministic(grip: tw.Surface) -> None:
         d.texture(kind="bump", height=0.5)
     sa, sb = a.build(), b.build()
     assert np.array_equal(sa.vertices, sb.vertices) and np.array_equal(sa.faces, sb.faces)
+
+
+def _four_holes_through_the_ball(sphere: tw.Surface) -> tw.Design:
+    design = tw.Design(sphere)
+    r = float(np.linalg.norm(sphere.vertices, axis=1).max())
+    for k, a in enumerate(np.radians([0.0, 50.0, 100.0, 150.0])):
+        at = (r * np.cos(a), r * np.sin(a), 0.3 * r)
+        if k == 0:
+            design.place(tw.Element.circle(radius=R), at=at)
+        else:
+            design.paste(at=at)
+    design.texture(kind="hole", depth=2.2 * r)
+    return design
+
+
+def test_hole_cutters_through_a_ball_are_straight(sphere: tw.Surface) -> None:
+    # along the vertex normals the cutter's floor passed the ball's centre, where the
+    # normals cross, and came out inside out (the boolean then ran for minutes)
+    design = _four_holes_through_the_ball(sphere)
+    patches = [design.patch(p) for p in design.placements]
+    prints = footprints(sphere, design.placements, patches, 0.3)
+    for fp, (v, f) in zip(prints, solids(sphere, design.texture_settings, prints), strict=True):
+        cutter = trimesh.Trimesh(v, f, process=False)
+        assert cutter.is_watertight and cutter.is_winding_consistent
+        n = len(fp.patch.points)
+        floor = trimesh.Trimesh(v[:n], fp.patch.triangles[:, ::-1], process=False)
+        axis = fp.patch.normals.mean(axis=0)
+        assert (floor.face_normals @ axis < 0).all()  # the floor faces away from the top
+        depth = np.linalg.norm(v[:n] - fp.patch.points, axis=1)
+        assert depth.min() > 2 * 0.95 * np.linalg.norm(fp.patch.points, axis=1).min()
+        # at least the straight tube under the footprint (plus what sticks out on top)
+        assert cutter.volume > 0.95 * fp.patch.plane_area * depth.mean()
+
+
+def test_four_holes_through_a_solid_ball(sphere: tw.Surface) -> None:
+    solid = _four_holes_through_the_ball(sphere).build()
+    _solid_ok(solid)
+    # four straight tunnels meeting at the centre: 8 openings, genus 2 * 4 - 1
+    assert solid.euler_number == 2 - 2 * 7
+
+
+@pytest.fixture(scope="module")
+def cube() -> tw.Surface:
+    """A 20 x 20 x 10 box, subdivided to 1 mm edges (sharp 90 degree creases)."""
+    box = trimesh.creation.box((20.0, 20.0, 10.0))
+    v, f = trimesh.remesh.subdivide_to_size(box.vertices, box.faces, max_edge=1.0)
+    return tw.Surface(trimesh.Trimesh(v, f))
+
+
+def test_clipped_footprint_stays_on_its_face(cube: tw.Surface) -> None:
+    top = cube.face_normals[:, 2] > 0.99
+    design = tw.Design(cube)
+    p = design.place(tw.Element.circle(radius=2.0), at=(9.0, 0.0, 5.0))  # 1 mm from the crease
+    patch = design.patch(p)
+    assert patch.points[:, 0].max() == pytest.approx(10.0)  # whole, it bends over the crease
+    shape = clip_shape(cube, p, patch, top)
+    assert shape is not None
+    # the circle less the segment beyond the crease, 1 mm from the centre
+    expected = np.pi * 4.0 - (4.0 * np.arccos(0.5) - np.sqrt(3.0))
+    assert shape.area == pytest.approx(expected, rel=0.02)
+    texture = tw.build.Texture.make("bump", height=0.6)
+    solid = build_solid(cube, [p], [patch], texture, clip=[top])
+    _solid_ok(solid)
+    assert solid.vertices[:, 0].max() <= 10.0  # nothing on the neighbouring face
+    assert solid.volume - cube.mesh.volume == pytest.approx(shape.area * 0.6, rel=0.02)
+    whole = build_solid(cube, [p], [patch], texture)
+    assert whole.vertices[:, 0].max() > 10.5  # unclipped, the bump wraps over the crease
+
+
+def test_fill_clip_pattern_builds_within_its_face(cube: tw.Surface) -> None:
+    design = tw.Design(cube)
+    design.place(tw.Element.circle(radius=1.2), at=(0.0, 0.0, 5.0))
+    design.paste(at=(3.0, 0.0, 5.0))
+    design.paste(at=(0.0, 3.0, 5.0))
+    design.accept()
+    kept = len(design.placements)
+    assert design.pattern is not None
+    design.pattern.update(fill="clip")
+    assert len(design.placements) > kept  # elements over the edges are kept, to be clipped
+    solid = design.build()
+    _solid_ok(solid)
+    lo, hi = solid.vertices.min(axis=0), solid.vertices.max(axis=0)
+    assert np.all(np.abs(lo[:2]) <= 10.0) and np.all(hi[:2] <= 10.0)  # no bump on a side
+    assert hi[2] == pytest.approx(5.6, abs=1e-6)
+    assert lo[2] == pytest.approx(-5.0, abs=1e-6)
