@@ -49,14 +49,21 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import igl
 import manifold3d as m3d
 import numpy as np
 import trimesh
 
 #: Standard deviation, mm, of the normal noise of ``"scan"`` variants.
 NOISE = 0.02
+#: Degrees between the cuts of a CAD tessellation of an arc or circle.
+CAD_ANGLE = 7.5
+#: ``"remeshed"`` variants: the clean triangulation with spacing this many times coarser.
+REMESH_FACTOR = 1.37
 
 Shape = tuple[trimesh.Trimesh, np.ndarray, np.ndarray]
+#: A mesh and its labelled regions, each ``(truth, seed)``.
+Labelled = tuple[trimesh.Trimesh, list[tuple[np.ndarray, np.ndarray]]]
 
 
 # --------------------------------------------------------------------- profiles
@@ -109,13 +116,14 @@ def arc(label: int, c: tuple[float, float], radius: float, t0: float, t1: float)
 def sample_profile(segs: list[Seg], step: float, mode: str) -> tuple[np.ndarray, np.ndarray]:
     """Profile points ``(k, 2)`` and the label of each step between them ``(k - 1,)``.
 
-    ``mode="cad"`` keeps lines as single steps and splits arcs every 7.5 degrees.
+    ``mode="cad"`` (and ``"strips"``) keeps lines as single steps and splits arcs every
+    7.5 degrees.
     """
     pts: list[np.ndarray] = []
     labels: list[np.ndarray] = []
     for seg in segs:
-        if mode == "cad":
-            n = max(1, math.ceil(abs(seg.t1 - seg.t0) / math.radians(7.5))) if seg.arc else 1
+        if mode in ("cad", "strips"):
+            n = max(1, math.ceil(abs(seg.t1 - seg.t0) / math.radians(CAD_ANGLE))) if seg.arc else 1
         else:
             n = max(1, math.ceil(seg.length() / step - 1e-9))
         p = seg.at(np.linspace(0.0, 1.0, n + 1))
@@ -181,10 +189,14 @@ def revolve(
         if r <= 0.0:
             theta = np.zeros(1)
             xyz = np.array([[0.0, 0.0, z]])
+        elif mode == "strips":  # a CAD export: every ring cut at the same angles
+            n = round(360.0 / CAD_ANGLE)
+            theta = 2 * math.pi * np.arange(n) / n
         else:
             n = max(3, round(2 * math.pi * r / h_ring))
             theta = 2 * math.pi * (np.arange(n) + 0.5 * (k % 2)) / n
-            xyz = np.c_[r * np.cos(theta), r * np.sin(theta), np.full(n, z)]
+        if r > 0.0:
+            xyz = np.c_[r * np.cos(theta), r * np.sin(theta), np.full(len(theta), z)]
         rings.append(np.arange(len(xyz)) + offset)
         angles.append(theta)
         chunks.append(xyz)
@@ -220,8 +232,19 @@ def finish(
     return mesh, np.asarray(labels)
 
 
-def to_manifold(vertices: np.ndarray, faces: np.ndarray, labels: np.ndarray) -> m3d.Manifold:
-    """A manifold3d solid whose triangles carry ``labels`` as ``face_id``."""
+#: ``to_manifold(..., keep=True)`` encodes a triangle's label as ``label * _KEEP + index``.
+_KEEP = 1 << 20
+
+
+def to_manifold(
+    vertices: np.ndarray, faces: np.ndarray, labels: np.ndarray, keep: bool = False
+) -> m3d.Manifold:
+    """A manifold3d solid whose triangles carry ``labels`` as ``face_id``.
+
+    manifold3d's booleans merge coplanar triangles of equal ``face_id`` (a flat side
+    comes out as a CAD-like fan); ``keep=True`` gives every triangle its own id, so the
+    triangulation away from the cut survives (:func:`from_manifold` decodes the label).
+    """
     mesh = trimesh.Trimesh(vertices, faces, process=False)
     mesh.merge_vertices()
     if mesh.volume < 0:
@@ -230,19 +253,28 @@ def to_manifold(vertices: np.ndarray, faces: np.ndarray, labels: np.ndarray) -> 
         m3d.Mesh64(
             np.array(mesh.vertices, dtype=np.float64),
             np.array(mesh.faces, dtype=np.uint64),
-            face_id=np.array(labels, dtype=np.uint64),
+            face_id=np.array(
+                np.asarray(labels, dtype=np.int64) * _KEEP + np.arange(len(labels))
+                if keep
+                else labels,
+                dtype=np.uint64,
+            ),
         )
     )
 
 
-def from_manifold(solid: m3d.Manifold) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def from_manifold(
+    solid: m3d.Manifold, keep: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Vertices, faces and the ``face_id`` labels that survived the booleans."""
     assert solid.status() == m3d.Error.NoError
     out = solid.to_mesh64()
     return (
         np.array(out.vert_properties[:, :3], dtype=np.float64),
         np.array(out.tri_verts, dtype=np.int64),
-        np.array(out.face_id, dtype=np.int64),
+        np.array(out.face_id, dtype=np.int64) // _KEEP
+        if keep
+        else np.array(out.face_id, dtype=np.int64),
     )
 
 
@@ -254,7 +286,18 @@ def _spacing(variant: str, h: float) -> tuple[float, float, str]:
         return 2.2 * h, 0.3 * h, "clean"  # skinny: 7x longer around than along
     if variant == "cad":
         return h, h, "cad"
+    if variant == "strips":
+        return h, h, "strips"
+    if variant == "remeshed":
+        return REMESH_FACTOR * h, REMESH_FACTOR * h * 0.866, "clean"
     raise ValueError(f"unknown variant {variant!r}")
+
+
+def _h(table: dict[str, float], variant: str) -> float:
+    """The spacing of a variant from a shape's ``clean / scan / cad`` table."""
+    if variant in ("strips", "remeshed"):
+        return table["clean"]  # strips cut by angle; remeshed scales it (see _spacing)
+    return table[variant]
 
 
 def _revolved(
@@ -278,7 +321,7 @@ def capped_cylinder(variant: str = "clean") -> Shape:
     """A solid cylinder r 15, height 50 (axis z); truth: the side."""
     r, z = 15.0, 25.0
     segs = [line(0, (0, -z), (r, -z)), line(1, (r, -z), (r, z)), line(2, (r, z), (0, z))]
-    h = {"clean": 0.7, "scan": 0.7, "cad": 0.07}[variant]
+    h = _h({"clean": 0.7, "scan": 0.7, "cad": 0.07}, variant)
     return _revolved(segs, 1, (r, 0.0, 5.0), variant, h)
 
 
@@ -286,7 +329,7 @@ def cone(variant: str = "clean") -> Shape:
     """A solid cone, base radius 20, height 40; truth: the conical side."""
     r, z = 20.0, 20.0
     segs = [line(0, (0, -z), (r, -z)), line(1, (r, -z), (0, z))]
-    h = {"clean": 0.6, "scan": 0.6, "cad": 0.04}[variant]
+    h = _h({"clean": 0.6, "scan": 0.6, "cad": 0.04}, variant)
     return _revolved(segs, 1, (r / 2, 0.0, 0.0), variant, h)
 
 
@@ -299,7 +342,7 @@ def lampshade(variant: str = "clean") -> Shape:
         line(2, (r1, z), (r1 - rim, z)),
         line(3, (r1 - rim, z), (r0 - rim, -z)),
     ]
-    h = {"clean": 1.2, "scan": 1.2, "cad": 0.12}[variant]
+    h = _h({"clean": 1.2, "scan": 1.2, "cad": 0.12}, variant)
     return _revolved(segs, 1, (32.5, 0.0, 0.0), variant, h, closed=True)
 
 
@@ -319,7 +362,7 @@ def chess_piece(variant: str = "clean") -> Shape:
         line(8, (4.5, 30), (4.5, 32)),  # neck
         arc(9, (0, head_c), 8.0, t_neck, math.pi / 2),  # head
     ]
-    h = {"clean": 0.45, "scan": 0.45, "cad": 0.05}[variant]
+    h = _h({"clean": 0.45, "scan": 0.45, "cad": 0.05}, variant)
     return _revolved(segs, 9, (8.0, 0.0, head_c), variant, h)
 
 
@@ -337,7 +380,7 @@ def mug(variant: str = "clean") -> Shape:
         line(3, (ri, z1), (ri, z0 + base)),  # inner wall
         line(4, (ri, z0 + base), (0, z0 + base)),  # inner bottom
     ]
-    h = {"clean": 1.6, "scan": 1.4, "cad": 0.25}[variant]
+    h = _h({"clean": 1.6, "scan": 1.4, "cad": 0.25}, variant)
     h_ring, h_profile, mode = _spacing(variant, h)
     v, f, lab = revolve(segs, closed=False, h_ring=h_ring, h_profile=h_profile, mode=mode)
     body = to_manifold(v, f, lab)
@@ -345,8 +388,11 @@ def mug(variant: str = "clean") -> Shape:
     # inside the wall
     tube, ring = 4.5, 15.0
     cx = ro - 2.5 + ring + tube  # innermost point at x = ro - 2.5, inside the wall
-    nseg_ring = max(24, round(2 * math.pi * ring / (h_ring * 1.5)))
-    nseg_tube = max(12, round(2 * math.pi * tube / (h * 0.9)))
+    if mode == "strips":
+        nseg_ring = nseg_tube = round(360.0 / CAD_ANGLE)
+    else:
+        nseg_ring = max(24, round(2 * math.pi * ring / (h_ring * 1.5)))
+        nseg_tube = max(12, round(2 * math.pi * tube / (h * 0.9)))
     torus = m3d.Manifold.revolve(
         m3d.CrossSection.circle(tube, nseg_tube).translate((ring, 0.0)), nseg_ring
     )
@@ -364,7 +410,7 @@ def mug(variant: str = "clean") -> Shape:
 
 def sphere_on_stand(variant: str = "clean") -> Shape:
     """A ball (radius 15) on a post (radius 4) on a round base; truth: the ball."""
-    h = {"clean": 0.8, "scan": 0.8, "cad": 0.3}[variant]
+    h = _h({"clean": 0.8, "scan": 0.8, "cad": 0.3}, variant)
     h_ring, h_profile, mode = _spacing(variant, h)
     R, zc = 15.0, 10.0
     ball = [arc(0, (0.0, zc), R, -math.pi / 2, math.pi / 2)]
@@ -458,10 +504,19 @@ def _rounded_slab(
     return mesh, lab == 1
 
 
+def _steps(table: dict[str, tuple[float, float, float]], variant: str) -> tuple[float | None, ...]:
+    """Grid steps of a rounded slab per axis; ``None`` is the CAD-like strip grid."""
+    if variant in ("cad", "strips"):
+        return (None,) * 3
+    if variant == "remeshed":
+        return tuple(REMESH_FACTOR * x for x in table["clean"])
+    return table[variant]
+
+
 def rounded_box(variant: str = "clean") -> Shape:
     """A 40 x 30 x 20 box with 4 mm fillets; truth: the flat top, fillets excluded."""
     half = np.array([20.0, 15.0, 10.0])
-    steps = {"clean": (0.6, 0.6, 0.6), "scan": (0.25, 1.6, 0.6), "cad": (None,) * 3}[variant]
+    steps = _steps({"clean": (0.6, 0.6, 0.6), "scan": (0.25, 1.6, 0.6)}, variant)
     mesh, top = _rounded_slab(half, 4.0, steps, NOISE if variant == "scan" else 0.0)
     return mesh, top, np.array([3.0, -2.0, half[2]])
 
@@ -473,7 +528,7 @@ def phone_rim(variant: str = "clean") -> Shape:
     texture goes), not the flat front and back.
     """
     half = np.array([35.0, 70.0, 4.5])
-    steps = {"clean": (1.0, 1.0, 0.5), "scan": (0.4, 2.0, 0.5), "cad": (None,) * 3}[variant]
+    steps = _steps({"clean": (1.0, 1.0, 0.5), "scan": (0.4, 2.0, 0.5)}, variant)
     mesh, _ = _rounded_slab(half, 4.5, steps, NOISE if variant == "scan" else 0.0)
     normals = np.asarray(mesh.face_normals)
     tri = np.asarray(mesh.triangles)
@@ -487,6 +542,38 @@ def phone_rim(variant: str = "clean") -> Shape:
     return mesh, ~flat, np.array([35.0, 0.0, 0.0])
 
 
+def boss_box_regions(variant: str = "clean") -> Labelled:
+    """A 60 x 40 x 20 box with a cylindrical boss (radius 8, 15 tall) on its top.
+
+    The issue's CAD part. Two labelled regions: the boss's side, and the box's top
+    around the boss. ``"strips"``: the box is two triangles a side and the boss 48
+    facets, and manifold3d's union re-triangulates the top around the boss with long
+    thin triangles, as CAD exporters do.
+    """
+    h = _h({"clean": 1.0}, variant)
+    h_ring, h_profile, mode = _spacing(variant, h)
+    half = (30.0, 20.0, 10.0)
+    if mode == "strips":
+        axes = [np.array([-x, x]) for x in half]
+    else:
+        axes = [np.linspace(-x, x, max(2, math.ceil(2 * x / h_ring)) + 1) for x in half]
+    v, f, lab = _box_grid(axes)
+    keep = mode != "strips"
+    box = to_manifold(v, f, lab, keep)  # labels 0..5: 2 * axis + (side > 0); the top is 5
+    segs = [line(10, (0, 9), (8, 9)), line(11, (8, 9), (8, 25)), line(12, (8, 25), (0, 25))]
+    v, f, lab = revolve(segs, closed=False, h_ring=h_ring, h_profile=h_profile, mode=mode)
+    boss = to_manifold(v + [10.0, 0.0, 0.0], f, lab, keep)
+    v, f, lab = from_manifold(box + boss, keep)
+    mesh, lab = finish(v, f, lab)
+    return mesh, [(lab == 11, np.array([18.0, 0.0, 17.0])), (lab == 5, np.array([-15.0, 5.0, 10.0]))]
+
+
+def boss_box(variant: str = "clean") -> Shape:
+    """:func:`boss_box_regions` with its first region (the boss's side)."""
+    mesh, regions = boss_box_regions(variant)
+    return mesh, regions[0][0], regions[0][1]
+
+
 #: Generators by name.
 SHAPES: dict[str, Callable[[str], Shape]] = {
     "capped_cylinder": capped_cylinder,
@@ -497,6 +584,7 @@ SHAPES: dict[str, Callable[[str], Shape]] = {
     "sphere_on_stand": sphere_on_stand,
     "chess_piece": chess_piece,
     "phone_rim": phone_rim,
+    "boss_box": boss_box,
 }
 
 #: The labelled test set: (shape, variant) pairs.
@@ -530,3 +618,56 @@ HARD_CASES: list[tuple[str, str]] = [("phone_rim", "scan")]
 def make(name: str, variant: str = "clean") -> Shape:
     """``(mesh, truth, seed)`` of a named shape and variant."""
     return SHAPES[name](variant)
+
+
+# --------------------------------------------------------------------- re-triangulations
+
+#: The same solids triangulated four ways (region inference must not care):
+#:
+#: ``"clean"``       near-equilateral triangles (the generator's clean variant);
+#: ``"strips"``      a CAD export: straight profile segments and flat sides spanned by
+#:                   one strip or fan of long thin triangles, arcs and circles cut every
+#:                   :data:`CAD_ANGLE` degrees (booleans re-triangulated by manifold3d);
+#: ``"subdivided"``  the strips variant after ``trimesh.remesh.subdivide_to_size`` to a
+#:                   maximum edge of :data:`SUBDIVIDE_FRACTION` of the bounding box
+#:                   diagonal (bisected long edges: fans of slivers);
+#: ``"remeshed"``    an isotropic triangulation at another resolution: the generator's
+#:                   clean triangulation at :data:`REMESH_FACTOR` times its spacing, with
+#:                   rings and grid lines in other places (no isotropic remesher, such
+#:                   as pymeshlab's, is available here).
+#:
+#: Labels come from the generator (by profile segment, grid face or ``face_id``) and
+#: follow subdivision through ``subdivide_to_size``'s face index.
+RETRIANGULATIONS = ("clean", "strips", "subdivided", "remeshed")
+#: Maximum edge of the subdivided variants, as a fraction of the bounding box diagonal.
+SUBDIVIDE_FRACTION = 0.05
+
+#: Shapes with more than one labelled region.
+_MULTI: dict[str, Callable[[str], Labelled]] = {"boss_box": boss_box_regions}
+
+
+def labelled(name: str, variant: str = "clean") -> Labelled:
+    """The mesh of a shape in a variant (any of :data:`RETRIANGULATIONS` or ``scan``,
+    ``cad``) and every labelled region on it."""
+    if variant == "subdivided":
+        mesh, regions = labelled(name, "strips")
+        edge = SUBDIVIDE_FRACTION * float(np.linalg.norm(mesh.extents))
+        v, f, index = trimesh.remesh.subdivide_to_size(
+            mesh.vertices, mesh.faces, edge, return_index=True
+        )
+        sub, _ = finish(v, f, np.zeros(len(f)))
+        return sub, [(truth[index], seed) for truth, seed in regions]
+    if name in _MULTI:
+        return _MULTI[name](variant)
+    mesh, truth, seed = make(name, variant)
+    return mesh, [(truth, seed)]
+
+
+def transfer(mask: np.ndarray, source: trimesh.Trimesh, target: trimesh.Trimesh) -> np.ndarray:
+    """``(len(target.faces),) bool``: a per-face ``mask`` of ``source`` carried over to
+    ``target`` (another triangulation of the same solid) by the source face closest to
+    each target face's centroid."""
+    _, face, _ = igl.point_mesh_squared_distance(
+        np.asarray(target.triangles_center), np.asarray(source.vertices), np.asarray(source.faces)
+    )
+    return np.asarray(mask)[np.asarray(face, dtype=np.int64)]
