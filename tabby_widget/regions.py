@@ -81,6 +81,9 @@ __all__ = [
 
 #: Degrees between (filtered) normals of adjacent faces above which their edge is a crease.
 SHARP_ANGLE = 30.0
+#: Radians (sine) between the normals of adjacent faces below which they are one planar
+#: facet: far below any bend a mesh resolves, above float32 rounding.
+COPLANAR_ANGLE = 3e-4
 #: A face belongs with the seed while its curvature is within this factor of the seed's.
 CURVATURE_RATIO = 3.0
 #: Curvatures below ``FLAT_CURVATURE / surface.scale`` (1/mm) count as flat.
@@ -106,7 +109,7 @@ DEFAULT_METHOD = "grow"
 
 #: Share of a facet's own turn (seed curvature times face size) tolerated in border
 #: refinement.
-_FACET_SHARE = 0.25
+_FACET_SHARE = 0.15
 #: Rings of faces around the seed whose (area-weighted median) curvature is the seed's.
 _SEED_RINGS = 3
 #: Iterations of the bilateral normal filter.
@@ -544,6 +547,7 @@ class _Features:
     shape: np.ndarray  # (m, 3) unit shape operator in the (u, v) basis
     basis: tuple[np.ndarray, np.ndarray]  # (m, 3) u and v of each face
     centers: np.ndarray  # (m, 3) face centroids
+    facet_size: np.ndarray  # (m,) size of each face's planar facet, mm
     flat: float  # curvatures below this are flat
     reach: float  # how far border refinement may walk, mm
     noisy: bool
@@ -569,8 +573,88 @@ def _oriented_edges(faces: np.ndarray, pairs: np.ndarray, edges: np.ndarray) -> 
     return np.where(forward[:, None], edges, edges[:, ::-1])
 
 
+@dataclass
+class _Facets:
+    """Planar facets: maximal sets of coplanar faces joined across edges.
+
+    A CAD export subdivided to a maximum edge length (``trimesh.remesh.
+    subdivide_to_size``) is the CAD mesh with extra vertices inside its flat facets;
+    computed per facet, the curvature does not see those vertices. On a mesh without
+    coplanar neighbours every facet is one face and nothing changes.
+    """
+
+    of_face: np.ndarray  # (m,) facet of each face
+    count: int
+    pairs: np.ndarray  # (kf, 2) adjacent facets
+    of_pair: np.ndarray  # (k,) facet pair of each face pair, -1 inside a facet
+    area: np.ndarray  # (count,)
+    centers: np.ndarray  # (count, 3) area-weighted centroids
+    normals: np.ndarray  # (count, 3)
+    border: np.ndarray  # (kf,) length of the shared border
+
+
+def _facets(
+    pairs: np.ndarray, raw: np.ndarray, area: np.ndarray, centers: np.ndarray, edge_len: np.ndarray
+) -> _Facets:
+    """Group faces into planar facets (normals within :data:`COPLANAR_ANGLE`)."""
+    m = len(raw)
+    i, j = pairs[:, 0], pairs[:, 1]
+    sin = np.linalg.norm(np.cross(raw[i], raw[j]), axis=1)
+    same = (sin < COPLANAR_ANGLE) & (np.einsum("ij,ij->i", raw[i], raw[j]) > 0)
+    if same.any():
+        g = sp.coo_matrix((np.ones(int(same.sum())), (i[same], j[same])), shape=(m, m))
+        count, of_face = csgraph.connected_components(g, directed=False)
+        of_face = of_face.astype(np.int64)
+    else:
+        count, of_face = m, np.arange(m, dtype=np.int64)
+    fi, fj = of_face[i], of_face[j]
+    inter = fi != fj
+    key = np.minimum(fi, fj)[inter] * count + np.maximum(fi, fj)[inter]
+    uk, inv = np.unique(key, return_inverse=True)
+    of_pair = np.full(len(pairs), -1, dtype=np.int64)
+    of_pair[inter] = inv
+    f_area = np.bincount(of_face, weights=area, minlength=count)
+    w = np.maximum(f_area, 1e-300)[:, None]
+    f_centers = np.column_stack(
+        [np.bincount(of_face, weights=area * centers[:, c], minlength=count) for c in range(3)]
+    )
+    f_normals = np.column_stack(
+        [np.bincount(of_face, weights=area * raw[:, c], minlength=count) for c in range(3)]
+    )
+    f_normals /= np.maximum(np.linalg.norm(f_normals, axis=1, keepdims=True), 1e-300)
+    return _Facets(
+        of_face=of_face,
+        count=count,
+        pairs=np.column_stack([uk // count, uk % count]).astype(np.int64),
+        of_pair=of_pair,
+        area=f_area,
+        centers=f_centers / w,
+        normals=f_normals,
+        border=np.bincount(inv, weights=edge_len[inter], minlength=len(uk)),
+    )
+
+
+def _facet_size(
+    fac: _Facets, of: np.ndarray, pairs: np.ndarray, edge_len: np.ndarray
+) -> np.ndarray:
+    """(count,) how far each facet spans across, mm: ``sqrt(2 area)`` for one triangle
+    (its size), at most ``2 area / perimeter`` for several (a strip's width)."""
+    size = np.sqrt(2.0 * fac.area)
+    faces_in = np.bincount(of, minlength=fac.count)
+    inter = fac.of_pair >= 0
+    perimeter = np.bincount(of[pairs[inter, 0]], weights=edge_len[inter], minlength=fac.count)
+    perimeter += np.bincount(of[pairs[inter, 1]], weights=edge_len[inter], minlength=fac.count)
+    several = (faces_in > 1) & (perimeter > 0)
+    size[several] = np.minimum(size[several], 2.0 * fac.area[several] / perimeter[several])
+    return size
+
+
 def _features(surface: Surface) -> _Features:
-    """Crease edges, filtered normals and a per-face curvature magnitude."""
+    """Crease edges, filtered normals and a per-face curvature magnitude.
+
+    Normals are filtered, creases found and curvature estimated per planar facet
+    (:class:`_Facets`), then handed to the facet's faces.
+    """
     mesh = surface.mesh
     faces, verts = surface.faces, surface.vertices
     m = len(faces)
@@ -584,33 +668,59 @@ def _features(surface: Surface) -> _Features:
     edge_dir = ev / np.maximum(edge_len, 1e-300)[:, None]
     centers = np.asarray(mesh.triangles_center)
     dist = np.linalg.norm(centers[i] - centers[j], axis=1)
-    rho = float(np.median(edge_len)) if len(edge_len) else 1.0
-    # spatial weight of a neighbour: large faces far away (CAD) barely mix
-    w_space = np.exp(-((dist / max(rho, 1e-300)) ** 2))
     raw = surface.face_normals
+    fac = _facets(pairs, raw, area, centers, edge_len)
+    of = fac.of_face
+    fgraph = _FaceGraph(fac.pairs, fac.count)
+    fi, fj = fac.pairs[:, 0], fac.pairs[:, 1]
+    f_area = fac.area
+    f_dist = np.linalg.norm(fac.centers[fi] - fac.centers[fj], axis=1)
+    rho = float(np.median(fac.border)) if len(fac.border) else 1.0
+    # spatial weight of a neighbour: large facets far away (CAD) barely mix
+    w_space = np.exp(-((f_dist / max(rho, 1e-300)) ** 2))
 
     # bilateral normal filter (Zheng et al. 2011 style): averages noise, keeps creases.
     # Hand-written because no library filters face normals; it is a few sparse products.
-    n = raw.copy()
-    for _ in range(_FILTER_ITERATIONS):
-        cos = np.einsum("ij,ij->i", n[i], n[j])
-        w = w_space * np.exp(-(1.0 - cos) / _FILTER_RANGE**2)
-        acc = area[:, None] * n + graph.matrix(w[graph.pair] * area[graph.cols]) @ n
-        n = acc / np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
-    cos = np.clip(np.einsum("ij,ij->i", n[i], n[j]), -1.0, 1.0)
-    # a fold of 75 degrees or more is a crease whatever the filter made of it
-    sharp = (cos < math.cos(math.radians(SHARP_ANGLE))) | (
-        surface.dihedral_angles > math.radians(75.0)
+    # A neighbouring facet weighs by its faces along the shared border (spatial weight
+    # from their centroid distance), not by its whole area: a large flat facet must not
+    # flatten the first faces of the fillet beside it.
+    inter = fac.of_pair >= 0
+    ki = np.flatnonzero(inter)
+    w_face = np.exp(-((dist[ki] / max(rho, 1e-300)) ** 2))
+    low = of[i[ki]] < of[j[ki]]  # face i is in the pair's first facet
+    kf = len(fac.pairs)
+    into_first = np.bincount(
+        fac.of_pair[ki], weights=w_face * area[np.where(low, j[ki], i[ki])], minlength=kf
     )
+    into_second = np.bincount(
+        fac.of_pair[ki], weights=w_face * area[np.where(low, i[ki], j[ki])], minlength=kf
+    )
+    into = np.where(
+        fgraph.rows == fi[fgraph.pair], into_first[fgraph.pair], into_second[fgraph.pair]
+    )
+    n = fac.normals.copy()
+    for _ in range(_FILTER_ITERATIONS):
+        cos = np.einsum("ij,ij->i", n[fi], n[fj])
+        w = np.exp(-(1.0 - cos) / _FILTER_RANGE**2)
+        acc = f_area[:, None] * n + fgraph.matrix(w[fgraph.pair] * into) @ n
+        n = acc / np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
+    f_cos = np.clip(np.einsum("ij,ij->i", n[fi], n[fj]), -1.0, 1.0)
+    f_sharp = f_cos < math.cos(math.radians(SHARP_ANGLE))
+    # a fold of 75 degrees or more is a crease whatever the filter made of it
+    sharp = surface.dihedral_angles > math.radians(75.0)
+    sharp[inter] |= f_sharp[fac.of_pair[inter]]
 
-    tensor = _normal_cycle_tensor(graph, pairs, n, edge_dir, edge_len, cos, sharp, area, w_space)
+    tensor = _normal_cycle_tensor(
+        fgraph, of, pairs, n, edge_dir, edge_len, sharp, f_area, w_space * ~f_sharp
+    )
     u, v = _tangent_basis(n)
     t2 = _in_plane(tensor, u, v)
     # the normal-cycle tensor bends along edges: swap its eigenvalues (tr I - T in 2D)
-    kappa, _ = _bending(np.column_stack([t2[:, 2], -t2[:, 1], t2[:, 0]]))
-    _, shape = _bending(_normal_gradient(graph, centers, raw, u, v, ~sharp))
-    dev = np.arccos(np.clip(np.einsum("ij,ij->i", raw, n), -1.0, 1.0))
-    noisy = bool(m) and math.degrees(_weighted_median(dev, area)) > NOISE_ANGLE
+    f_kappa, _ = _bending(np.column_stack([t2[:, 2], -t2[:, 1], t2[:, 0]]))
+    _, f_shape = _bending(_normal_gradient(fgraph, fac.centers, fac.normals, u, v, ~f_sharp))
+    dev = np.arccos(np.clip(np.einsum("ij,ij->i", fac.normals, n), -1.0, 1.0))
+    noisy = bool(m) and math.degrees(_weighted_median(dev, f_area)) > NOISE_ANGLE
+    kappa, shape, u, v, n = f_kappa[of], f_shape[of], u[of], v[of], n[of]
     reach = 3.0 * rho
     fit_radius = 0
     cut = None
@@ -632,6 +742,7 @@ def _features(surface: Surface) -> _Features:
         shape=shape,
         basis=(u, v),
         centers=centers,
+        facet_size=_facet_size(fac, of, pairs, edge_len)[of],
         flat=flat,
         reach=reach,
         noisy=noisy,
@@ -663,36 +774,39 @@ def _cut_along(
 
 
 def _normal_cycle_tensor(
-    graph: _FaceGraph,
+    fgraph: _FaceGraph,
+    of_face: np.ndarray,
     pairs: np.ndarray,
     normals: np.ndarray,
     edge_dir: np.ndarray,
     edge_len: np.ndarray,
-    cos: np.ndarray,
     sharp: np.ndarray,
     area: np.ndarray,
-    w_space: np.ndarray,
+    weights: np.ndarray,
 ) -> np.ndarray:
-    """(m, 6) the normal-cycle curvature tensor per face (Cohen-Steiner & Morvan 2003).
+    """(count, 6) the normal-cycle curvature tensor per facet (Cohen-Steiner & Morvan 2003).
 
-    Each non-crease edge adds ``beta * length / 2 * e e^T`` (``beta`` the signed angle
-    between the filtered normals, positive where convex) to both faces; the integrated
-    tensor is summed over a face's neighbourhood and divided by the neighbourhood's
-    area. Unlike k-ring or ball quadric fits this stays exact on long thin CAD
-    triangles, so it is the estimate for noise-free meshes (hand-written: libigl has no
-    normal-cycle estimator). Entries are ``xx, xy, xz, yy, yz, zz``; the tensor bends
-    *along* edges, so its eigenvectors are the principal directions swapped.
+    Each non-crease edge between facets adds ``beta * length / 2 * e e^T`` (``beta`` the
+    signed angle between the filtered facet ``normals``, positive where convex) to both
+    facets; the integrated tensor is summed over a facet's neighbourhood (``weights``
+    per facet pair) and divided by the neighbourhood's area. Unlike k-ring or ball
+    quadric fits this stays exact on long thin CAD triangles, so it is the estimate for
+    noise-free meshes (hand-written: libigl has no normal-cycle estimator). Entries are
+    ``xx, xy, xz, yy, yz, zz``; the tensor bends *along* edges, so its eigenvectors are
+    the principal directions swapped.
     """
-    m = len(area)
-    i, j = pairs[:, 0], pairs[:, 1]
-    sin = np.einsum("ij,ij->i", np.cross(normals[i], normals[j]), edge_dir)
-    beta = np.where(sharp, 0.0, np.arctan2(sin, cos))
+    count = len(area)
+    a_, b_ = of_face[pairs[:, 0]], of_face[pairs[:, 1]]
+    na, nb = normals[a_], normals[b_]
+    sin = np.einsum("ij,ij->i", np.cross(na, nb), edge_dir)
+    cos = np.einsum("ij,ij->i", na, nb)
+    beta = np.where(sharp | (a_ == b_), 0.0, np.arctan2(sin, cos))
     a, b = [0, 0, 0, 1, 1, 2], [0, 1, 2, 1, 2, 2]
     outer = edge_dir[:, a] * edge_dir[:, b]  # (k, 6): xx, xy, xz, yy, yz, zz
     per_pair = (beta * edge_len / 2.0)[:, None] * outer  # (k, 6) symmetric tensor entries
-    inc = _incidence(pairs, m)
+    inc = _incidence(np.column_stack([a_, b_]), count)
     tensor = inc @ per_pair
-    smooth = graph.matrix((w_space * ~sharp)[graph.pair])
+    smooth = fgraph.matrix(weights[fgraph.pair])
     acc_a = area.copy()
     for _ in range(2):
         tensor = tensor + smooth @ tensor
@@ -1035,10 +1149,12 @@ class RegionSelector:
         near[face] = True
         return _weighted_median(f.kappa[near], self.surface.face_areas[near])
 
-    def _level(self, ks: float) -> int:
-        """Half-octave level of a seed curvature ``ks`` (0: flat)."""
+    def _level(self, ks: float, upward: bool = False) -> int:
+        """Half-octave level of a seed curvature ``ks`` (0: flat), rounded to the
+        nearest level or, ``upward``, to the next one up."""
         flat = self._f.flat
-        return max(0, round(2.0 * math.log2(max(ks, flat) / flat)))
+        x = 2.0 * math.log2(max(ks, flat) / flat)
+        return max(0, math.ceil(x) if upward else round(x))
 
     def _band(self, level: int) -> tuple[float, float]:
         """Curvatures ``(lo, hi)`` that go with a seed of this level."""
@@ -1062,7 +1178,9 @@ class RegionSelector:
             comps[level] = np.where(ok, comp, -1)
         return comps[level]
 
-    def _core(self, face: int, ks: float, available: np.ndarray | None) -> np.ndarray:
+    def _core(
+        self, face: int, ks: float, available: np.ndarray | None, upward: bool = False
+    ) -> np.ndarray:
         """Faces reached from ``face`` across non-crease edges with curvature like ``ks``.
 
         The seed's curvature is rounded to half octaves, so that the connected pieces of
@@ -1070,7 +1188,7 @@ class RegionSelector:
         """
         f = self._f
         g = f.graph
-        level = self._level(ks)
+        level = self._level(ks, upward)
         if available is None:
             comp = self._level_components(level)
             if comp[face] >= 0:
@@ -1139,7 +1257,7 @@ class RegionSelector:
         dev = self._deviation(cand, src[cand], ks)
         # facets of size h on a surface bending at ks differ by up to ks h from the
         # smooth prediction: a coarse mesh's own faceting is not a border
-        size = np.sqrt(2.0 * self.surface.face_areas)
+        size = f.facet_size
         good = dev <= tol + _FACET_SHARE * ks * np.minimum(size[cand], size[src[cand]])
         # accepted faces join when connected to the core through accepted faces
         ok = np.flatnonzero(good)
@@ -1194,7 +1312,10 @@ class RegionSelector:
         w = (sa * du + sb * dv)[:, None] * u + (sb * du + sc * dv)[:, None] * v
         size = np.linalg.norm(w, axis=1)
         turn = np.arcsin(np.clip(ks * size, 0.0, 1.0))
-        toward = w / np.maximum(size, 1e-300)[:, None]
+        # the bending direction in the plane of the source's own normal (the basis
+        # comes from filtered normals, which may lean)
+        toward = w - np.einsum("ij,ij->i", w, n[src])[:, None] * n[src]
+        toward /= np.maximum(np.linalg.norm(toward, axis=1), 1e-300)[:, None]
         pred = np.cos(turn)[:, None] * n[src] + np.sin(turn)[:, None] * toward
         return np.arccos(np.clip(np.einsum("ij,ij->i", n[faces], pred), -1.0, 1.0))
 
@@ -1235,9 +1356,11 @@ class RegionSelector:
         out[rest_idx[ok[comp]]] = True
         return out
 
-    def _grow_mask(self, face: int, available: np.ndarray | None = None) -> np.ndarray:
+    def _grow_mask(
+        self, face: int, available: np.ndarray | None = None, upward: bool = False
+    ) -> np.ndarray:
         ks = self._seed_curvature(face, available)
-        core = self._core(face, ks, available)
+        core = self._core(face, ks, available, upward)
         return self._refine(core, face, ks, available)
 
     # ------------------------------------------------------------------ harmonic method
@@ -1285,7 +1408,9 @@ class RegionSelector:
             if ptr == m:
                 break
             seed = int(order[ptr])
-            mask = self._grow_mask(seed, available) & available
+            # the seed is its region's flattest face: the region lies at and above
+            # its curvature, so the band is rounded up
+            mask = self._grow_mask(seed, available, upward=True) & available
             labels[mask] = k
             available &= ~mask
             got = float(area[mask].sum())

@@ -562,10 +562,13 @@ def boss_box_regions(variant: str = "clean") -> Labelled:
     box = to_manifold(v, f, lab, keep)  # labels 0..5: 2 * axis + (side > 0); the top is 5
     segs = [line(10, (0, 9), (8, 9)), line(11, (8, 9), (8, 25)), line(12, (8, 25), (0, 25))]
     v, f, lab = revolve(segs, closed=False, h_ring=h_ring, h_profile=h_profile, mode=mode)
-    boss = to_manifold(v + [10.0, 0.0, 0.0], f, lab, keep)
+    boss = to_manifold(v + np.array([10.0, 0.0, 0.0]), f, lab, keep)
     v, f, lab = from_manifold(box + boss, keep)
     mesh, lab = finish(v, f, lab)
-    return mesh, [(lab == 11, np.array([18.0, 0.0, 17.0])), (lab == 5, np.array([-15.0, 5.0, 10.0]))]
+    return mesh, [
+        (lab == 11, np.array([18.0, 0.0, 17.0])),
+        (lab == 5, np.array([-15.0, 5.0, 10.0])),
+    ]
 
 
 def boss_box(variant: str = "clean") -> Shape:
