@@ -647,6 +647,8 @@ SUBDIVIDE_FRACTION = 0.05
 
 #: Shapes with more than one labelled region.
 _MULTI: dict[str, Callable[[str], Labelled]] = {"boss_box": boss_box_regions}
+#: Number of labelled regions of each shape (what :func:`labelled` returns).
+REGION_COUNT: dict[str, int] = {name: 2 if name == "boss_box" else 1 for name in SHAPES}
 
 
 def labelled(name: str, variant: str = "clean") -> Labelled:

@@ -3,6 +3,8 @@
 The accuracy test runs both methods on every shape of ``region_shapes.CASES`` and prints
 the table of area-weighted precision and recall (also written to
 ``.pytest_cache/d/regions/scores.txt``); the default method must reach 0.95 on each.
+The re-triangulation tests run the default method on every shape triangulated four ways
+(``region_shapes.RETRIANGULATIONS``): 0.95 against the labels and against each other.
 """
 
 from __future__ import annotations
@@ -19,7 +21,16 @@ import pytest
 import trimesh
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from region_shapes import CASES, HARD_CASES, make
+from region_shapes import (
+    CASES,
+    HARD_CASES,
+    REGION_COUNT,
+    RETRIANGULATIONS,
+    SHAPES,
+    labelled,
+    make,
+    transfer,
+)
 
 import tabby_widget as tw
 from tabby_widget.errors import PlacementError, TabbyError
@@ -125,6 +136,78 @@ def test_scan_variants_take_the_noisy_path() -> None:
     cases = CASES + HARD_CASES
     assert all(scored(n, v)["noisy"] for n, v in cases if v == "scan")
     assert not any(scored(n, v)["noisy"] for n, v in cases if v != "scan")
+
+
+# ---------------------------------------------------------------------- re-triangulation
+
+RETRI_CASES = [
+    (name, variant, k)
+    for name in SHAPES
+    for variant in RETRIANGULATIONS
+    for k in range(REGION_COUNT[name])
+]
+
+
+@cache
+def retriangulated(name: str, variant: str) -> tuple[tw.Surface, list[tuple[np.ndarray, ...]]]:
+    """The surface of a variant and, per labelled region, ``(truth, inferred, segment)``."""
+    mesh, regions = labelled(name, variant)
+    surface = tw.Surface(mesh)
+    assert len(surface.faces) == len(mesh.faces)  # the labels index the generator's faces
+    sel = selector(surface)
+    out = []
+    for truth, seed in regions:
+        sp = surface.snap(seed)
+        out.append((truth, sel.infer(sp).mask, sel.segment(sp.face).mask))
+    return surface, out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "variant", "k"), RETRI_CASES)
+def test_retriangulated_regions_match_the_labels(name: str, variant: str, k: int) -> None:
+    surface, regions = retriangulated(name, variant)
+    truth, inferred, _ = regions[k]
+    p, r = precision_recall(surface, inferred, truth)
+    assert p >= 0.95 and r >= 0.95, f"{name}/{variant} region {k}: P={p:.3f} R={r:.3f}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "k"), [(n, k) for n in SHAPES for k in range(REGION_COUNT[n])])
+def test_retriangulations_agree(name: str, k: int) -> None:
+    """The region of one triangulation, carried to another by closest face, is the other's."""
+    worst = []
+    for a in RETRIANGULATIONS:
+        sa, ra = retriangulated(name, a)
+        for b in RETRIANGULATIONS:
+            if a == b:
+                continue
+            sb, rb = retriangulated(name, b)
+            carried = transfer(rb[k][1], sb.mesh, sa.mesh)
+            p, r = precision_recall(sa, ra[k][1], carried)
+            worst.append((min(p, r), a, b, p, r))
+    score, a, b, p, r = min(worst)
+    assert score >= 0.95, f"{name} region {k}: {a} vs {b}: P={p:.3f} R={r:.3f}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "variant", "k"), RETRI_CASES)
+def test_retriangulated_segment_is_close_to_infer(name: str, variant: str, k: int) -> None:
+    """The segment the view highlights under the cursor is (nearly) the region a drop
+    there infers, on every triangulation (the bar of the labelled set)."""
+    surface, regions = retriangulated(name, variant)
+    _, inferred, segment = regions[k]
+    p, r = precision_recall(surface, segment, inferred)
+    assert p >= 0.95 and r >= 0.85, f"{name}/{variant} region {k}: P={p:.3f} R={r:.3f}"
+
+
+def test_subdivided_boss_side_is_the_whole_side() -> None:
+    """The issue's part: a box with a boss, CAD strips subdivided to a maximum edge. A
+    drop on the boss's side selects the side (15 mm x 2 pi 8 mm, 48 facets), all of it."""
+    surface, regions = retriangulated("boss_box", "subdivided")
+    _, inferred, segment = regions[0]
+    side = 48 * 2 * 8.0 * math.sin(math.pi / 48) * 15.0  # a 48-gon's perimeter x 15
+    assert float(surface.face_areas[inferred].sum()) == pytest.approx(side, rel=1e-6)
+    assert np.array_equal(segment, inferred)
 
 
 # ---------------------------------------------------------------------- fixtures
