@@ -4,7 +4,14 @@ Each row runs in a fresh child process (so its peak RSS is its own) on a sample 
 
 - ``grip``: ``samples.cylinder_grip``, regions bounded by crease edges;
 - ``phone``: ``samples.phone_case``, regions bounded by fillets (border refinement runs);
-- ``scan``: the grip with 0.02 mm normal noise (curvature from ``igl.principal_curvature``).
+- ``scan``: the grip with 0.02 mm normal noise (curvature from ``igl.principal_curvature``);
+- ``boss``: the box with a boss of ``tests/region_shapes.py`` as CAD strips, subdivided
+  (``trimesh.remesh.subdivide_to_size``) to the size: fans of slivers in flat facets;
+- ``rimsub``: the phone rim of the same set, strips subdivided the same way (fillets).
+
+``--baseline PATH`` runs every row twice, with the ``tabby_widget`` found under ``PATH``
+(e.g. ``/work/main``) and with this tree's, and adds ``pre x`` and ``grow x`` (this tree's
+time over the baseline's, in the same run). The meshes come from this tree either way.
 
 Columns, all measured in the same child:
 
@@ -29,6 +36,7 @@ Targets: precompute < 2 s and a query < 30 ms at 100k faces; precompute < 20 s a
 < 4 GB at 1M faces.
 
     python benchmarks/bench_regions.py [--smoke] [--sizes 100k,1M] [--no-harmonic]
+        [--kinds grip,phone,scan,boss,rimsub] [--baseline /work/main]
 
 ``--smoke`` (what CI runs, never as a pass/fail timing) takes a few seconds.
 """
@@ -38,6 +46,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import resource
 import subprocess
 import sys
@@ -50,8 +59,10 @@ import trimesh
 from scipy.sparse import csgraph
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+#: set by the parent for a baseline run: the tree whose tabby_widget is measured
+IMPL = os.environ.get("TABBY_BENCH_IMPL", str(ROOT))
+sys.path.insert(0, IMPL)
+sys.path.insert(1, str(ROOT / "tests"))  # the labelled shapes (always this tree's)
 
 import tabby_widget as tw  # noqa: E402
 from tabby_widget.regions import SHARP_ANGLE, RegionSelector  # noqa: E402
@@ -60,8 +71,23 @@ from tabby_widget.surface import SurfacePoint  # noqa: E402
 SIZES = {"20k": 20_000, "100k": 100_000, "1M": 1_000_000}
 
 
+def subdivided(name: str, faces: int) -> trimesh.Trimesh:
+    """A shape of the labelled set as CAD strips, subdivided to about ``faces`` faces."""
+    from region_shapes import SUBDIVIDE_FRACTION, labelled
+
+    strips, _ = labelled(name, "strips")
+    edge = SUBDIVIDE_FRACTION * float(np.linalg.norm(strips.extents))
+    v, f = trimesh.remesh.subdivide_to_size(strips.vertices, strips.faces, edge)
+    # the face count grows like 1 / edge^2 once every facet is split
+    edge *= math.sqrt(len(f) / faces)
+    v, f = trimesh.remesh.subdivide_to_size(strips.vertices, strips.faces, edge, max_iter=30)
+    return trimesh.Trimesh(v, f)
+
+
 def make_mesh(kind: str, faces: int) -> trimesh.Trimesh:
     """A sample with about ``faces`` faces."""
+    if kind in ("boss", "rimsub"):
+        return subdivided("boss_box" if kind == "boss" else "phone_rim", faces)
     if kind == "phone":
         return tw.samples.phone_case(resolution=1.5 * math.sqrt(21_888 / faces))
     mesh = tw.samples.cylinder_grip(resolution=0.5 * math.sqrt(98_992 / faces))
@@ -136,11 +162,34 @@ def child(kind: str, size: str, n_queries: int, harmonic: bool) -> dict[str, flo
     return out
 
 
+def run_child(kind: str, size: str, args: argparse.Namespace, impl: str) -> dict | str:
+    """One row in a fresh process, measuring the tabby_widget under ``impl``."""
+    cmd = [sys.executable, __file__, "--child", kind, size, "--queries", str(args.queries)]
+    if args.no_harmonic:
+        cmd.append("--no-harmonic")
+    env = dict(os.environ, TABBY_BENCH_IMPL=impl)
+    res = subprocess.run(cmd, capture_output=True, text=True, check=False, env=env)
+    if res.returncode != 0:
+        return str(res.stderr.strip().splitlines()[-1:])
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def row(size: str, kind: str, r: dict, label: str) -> str:
+    return (
+        f"{size:>5} {kind + ('*' if r['noisy'] else ''):>7} {label:>6} {r['faces']:>9,} "
+        f"{r['floor']:>8.2f} {r['pre']:>7.2f} {r['pre'] / r['floor']:>9.1f} "
+        f"{r['grow'] * 1e3:>8.1f} {r['flood'] * 1e3:>8.1f} {r['grow'] / r['flood']:>10.1f} "
+        f"{r['harm_first']:>10.2f} {r['harm'] * 1e3:>8.1f} {r['rss']:>7.2f} {r['segments']:>5}"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--smoke", action="store_true", help="seconds-long run for CI (20k faces)")
     ap.add_argument("--sizes", default="100k,1M", help="comma list of 100k, 1M (default both)")
+    ap.add_argument("--kinds", default="grip,phone,scan,boss,rimsub", help="comma list of meshes")
     ap.add_argument("--no-harmonic", action="store_true", help="skip the harmonic method")
+    ap.add_argument("--baseline", help="a tree whose tabby_widget to time as well (e.g. main)")
     ap.add_argument("--child", nargs=2, metavar=("KIND", "SIZE"), help=argparse.SUPPRESS)
     ap.add_argument("--queries", type=int, default=20)
     args = ap.parse_args()
@@ -148,34 +197,33 @@ def main() -> None:
         res = child(args.child[0], args.child[1], args.queries, not args.no_harmonic)
         print(json.dumps(res))
         return
+    kinds = [k.strip() for k in args.kinds.split(",") if k.strip()]
     if args.smoke:
-        runs = [("grip", "20k"), ("phone", "20k")]
+        runs = [(k, "20k") for k in ("grip", "phone", "boss")]
         args.queries = 5
     else:
         sizes = [s.strip() for s in args.sizes.split(",") if s.strip()]
-        runs = [(k, s) for s in sizes for k in ("grip", "phone", "scan")]
+        runs = [(k, s) for s in sizes for k in kinds]
     header = (
-        f"{'size':>5} {'mesh':>6} {'faces':>9} {'floor s':>8} {'pre s':>7} {'pre/floor':>9} "
-        f"{'grow ms':>8} {'flood ms':>8} {'grow/flood':>10} {'harm 1st s':>10} {'harm ms':>8} "
-        f"{'RSS GB':>7} {'segs':>5}"
+        f"{'size':>5} {'mesh':>7} {'code':>6} {'faces':>9} {'floor s':>8} {'pre s':>7} "
+        f"{'pre/floor':>9} {'grow ms':>8} {'flood ms':>8} {'grow/flood':>10} {'harm 1st s':>10} "
+        f"{'harm ms':>8} {'RSS GB':>7} {'segs':>5}" + ("  pre x  grow x" if args.baseline else "")
     )
     print(header)
     for kind, size in runs:
-        cmd = [sys.executable, __file__, "--child", kind, size, "--queries", str(args.queries)]
-        if args.no_harmonic:
-            cmd.append("--no-harmonic")
-        res = subprocess.run(cmd, capture_output=True, text=True, check=False)
-        if res.returncode != 0:
-            print(f"{size:>5} {kind:>6} failed: {res.stderr.strip().splitlines()[-1:]}")
+        base = run_child(kind, size, args, args.baseline) if args.baseline else None
+        r = run_child(kind, size, args, str(ROOT))
+        if isinstance(base, dict):
+            print(row(size, kind, base, "base"), flush=True)
+        elif base is not None:
+            print(f"{size:>5} {kind:>7} {'base':>6} failed: {base}")
+        if not isinstance(r, dict):
+            print(f"{size:>5} {kind:>7} {'this':>6} failed: {r}")
             continue
-        r = json.loads(res.stdout.strip().splitlines()[-1])
-        print(
-            f"{size:>5} {kind + ('*' if r['noisy'] else ''):>6} {r['faces']:>9,} {r['floor']:>8.2f} "
-            f"{r['pre']:>7.2f} {r['pre'] / r['floor']:>9.1f} {r['grow'] * 1e3:>8.1f} "
-            f"{r['flood'] * 1e3:>8.1f} {r['grow'] / r['flood']:>10.1f} {r['harm_first']:>10.2f} "
-            f"{r['harm'] * 1e3:>8.1f} {r['rss']:>7.2f} {r['segments']:>5}",
-            flush=True,
-        )
+        ratios = ""
+        if isinstance(base, dict):
+            ratios = f"  {r['pre'] / base['pre']:>5.2f}  {r['grow'] / base['grow']:>6.2f}"
+        print(row(size, kind, r, "this") + ratios, flush=True)
     print("* noisy: curvature from igl.principal_curvature quadric fits")
     print("targets: 100k pre < 2 s, grow < 30 ms; 1M pre < 20 s, RSS < 4 GB")
 
