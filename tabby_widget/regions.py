@@ -6,7 +6,10 @@ chess pawn, not its neck. :class:`Region` is such a set of faces (immutable, has
 JSON-able) and :class:`RegionSelector` finds them.
 
 A selector is built once per :class:`~tabby_widget.Surface` (:func:`selector` caches it)
-and precomputes, in vectorised numpy / scipy.sparse:
+and precomputes, in vectorised numpy / scipy.sparse, per *planar facet* (coplanar faces
+joined across edges, so that a CAD export subdivided to a maximum edge length, whose
+flat facets are fans of slivers, is seen as the CAD mesh it was; on other meshes a facet
+is one face):
 
 - crease edges: the angle between *bilaterally filtered* face normals (noise is smoothed,
   creases are kept) above :data:`SHARP_ANGLE`;
@@ -45,11 +48,14 @@ A drop is then refined by one of two methods (``infer(seed, method=...)``):
     factorisation per drop.
 
 ``"grow"`` is the default: on the labelled test set (``tests/region_shapes.py``, 18
-shapes and variants) its worst area-weighted min(precision, recall) is 0.962 (near a
-cone's tip) and its mean 0.996, against 0.211 and 0.953 for the harmonic field, which
+shapes and variants) its worst area-weighted min(precision, recall) is 0.961 (near a
+cone's tip) and its mean 0.996, against 0.203 and 0.952 for the harmonic field, which
 decays along a band much longer than wide (the rim of a phone case); it also needs no
 factorisation (the harmonic field's first drop at a new level costs one: about 1 s at
-100k faces, 10 to 15 s at 1M) and its queries are faster.
+100k faces, 10 to 15 s at 1M) and its queries are faster. On the nine shapes triangulated
+cleanly, as CAD strips, as those strips subdivided, and remeshed at another resolution
+(``RETRIANGULATIONS``), its worst min(precision, recall), against the labels and against
+each other triangulation, is 0.958.
 
 Every query returns a new :class:`Region`; nothing is mutated.
 """
@@ -438,7 +444,7 @@ def _boundary_loops(faces: np.ndarray, region: np.ndarray, n_vertices: int) -> l
     index_of_pos[bpos] = np.arange(len(bpos))
     nxt = first[hb].copy()
     ambiguous = np.flatnonzero(counts[hb] > 1)
-    for h in ambiguous:
+    for h in ambiguous.tolist():
         # turn around vertex v = hb[h] inside the region until a boundary half-edge leaves v
         pos = bpos[h]
         face, corner = divmod(int(pos), 3)
@@ -618,9 +624,9 @@ def _facets(
     f_centers = np.column_stack(
         [np.bincount(of_face, weights=area * centers[:, c], minlength=count) for c in range(3)]
     )
-    f_normals = np.column_stack(
+    f_normals: np.ndarray = np.column_stack(
         [np.bincount(of_face, weights=area * raw[:, c], minlength=count) for c in range(3)]
-    )
+    ).astype(np.float64)
     f_normals /= np.maximum(np.linalg.norm(f_normals, axis=1, keepdims=True), 1e-300)
     return _Facets(
         of_face=of_face,

@@ -439,8 +439,8 @@ def _box_grid(axes: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarra
         cu, cw = axes[u], axes[w]
         gu, gw = np.meshgrid(cu, cw, indexing="ij")
         nu, nw = len(cu) - 1, len(cw) - 1
-        i, j = np.meshgrid(np.arange(nu), np.arange(nw), indexing="ij")
-        i, j = i.ravel(), j.ravel()
+        gi, gj = np.meshgrid(np.arange(nu), np.arange(nw), indexing="ij")
+        i, j = gi.ravel(), gj.ravel()
         p00 = i * (nw + 1) + j
         p10, p01 = p00 + nw + 1, p00 + 1
         p11 = p10 + 1

@@ -15,6 +15,7 @@ import pickle
 import re
 import time
 from functools import cache
+from typing import Any
 
 import numpy as np
 import pytest
@@ -57,7 +58,7 @@ def precision_recall(
 
 
 @cache
-def scored(name: str, variant: str) -> dict[str, object]:
+def scored(name: str, variant: str) -> dict[str, Any]:
     mesh, truth, seed = make(name, variant)
     surface = tw.Surface(mesh)
     # the labels index the generator's faces: Surface must keep them in order
@@ -149,7 +150,9 @@ RETRI_CASES = [
 
 
 @cache
-def retriangulated(name: str, variant: str) -> tuple[tw.Surface, list[tuple[np.ndarray, ...]]]:
+def retriangulated(
+    name: str, variant: str
+) -> tuple[tw.Surface, list[tuple[np.ndarray, np.ndarray, np.ndarray]]]:
     """The surface of a variant and, per labelled region, ``(truth, inferred, segment)``."""
     mesh, regions = labelled(name, variant)
     surface = tw.Surface(mesh)
@@ -558,7 +561,9 @@ def test_disconnected_parts() -> None:
     a = trimesh.creation.icosphere(subdivisions=3, radius=5.0)
     b = a.copy()
     b.apply_translation((20.0, 0.0, 0.0))
-    s = tw.Surface(trimesh.util.concatenate([a, b]))
+    both = trimesh.util.concatenate([a, b])
+    assert isinstance(both, trimesh.Trimesh)
+    s = tw.Surface(both)
     sel = selector(s)
     left = sel.infer((-5.0, 0.0, 0.0))
     assert left == sel.whole(int(left.faces[0])) and left.topology(s) == "closed"
