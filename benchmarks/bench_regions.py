@@ -9,6 +9,9 @@ Each row runs in a fresh child process (so its peak RSS is its own) on a sample 
   (``trimesh.remesh.subdivide_to_size``) to the size: fans of slivers in flat facets;
 - ``rimsub``: the phone rim of the same set, strips subdivided the same way (fillets).
 
+``--accuracy`` prints the precision / recall table of the re-triangulated labelled set
+instead (with ``TABBY_BENCH_IMPL=PATH`` for another tree's code).
+
 ``--baseline PATH`` runs every row twice, with the ``tabby_widget`` found under ``PATH``
 (e.g. ``/work/main``) and with this tree's, and adds ``pre x`` and ``grow x`` (this tree's
 time over the baseline's, in the same run). The meshes come from this tree either way.
@@ -183,6 +186,66 @@ def row(size: str, kind: str, r: dict, label: str) -> str:
     )
 
 
+def accuracy() -> None:
+    """Print grow / harmonic / segment precision and recall on every shape of the labelled
+    set triangulated four ways, and the worst agreement with the other triangulations."""
+    from region_shapes import RETRIANGULATIONS, SHAPES, labelled, transfer
+
+    from tabby_widget.regions import selector
+
+    def pr(a: np.ndarray, mask: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
+        hit = float(a[mask & truth].sum())
+        return hit / max(float(a[mask].sum()), 1e-300), hit / max(float(a[truth].sum()), 1e-300)
+
+    methods = ("grow", "harmonic", "segment")
+    print(f"code: {tw.__file__}")
+    print(
+        f"{'shape':<17}{'variant':<11}{'faces':>7}  "
+        + "  ".join(f"{m + ' P/R x':>19}" for m in methods)
+    )
+    worst = dict.fromkeys(methods, 1.0)
+    for name in SHAPES:
+        res = {}
+        for v in RETRIANGULATIONS:
+            mesh, regions = labelled(name, v)
+            s = tw.Surface(mesh)
+            sel = selector(s)
+            masks = []
+            for _, seed in regions:
+                sp_ = s.snap(seed)
+                masks.append(
+                    {
+                        "grow": sel.infer(sp_).mask,
+                        "harmonic": sel.infer(sp_, method="harmonic").mask,
+                        "segment": sel.segment(sp_.face).mask,
+                    }
+                )
+            res[v] = (mesh, s, regions, masks)
+        for k in range(len(res["clean"][2])):
+            for v in RETRIANGULATIONS:
+                mesh, s, regions, masks = res[v]
+                cells = []
+                for m in methods:
+                    p, r = pr(s.face_areas, masks[k][m], regions[k][0])
+                    cross = min(
+                        min(
+                            pr(
+                                s.face_areas,
+                                masks[k][m],
+                                transfer(res[w][3][k][m], res[w][0], mesh),
+                            )
+                        )
+                        for w in RETRIANGULATIONS
+                        if w != v
+                    )
+                    worst[m] = min(worst[m], p, r, cross)
+                    cells.append(f"{p:5.3f}/{r:5.3f} {cross:5.3f}")
+                label = name if k == 0 else f"{name}#{k}"
+                print(f"{label:<17}{v:<11}{len(s.faces):>7}  " + "  ".join(cells), flush=True)
+    print("x: worst min(P, R) against the same method on the other triangulations")
+    print("worst min(P, R, x): " + ", ".join(f"{m} {w:.3f}" for m, w in worst.items()))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--smoke", action="store_true", help="seconds-long run for CI (20k faces)")
@@ -192,7 +255,11 @@ def main() -> None:
     ap.add_argument("--baseline", help="a tree whose tabby_widget to time as well (e.g. main)")
     ap.add_argument("--child", nargs=2, metavar=("KIND", "SIZE"), help=argparse.SUPPRESS)
     ap.add_argument("--queries", type=int, default=20)
+    ap.add_argument("--accuracy", action="store_true", help="P/R table of the re-triangulations")
     args = ap.parse_args()
+    if args.accuracy:
+        accuracy()
+        return
     if args.child:
         res = child(args.child[0], args.child[1], args.queries, not args.no_harmonic)
         print(json.dumps(res))
