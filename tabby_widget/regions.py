@@ -1497,7 +1497,9 @@ class _Harmonic:
 
     The source is a unit load at the drop (barycentric on its face) and the field is
     normalised to 1 there; a terminal's pull on it falls off with its distance from the
-    drop. A face's value is the smallest of its corners' (cone tips aside).
+    drop. A face's value is the smallest of its corners' (cone tips aside), or the
+    largest on a calm face: a coarse CAD facet's corners may all sit beside thin fillet
+    triangles, which pull them towards the terminals.
     """
 
     _KEEP_LEVELS = 2  # factorised levels kept (each may be as large as the mesh)
@@ -1536,6 +1538,7 @@ class _Harmonic:
             g = sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(self.n, self.n))
             _, comp = csgraph.connected_components(g, directed=False)
             self._levels[lev] = {
+                "calm": calm > 0,
                 "terminal": terminal,
                 "block": np.where(free, comp, -1),
                 "solvers": {},
@@ -1585,9 +1588,15 @@ class _Harmonic:
         peak = float((z[local[inside]] * weights[inside]).sum() / weights[inside].sum())
         u = np.zeros(self.n)
         u[idx] = z / max(peak, 1e-300)
+        # a distorted face is judged by its lowest corner, a calm one (curvature in
+        # the drop's band) by its highest: a coarse CAD facet whose corners all sit
+        # beside thin fillet triangles (which pull them towards the terminals) stays in;
         # a cone tip is a point sink: a face is judged by its other corners
-        per_corner = np.where(self.tip[self.faces], np.inf, u[self.faces])
-        value = per_corner.min(axis=1)
+        corner = u[self.faces]
+        tip = self.tip[self.faces]
+        low = np.where(tip, np.inf, corner).min(axis=1)
+        high = np.where(tip, -np.inf, corner).max(axis=1)
+        value = np.where(lv["calm"], high, low)
         return np.where(np.isfinite(value), value, 0.0)
 
 

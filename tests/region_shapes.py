@@ -311,6 +311,7 @@ def _revolved(
     h_ring, h_profile, mode = _spacing(variant, h)
     v, f, lab = revolve(segs, closed=closed, h_ring=h_ring, h_profile=h_profile, mode=mode)
     mesh, lab = finish(v, f, lab, noise=NOISE if variant == "scan" else 0.0)
+    mesh.metadata["labels"] = lab  # every profile segment / part, for extra regions
     return mesh, lab == truth_label, np.asarray(seed, dtype=np.float64)
 
 
@@ -405,6 +406,7 @@ def mug(variant: str = "clean") -> Shape:
     )
     v, f, lab = from_manifold(body + handle)
     mesh, lab = finish(v, f, lab, noise=NOISE if variant == "scan" else 0.0)
+    mesh.metadata["labels"] = lab  # every profile segment / part, for extra regions
     return mesh, lab == 1, np.array([-ro, 0.0, 5.0])
 
 
@@ -427,6 +429,7 @@ def sphere_on_stand(variant: str = "clean") -> Shape:
     stand_m = to_manifold(v, f, lab)
     v, f, lab = from_manifold(ball_m + stand_m)
     mesh, lab = finish(v, f, lab, noise=NOISE if variant == "scan" else 0.0)
+    mesh.metadata["labels"] = lab  # every profile segment / part, for extra regions
     return mesh, lab == 0, np.array([R, 0.0, zc + 3.0])
 
 
@@ -539,6 +542,8 @@ def phone_rim(variant: str = "clean") -> Shape:
         clean, _ = _rounded_slab(half, 4.5, steps, 0.0)
         ctri = np.asarray(clean.triangles)
         flat = np.all(np.abs(np.abs(ctri[:, :, 2]) - half[2]) < 1e-9, axis=1)
+    back = flat & (np.asarray(mesh.triangles_center)[:, 2] < 0)
+    mesh.metadata["labels"] = np.where(back, 1, np.where(flat, 2, 0))  # rim, back, front
     return mesh, ~flat, np.array([35.0, 0.0, 0.0])
 
 
@@ -633,7 +638,7 @@ def make(name: str, variant: str = "clean") -> Shape:
 #:                   :data:`CAD_ANGLE` degrees (booleans re-triangulated by manifold3d);
 #: ``"subdivided"``  the strips variant after ``trimesh.remesh.subdivide_to_size`` to a
 #:                   maximum edge of :data:`SUBDIVIDE_FRACTION` of the bounding box
-#:                   diagonal (bisected long edges: fans of slivers);
+#:                   diagonal, or :data:`SUBDIVIDE_EDGE` (bisected long edges: fans of slivers);
 #: ``"remeshed"``    an isotropic triangulation at another resolution: the generator's
 #:                   clean triangulation at :data:`REMESH_FACTOR` times its spacing, with
 #:                   rings and grid lines in other places (no isotropic remesher, such
@@ -644,11 +649,27 @@ def make(name: str, variant: str = "clean") -> Shape:
 RETRIANGULATIONS = ("clean", "strips", "subdivided", "remeshed")
 #: Maximum edge of the subdivided variants, as a fraction of the bounding box diagonal.
 SUBDIVIDE_FRACTION = 0.05
+#: ...or in mm: the box with a boss at the edge where the issue saw the boss's side
+#: come out as a few faces.
+SUBDIVIDE_EDGE = {"boss_box": 2.0}
 
 #: Shapes with more than one labelled region.
 _MULTI: dict[str, Callable[[str], Labelled]] = {"boss_box": boss_box_regions}
+#: More labelled regions of the other shapes: ``(label, seed)``, the label of the
+#: profile segment (or part) a designer means by a drop at the seed.
+EXTRA_REGIONS: dict[str, list[tuple[int, tuple[float, float, float]]]] = {
+    "capped_cylinder": [(2, (3.0, 2.0, 25.0))],  # the top cap
+    "cone": [(0, (5.0, 3.0, -20.0))],  # the base
+    "lampshade": [(3, (-30.83, 0.0, 0.0))],  # the inner wall
+    "mug": [(3, (-36.0, 0.0, 0.0)), (0, (5.0, 5.0, -40.0))],  # inner wall, underside
+    "sphere_on_stand": [(3, (-10.0, 0.0, -21.0))],  # the top of the base
+    "chess_piece": [(0, (3.0, 3.0, 0.0))],  # the underside
+    "phone_rim": [(1, (0.0, 0.0, -4.5))],  # the flat back
+}
 #: Number of labelled regions of each shape (what :func:`labelled` returns).
-REGION_COUNT: dict[str, int] = {name: 2 if name == "boss_box" else 1 for name in SHAPES}
+REGION_COUNT: dict[str, int] = {
+    name: 2 if name == "boss_box" else 1 + len(EXTRA_REGIONS.get(name, [])) for name in SHAPES
+}
 
 
 def labelled(name: str, variant: str = "clean") -> Labelled:
@@ -656,7 +677,7 @@ def labelled(name: str, variant: str = "clean") -> Labelled:
     ``cad``) and every labelled region on it."""
     if variant == "subdivided":
         mesh, regions = labelled(name, "strips")
-        edge = SUBDIVIDE_FRACTION * float(np.linalg.norm(mesh.extents))
+        edge = SUBDIVIDE_EDGE.get(name, SUBDIVIDE_FRACTION * float(np.linalg.norm(mesh.extents)))
         v, f, index = trimesh.remesh.subdivide_to_size(
             mesh.vertices, mesh.faces, edge, return_index=True
         )
@@ -665,14 +686,21 @@ def labelled(name: str, variant: str = "clean") -> Labelled:
     if name in _MULTI:
         return _MULTI[name](variant)
     mesh, truth, seed = make(name, variant)
-    return mesh, [(truth, seed)]
+    labels = mesh.metadata.get("labels")
+    extra = [(labels == lab, np.asarray(at)) for lab, at in EXTRA_REGIONS.get(name, [])]
+    return mesh, [(truth, seed), *extra]
+
+
+def closest_faces(source: trimesh.Trimesh, target: trimesh.Trimesh) -> np.ndarray:
+    """``(len(target.faces),) int``: the face of ``source`` (another triangulation of the
+    same solid) closest to each face centroid of ``target``."""
+    _, face, _ = igl.point_mesh_squared_distance(
+        np.asarray(target.triangles_center), np.asarray(source.vertices), np.asarray(source.faces)
+    )
+    return np.asarray(face, dtype=np.int64)
 
 
 def transfer(mask: np.ndarray, source: trimesh.Trimesh, target: trimesh.Trimesh) -> np.ndarray:
     """``(len(target.faces),) bool``: a per-face ``mask`` of ``source`` carried over to
-    ``target`` (another triangulation of the same solid) by the source face closest to
-    each target face's centroid."""
-    _, face, _ = igl.point_mesh_squared_distance(
-        np.asarray(target.triangles_center), np.asarray(source.vertices), np.asarray(source.faces)
-    )
-    return np.asarray(mask)[np.asarray(face, dtype=np.int64)]
+    ``target`` by :func:`closest_faces`."""
+    return np.asarray(mask)[closest_faces(source, target)]

@@ -28,9 +28,9 @@ from region_shapes import (
     REGION_COUNT,
     RETRIANGULATIONS,
     SHAPES,
+    closest_faces,
     labelled,
     make,
-    transfer,
 )
 
 import tabby_widget as tw
@@ -152,8 +152,9 @@ RETRI_CASES = [
 @cache
 def retriangulated(
     name: str, variant: str
-) -> tuple[tw.Surface, list[tuple[np.ndarray, np.ndarray, np.ndarray]]]:
-    """The surface of a variant and, per labelled region, ``(truth, inferred, segment)``."""
+) -> tuple[tw.Surface, list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]]:
+    """The surface of a variant and, per labelled region, ``(truth, inferred, segment,
+    harmonic)``."""
     mesh, regions = labelled(name, variant)
     surface = tw.Surface(mesh)
     assert len(surface.faces) == len(mesh.faces)  # the labels index the generator's faces
@@ -161,7 +162,14 @@ def retriangulated(
     out = []
     for truth, seed in regions:
         sp = surface.snap(seed)
-        out.append((truth, sel.infer(sp).mask, sel.segment(sp.face).mask))
+        out.append(
+            (
+                truth,
+                sel.infer(sp).mask,
+                sel.segment(sp.face).mask,
+                sel.infer(sp, method="harmonic").mask,
+            )
+        )
     return surface, out
 
 
@@ -169,9 +177,18 @@ def retriangulated(
 @pytest.mark.parametrize(("name", "variant", "k"), RETRI_CASES)
 def test_retriangulated_regions_match_the_labels(name: str, variant: str, k: int) -> None:
     surface, regions = retriangulated(name, variant)
-    truth, inferred, _ = regions[k]
+    truth, inferred, _, harmonic = regions[k]
     p, r = precision_recall(surface, inferred, truth)
     assert p >= 0.95 and r >= 0.95, f"{name}/{variant} region {k}: P={p:.3f} R={r:.3f}"
+    if (name, k) != ("phone_rim", 0):  # the harmonic field decays along a band 30 times its width
+        p, r = precision_recall(surface, harmonic, truth)
+        assert p >= 0.9 and r >= 0.9, f"harmonic on {name}/{variant} {k}: P={p:.3f} R={r:.3f}"
+
+
+@cache
+def carried(name: str, a: str, b: str) -> np.ndarray:
+    """The face of triangulation ``b`` of a shape closest to each face of ``a``."""
+    return closest_faces(retriangulated(name, b)[0].mesh, retriangulated(name, a)[0].mesh)
 
 
 @pytest.mark.slow
@@ -184,9 +201,8 @@ def test_retriangulations_agree(name: str, k: int) -> None:
         for b in RETRIANGULATIONS:
             if a == b:
                 continue
-            sb, rb = retriangulated(name, b)
-            carried = transfer(rb[k][1], sb.mesh, sa.mesh)
-            p, r = precision_recall(sa, ra[k][1], carried)
+            carried_b = retriangulated(name, b)[1][k][1][carried(name, a, b)]
+            p, r = precision_recall(sa, ra[k][1], carried_b)
             worst.append((min(p, r), a, b, p, r))
     score, a, b, p, r = min(worst)
     assert score >= 0.95, f"{name} region {k}: {a} vs {b}: P={p:.3f} R={r:.3f}"
@@ -198,7 +214,7 @@ def test_retriangulated_segment_is_close_to_infer(name: str, variant: str, k: in
     """The segment the view highlights under the cursor is (nearly) the region a drop
     there infers, on every triangulation (the bar of the labelled set)."""
     surface, regions = retriangulated(name, variant)
-    _, inferred, segment = regions[k]
+    _, inferred, segment, _ = regions[k]
     p, r = precision_recall(surface, segment, inferred)
     assert p >= 0.95 and r >= 0.85, f"{name}/{variant} region {k}: P={p:.3f} R={r:.3f}"
 
@@ -207,7 +223,7 @@ def test_subdivided_boss_side_is_the_whole_side() -> None:
     """The issue's part: a box with a boss, CAD strips subdivided to a maximum edge. A
     drop on the boss's side selects the side (15 mm x 2 pi 8 mm, 48 facets), all of it."""
     surface, regions = retriangulated("boss_box", "subdivided")
-    _, inferred, segment = regions[0]
+    _, inferred, segment, _ = regions[0]
     side = 48 * 2 * 8.0 * math.sin(math.pi / 48) * 15.0  # a 48-gon's perimeter x 15
     assert float(surface.face_areas[inferred].sum()) == pytest.approx(side, rel=1e-6)
     assert np.array_equal(segment, inferred)
