@@ -686,8 +686,11 @@ def labelled(name: str, variant: str = "clean") -> Labelled:
     if name in _MULTI:
         return _MULTI[name](variant)
     mesh, truth, seed = make(name, variant)
-    labels = mesh.metadata.get("labels")
-    extra = [(labels == lab, np.asarray(at)) for lab, at in EXTRA_REGIONS.get(name, [])]
+    labels = np.asarray(mesh.metadata.get("labels"))
+    extra = [
+        (np.asarray(labels == lab), np.asarray(at, dtype=np.float64))
+        for lab, at in EXTRA_REGIONS.get(name, [])
+    ]
     return mesh, [(truth, seed), *extra]
 
 
