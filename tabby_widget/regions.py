@@ -613,12 +613,18 @@ def _facets(
         of_face = of_face.astype(np.int64)
     else:
         count, of_face = m, np.arange(m, dtype=np.int64)
-    fi, fj = of_face[i], of_face[j]
-    inter = fi != fj
-    key = np.minimum(fi, fj)[inter] * count + np.maximum(fi, fj)[inter]
-    uk, inv = np.unique(key, return_inverse=True)
-    of_pair = np.full(len(pairs), -1, dtype=np.int64)
-    of_pair[inter] = inv
+    if count == m:  # no coplanar neighbours: the facets are the faces
+        f_pairs = pairs
+        of_pair = np.arange(len(pairs), dtype=np.int64)
+        inter = np.ones(len(pairs), dtype=bool)
+    else:
+        fi, fj = of_face[i], of_face[j]
+        inter = fi != fj
+        key = np.minimum(fi, fj)[inter] * count + np.maximum(fi, fj)[inter]
+        uk, inv = np.unique(key, return_inverse=True)
+        f_pairs = np.column_stack([uk // count, uk % count]).astype(np.int64)
+        of_pair = np.full(len(pairs), -1, dtype=np.int64)
+        of_pair[inter] = inv
     f_area = np.bincount(of_face, weights=area, minlength=count)
     w = np.maximum(f_area, 1e-300)[:, None]
     f_centers = np.column_stack(
@@ -631,12 +637,12 @@ def _facets(
     return _Facets(
         of_face=of_face,
         count=count,
-        pairs=np.column_stack([uk // count, uk % count]).astype(np.int64),
+        pairs=f_pairs,
         of_pair=of_pair,
         area=f_area,
         centers=f_centers / w,
         normals=f_normals,
-        border=np.bincount(inv, weights=edge_len[inter], minlength=len(uk)),
+        border=np.bincount(of_pair[inter], weights=edge_len[inter], minlength=len(f_pairs)),
     )
 
 
@@ -677,7 +683,7 @@ def _features(surface: Surface) -> _Features:
     raw = surface.face_normals
     fac = _facets(pairs, raw, area, centers, edge_len)
     of = fac.of_face
-    fgraph = _FaceGraph(fac.pairs, fac.count)
+    fgraph = graph if fac.count == m else _FaceGraph(fac.pairs, fac.count)
     fi, fj = fac.pairs[:, 0], fac.pairs[:, 1]
     f_area = fac.area
     f_dist = np.linalg.norm(fac.centers[fi] - fac.centers[fj], axis=1)
@@ -693,7 +699,7 @@ def _features(surface: Surface) -> _Features:
     inter = fac.of_pair >= 0
     ki = np.flatnonzero(inter)
     w_face = np.exp(-((dist[ki] / max(rho, 1e-300)) ** 2))
-    low = of[i[ki]] < of[j[ki]]  # face i is in the pair's first facet
+    low = of[i[ki]] == fac.pairs[fac.of_pair[ki], 0]  # face i is in the pair's first facet
     kf = len(fac.pairs)
     into_first = np.bincount(
         fac.of_pair[ki], weights=w_face * area[np.where(low, j[ki], i[ki])], minlength=kf
