@@ -12,7 +12,8 @@ Each row runs in a fresh child process (so its peak RSS is its own) on a sample 
 ``--accuracy`` prints the precision / recall table of the re-triangulated labelled set
 instead (with ``TABBY_BENCH_IMPL=PATH`` for another tree's code).
 
-``--baseline PATH`` runs every row twice, with the ``tabby_widget`` found under ``PATH``
+``--repeat N`` runs each row N times (alternating with the baseline) and keeps the fastest
+of each timing. ``--baseline PATH`` runs every row twice, with the ``tabby_widget`` found under ``PATH``
 (e.g. ``/work/main``) and with this tree's, and adds ``pre x`` and ``grow x`` (this tree's
 time over the baseline's, in the same run). The meshes come from this tree either way.
 
@@ -177,6 +178,19 @@ def run_child(kind: str, size: str, args: argparse.Namespace, impl: str) -> dict
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
+def best(a: dict | str | None, b: dict | str) -> dict | str:
+    """Per timing, the smaller of two runs of a row (a failure loses to a result)."""
+    if not isinstance(a, dict):
+        return b
+    if not isinstance(b, dict):
+        return a
+    return {k: min(a[k], b[k]) if k in TIMES else a[k] for k in a}
+
+
+#: The timing fields of a row (``best`` keeps their minimum over repeats).
+TIMES = ("floor", "pre", "grow", "grow_max", "flood", "harm_first", "harm", "rss")
+
+
 def row(size: str, kind: str, r: dict, label: str) -> str:
     return (
         f"{size:>5} {kind + ('*' if r['noisy'] else ''):>7} {label:>6} {r['faces']:>9,} "
@@ -255,6 +269,7 @@ def main() -> None:
     ap.add_argument("--baseline", help="a tree whose tabby_widget to time as well (e.g. main)")
     ap.add_argument("--child", nargs=2, metavar=("KIND", "SIZE"), help=argparse.SUPPRESS)
     ap.add_argument("--queries", type=int, default=20)
+    ap.add_argument("--repeat", type=int, default=1, help="runs per row; the fastest is kept")
     ap.add_argument("--accuracy", action="store_true", help="P/R table of the re-triangulations")
     args = ap.parse_args()
     if args.accuracy:
@@ -278,8 +293,12 @@ def main() -> None:
     )
     print(header)
     for kind, size in runs:
-        base = run_child(kind, size, args, args.baseline) if args.baseline else None
-        r = run_child(kind, size, args, str(ROOT))
+        base: dict | str | None = None
+        r: dict | str = "not run"
+        for _ in range(args.repeat):  # alternate, keep the fastest of each (shared machines)
+            if args.baseline:
+                base = best(base, run_child(kind, size, args, args.baseline))
+            r = best(r, run_child(kind, size, args, str(ROOT)))
         if isinstance(base, dict):
             print(row(size, kind, base, "base"), flush=True)
         elif base is not None:

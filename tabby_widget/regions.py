@@ -1527,6 +1527,8 @@ class _Harmonic:
         nonzero = coo.data != 0
         self.edges = np.column_stack([coo.row[nonzero], coo.col[nonzero]])
         self.faces = faces
+        self.corner_columns = [np.ascontiguousarray(faces[:, c]) for c in range(3)]
+        self.tip_corners = [self.tip[c] for c in self.corner_columns] if self.tip.any() else None
         self.n, self.m = n, m
         self._sel = sel
         self._levels: dict[int, dict[str, Any]] = {}
@@ -1598,10 +1600,16 @@ class _Harmonic:
         # the drop's band) by its highest: a coarse CAD facet whose corners all sit
         # beside thin fillet triangles (which pull them towards the terminals) stays in;
         # a cone tip is a point sink: a face is judged by its other corners
-        corner = u[self.faces]
-        tip = self.tip[self.faces]
-        low = np.where(tip, np.inf, corner).min(axis=1)
-        high = np.where(tip, -np.inf, corner).max(axis=1)
+        # (column by column: reductions along a short axis are slow in numpy)
+        corners = [u[c] for c in self.corner_columns]
+        lows, highs = corners, corners
+        if self.tip_corners is not None:
+            lows = [np.where(t, np.inf, x) for t, x in zip(self.tip_corners, corners, strict=True)]
+            highs = [
+                np.where(t, -np.inf, x) for t, x in zip(self.tip_corners, corners, strict=True)
+            ]
+        low = np.minimum(np.minimum(lows[0], lows[1]), lows[2])
+        high = np.maximum(np.maximum(highs[0], highs[1]), highs[2])
         value = np.where(lv["calm"], high, low)
         return np.where(np.isfinite(value), value, 0.0)
 
