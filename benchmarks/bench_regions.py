@@ -12,6 +12,10 @@ Each row runs in a fresh child process (so its peak RSS is its own) on a sample 
 ``--accuracy`` prints the precision / recall table of the re-triangulated labelled set
 instead (with ``TABBY_BENCH_IMPL=PATH`` for another tree's code).
 
+``--ab TREE`` instead loads TREE's ``regions.py`` next to this one's in one process and
+alternates them on the same meshes (precompute, grow and harmonic query, fastest of
+``--repeat`` runs, at the first of ``--sizes``): ratios that machine load hits alike.
+
 ``--repeat N`` runs each row N times (alternating with the baseline) and keeps the fastest
 of each timing. ``--baseline PATH`` runs every row twice, with the ``tabby_widget`` found under ``PATH``
 (e.g. ``/work/main``) and with this tree's, and adds ``pre x`` and ``grow x`` (this tree's
@@ -200,6 +204,66 @@ def row(size: str, kind: str, r: dict, label: str) -> str:
     )
 
 
+def ab(tree: str, kinds: list[str], size: str, repeat: int) -> None:
+    """Time another tree's ``regions.py`` and this one's on the same meshes in one process.
+
+    The baseline module is loaded from ``tree`` under another name (it imports this
+    tree's Surface, which has the same API); precompute, the median ``infer`` (grow) over
+    20 drops and the median harmonic query (after factorisation) alternate between the
+    two ``repeat`` times and the fastest of each is kept, so machine load hits both.
+    """
+    import importlib.util
+
+    from tabby_widget import regions as this
+
+    spec = importlib.util.spec_from_file_location(
+        "tabby_widget._baseline_regions", str(Path(tree) / "tabby_widget" / "regions.py")
+    )
+    assert spec is not None and spec.loader is not None
+    base = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = base
+    spec.loader.exec_module(base)
+    print(f"baseline: {spec.origin}")
+    print(
+        f"{'mesh':>7} {'faces':>9} {'pre base':>9} {'pre this':>9} {'x':>5} {'grow base':>10} "
+        f"{'grow this':>10} {'x':>5} {'harm base':>10} {'harm this':>10} {'x':>5}"
+    )
+    for kind in kinds:
+        mesh = make_mesh(kind, SIZES[size])
+        times: dict[str, list[list[float]]] = {"base": [[], [], []], "this": [[], [], []]}
+        for _ in range(repeat):
+            for name, mod in (("base", base), ("this", this)):
+                surface = tw.Surface(mesh.copy())
+                for attr in ("face_adjacency", "face_normals", "dihedral_angles", "face_areas"):
+                    getattr(surface, attr)  # the Surface's own caches are not the selector's
+                t0 = time.perf_counter()
+                sel = mod.RegionSelector(surface)
+                times[name][0].append(time.perf_counter() - t0)
+                faces = np.random.default_rng(1).integers(0, len(surface.faces), 20)
+                seeds = [SurfacePoint(int(f), (1 / 3, 1 / 3, 1 / 3)) for f in faces]
+                grow, harm = [], []
+                for sp_ in seeds:
+                    t0 = time.perf_counter()
+                    sel.infer(sp_)
+                    grow.append(time.perf_counter() - t0)
+                for sp_ in seeds:
+                    sel.infer(sp_, method="harmonic")  # factorise every level met
+                for sp_ in seeds[:10]:
+                    t0 = time.perf_counter()
+                    sel.infer(sp_, method="harmonic")
+                    harm.append(time.perf_counter() - t0)
+                times[name][1].append(float(np.median(grow)))
+                times[name][2].append(float(np.median(harm)))
+        b = [min(x) for x in times["base"]]
+        t = [min(x) for x in times["this"]]
+        print(
+            f"{kind:>7} {len(mesh.faces):>9,} {b[0]:>9.2f} {t[0]:>9.2f} {t[0] / b[0]:>5.2f} "
+            f"{b[1] * 1e3:>10.1f} {t[1] * 1e3:>10.1f} {t[1] / b[1]:>5.2f} "
+            f"{b[2] * 1e3:>10.1f} {t[2] * 1e3:>10.1f} {t[2] / b[2]:>5.2f}",
+            flush=True,
+        )
+
+
 def accuracy() -> None:
     """Print grow / harmonic / segment precision and recall on every shape of the labelled
     set triangulated four ways, and the worst agreement with the other triangulations."""
@@ -271,9 +335,14 @@ def main() -> None:
     ap.add_argument("--queries", type=int, default=20)
     ap.add_argument("--repeat", type=int, default=1, help="runs per row; the fastest is kept")
     ap.add_argument("--accuracy", action="store_true", help="P/R table of the re-triangulations")
+    ap.add_argument("--ab", metavar="TREE", help="time TREE's regions.py against this one's")
     args = ap.parse_args()
     if args.accuracy:
         accuracy()
+        return
+    if args.ab:
+        size = "20k" if args.smoke else args.sizes.split(",")[0].strip()
+        ab(args.ab, [k.strip() for k in args.kinds.split(",") if k.strip()], size, args.repeat)
         return
     if args.child:
         res = child(args.child[0], args.child[1], args.queries, not args.no_harmonic)
