@@ -15,6 +15,7 @@ import pickle
 import re
 import time
 from functools import cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -227,6 +228,19 @@ def test_subdivided_boss_side_is_the_whole_side() -> None:
     side = 48 * 2 * 8.0 * math.sin(math.pi / 48) * 15.0  # a 48-gon's perimeter x 15
     assert float(surface.face_areas[inferred].sum()) == pytest.approx(side, rel=1e-6)
     assert np.array_equal(segment, inferred)
+
+
+def test_subdivided_cad_part_survives_a_float32_stl(tmp_path: Path) -> None:
+    """Planar facets are found up to float32 rounding: the same regions after an STL."""
+    mesh, regions = labelled("boss_box", "subdivided")
+    path = tmp_path / "boss.stl"
+    mesh.export(path)
+    surface = tw.Surface.load(path)
+    sel = selector(surface)
+    for truth, seed in regions:
+        carried_truth = truth[closest_faces(mesh, surface.mesh)]
+        p, r = precision_recall(surface, sel.infer(seed).mask, carried_truth)
+        assert p >= 0.99 and r >= 0.99, f"P={p:.3f} R={r:.3f}"
 
 
 # ---------------------------------------------------------------------- fixtures
