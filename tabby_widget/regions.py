@@ -605,26 +605,38 @@ def _facets(
     """Group faces into planar facets (normals within :data:`COPLANAR_ANGLE`)."""
     m = len(raw)
     i, j = pairs[:, 0], pairs[:, 1]
-    sin = np.linalg.norm(np.cross(raw[i], raw[j]), axis=1)
-    same = (sin < COPLANAR_ANGLE) & (np.einsum("ij,ij->i", raw[i], raw[j]) > 0)
-    if same.any():
-        g = sp.coo_matrix((np.ones(int(same.sum())), (i[same], j[same])), shape=(m, m))
-        count, of_face = csgraph.connected_components(g, directed=False)
-        of_face = of_face.astype(np.int64)
-    else:
+    # the facets are few and most faces are their own: only coplanar faces are joined,
+    # and only facet pairs that touch a joined facet need de-duplicating (a sort)
+    same = np.einsum("ij,ij->i", raw[i], raw[j]) > 1.0 - 0.5 * COPLANAR_ANGLE**2
+    if not same.any():  # no coplanar neighbours: the facets are the faces
         count, of_face = m, np.arange(m, dtype=np.int64)
-    if count == m:  # no coplanar neighbours: the facets are the faces
         f_pairs = pairs
         of_pair = np.arange(len(pairs), dtype=np.int64)
         inter = np.ones(len(pairs), dtype=bool)
     else:
+        si, sj = i[same], j[same]
+        nodes, local = np.unique(np.r_[si, sj], return_inverse=True)
+        k = len(si)
+        g = sp.coo_matrix((np.ones(k), (local[:k], local[k:])), shape=(len(nodes), len(nodes)))
+        joined, comp = csgraph.connected_components(g, directed=False)
+        of_face = np.full(m, -1, dtype=np.int64)
+        of_face[nodes] = comp  # joined facets first, then every other face its own
+        alone = of_face < 0
+        of_face[alone] = joined + np.arange(int(alone.sum()))
+        count = joined + int(alone.sum())
         fi, fj = of_face[i], of_face[j]
         inter = fi != fj
-        key = np.minimum(fi, fj)[inter] * count + np.maximum(fi, fj)[inter]
+        touch = inter & ((fi < joined) | (fj < joined))
+        plain = inter & ~touch  # two lone faces share one edge: a facet pair of its own
+        key = np.minimum(fi, fj)[touch] * count + np.maximum(fi, fj)[touch]
         uk, inv = np.unique(key, return_inverse=True)
-        f_pairs = np.column_stack([uk // count, uk % count]).astype(np.int64)
+        n_plain = int(plain.sum())
+        f_pairs = np.concatenate(
+            [np.column_stack([fi[plain], fj[plain]]), np.column_stack([uk // count, uk % count])]
+        ).astype(np.int64)
         of_pair = np.full(len(pairs), -1, dtype=np.int64)
-        of_pair[inter] = inv
+        of_pair[plain] = np.arange(n_plain)
+        of_pair[touch] = n_plain + inv
     f_area = np.bincount(of_face, weights=area, minlength=count)
     w = np.maximum(f_area, 1e-300)[:, None]
     f_centers = np.column_stack(
