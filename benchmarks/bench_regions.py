@@ -14,7 +14,8 @@ instead (with ``TABBY_BENCH_IMPL=PATH`` for another tree's code).
 
 ``--ab TREE`` instead loads TREE's ``regions.py`` next to this one's in one process and
 alternates them on the same meshes (precompute, grow and harmonic query, fastest of
-``--repeat`` runs, at the first of ``--sizes``): ratios that machine load hits alike.
+``--repeat`` runs, at the first of ``--sizes``, in CPU seconds): ratios that the load of
+a shared machine barely moves.
 
 ``--repeat N`` runs each row N times (alternating with the baseline) and keeps the fastest
 of each timing. ``--baseline PATH`` runs every row twice, with the ``tabby_widget`` found under ``PATH``
@@ -204,13 +205,15 @@ def row(size: str, kind: str, r: dict, label: str) -> str:
     )
 
 
-def ab(tree: str, kinds: list[str], size: str, repeat: int) -> None:
+def ab(tree: str, kinds: list[str], size: str, repeat: int, harmonic: bool = True) -> None:
     """Time another tree's ``regions.py`` and this one's on the same meshes in one process.
 
     The baseline module is loaded from ``tree`` under another name (it imports this
     tree's Surface, which has the same API); precompute, the median ``infer`` (grow) over
     20 drops and the median harmonic query (after factorisation) alternate between the
-    two ``repeat`` times and the fastest of each is kept, so machine load hits both.
+    two ``repeat`` times and the fastest of each is kept. Times are CPU seconds of this
+    process (``time.process_time``): on a shared machine, other processes' load then
+    barely moves them.
     """
     import importlib.util
 
@@ -236,24 +239,24 @@ def ab(tree: str, kinds: list[str], size: str, repeat: int) -> None:
                 surface = tw.Surface(mesh.copy())
                 for attr in ("face_adjacency", "face_normals", "dihedral_angles", "face_areas"):
                     getattr(surface, attr)  # the Surface's own caches are not the selector's
-                t0 = time.perf_counter()
+                t0 = time.process_time()
                 sel = mod.RegionSelector(surface)
-                times[name][0].append(time.perf_counter() - t0)
+                times[name][0].append(time.process_time() - t0)
                 faces = np.random.default_rng(1).integers(0, len(surface.faces), 20)
                 seeds = [SurfacePoint(int(f), (1 / 3, 1 / 3, 1 / 3)) for f in faces]
                 grow, harm = [], []
                 for sp_ in seeds:
-                    t0 = time.perf_counter()
+                    t0 = time.process_time()
                     sel.infer(sp_)
-                    grow.append(time.perf_counter() - t0)
-                for sp_ in seeds:
+                    grow.append(time.process_time() - t0)
+                for sp_ in seeds if harmonic else []:
                     sel.infer(sp_, method="harmonic")  # factorise every level met
-                for sp_ in seeds[:10]:
-                    t0 = time.perf_counter()
+                for sp_ in seeds[:10] if harmonic else []:
+                    t0 = time.process_time()
                     sel.infer(sp_, method="harmonic")
-                    harm.append(time.perf_counter() - t0)
+                    harm.append(time.process_time() - t0)
                 times[name][1].append(float(np.median(grow)))
-                times[name][2].append(float(np.median(harm)))
+                times[name][2].append(float(np.median(harm)) if harm else float("nan"))
         b = [min(x) for x in times["base"]]
         t = [min(x) for x in times["this"]]
         print(
@@ -342,7 +345,8 @@ def main() -> None:
         return
     if args.ab:
         size = "20k" if args.smoke else args.sizes.split(",")[0].strip()
-        ab(args.ab, [k.strip() for k in args.kinds.split(",") if k.strip()], size, args.repeat)
+        kinds = [k.strip() for k in args.kinds.split(",") if k.strip()]
+        ab(args.ab, kinds, size, args.repeat, not args.no_harmonic)
         return
     if args.child:
         res = child(args.child[0], args.child[1], args.queries, not args.no_harmonic)
