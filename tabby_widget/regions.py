@@ -489,7 +489,7 @@ class _FaceGraph:
         rows = np.r_[pairs[:, 0], pairs[:, 1]]
         cols = np.r_[pairs[:, 1], pairs[:, 0]]
         pid = np.r_[np.arange(k), np.arange(k)]
-        order = np.lexsort((cols, rows))
+        order = np.argsort(rows.astype(np.int64) * max(m, 1) + cols)  # (row, col) is unique
         # int32 indices (what scipy.sparse uses below 2**31 entries) halve the memory
         # traffic of the per-query gathers and spare scipy a conversion per subgraph
         itype = np.int32 if max(2 * k, m) < 2**31 else np.int64
@@ -637,22 +637,38 @@ def _facets(
         of_pair = np.full(len(pairs), -1, dtype=np.int64)
         of_pair[plain] = np.arange(n_plain)
         of_pair[touch] = n_plain + inv
-    f_area = np.bincount(of_face, weights=area, minlength=count)
-    w = np.maximum(f_area, 1e-300)[:, None]
-    f_centers = np.column_stack(
-        [np.bincount(of_face, weights=area * centers[:, c], minlength=count) for c in range(3)]
-    )
-    f_normals: np.ndarray = np.column_stack(
-        [np.bincount(of_face, weights=area * raw[:, c], minlength=count) for c in range(3)]
-    ).astype(np.float64)
-    f_normals /= np.maximum(np.linalg.norm(f_normals, axis=1, keepdims=True), 1e-300)
+    # a lone face is its own facet; joined facets average their faces by area
+    f_area, f_centers, f_normals = area.copy(), np.array(centers), np.array(raw)
+    if count < m:
+        f_area, f_centers, f_normals = (
+            np.empty(count),
+            np.empty((count, 3)),
+            np.empty((count, 3)),
+        )
+        alone = of_face >= joined
+        f_area[joined:] = area[alone]
+        f_centers[joined:] = centers[alone]
+        f_normals[joined:] = raw[alone]
+        sub = of_face[nodes]
+        a_sub = area[nodes]
+        f_area[:joined] = np.bincount(sub, weights=a_sub, minlength=joined)
+        for c in range(3):
+            f_centers[:joined, c] = np.bincount(
+                sub, weights=a_sub * centers[nodes, c], minlength=joined
+            ) / np.maximum(f_area[:joined], 1e-300)
+            f_normals[:joined, c] = np.bincount(
+                sub, weights=a_sub * raw[nodes, c], minlength=joined
+            )
+        f_normals[:joined] /= np.maximum(
+            np.linalg.norm(f_normals[:joined], axis=1, keepdims=True), 1e-300
+        )
     return _Facets(
         of_face=of_face,
         count=count,
         pairs=f_pairs,
         of_pair=of_pair,
         area=f_area,
-        centers=f_centers / w,
+        centers=f_centers,
         normals=f_normals,
         border=np.bincount(of_pair[inter], weights=edge_len[inter], minlength=len(f_pairs)),
     )
