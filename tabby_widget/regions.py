@@ -6,7 +6,10 @@ chess pawn, not its neck. :class:`Region` is such a set of faces (immutable, has
 JSON-able) and :class:`RegionSelector` finds them.
 
 A selector is built once per :class:`~tabby_widget.Surface` (:func:`selector` caches it)
-and precomputes, in vectorised numpy / scipy.sparse:
+and precomputes, in vectorised numpy / scipy.sparse, per *planar facet* (coplanar faces
+joined across edges, so that a CAD export subdivided to a maximum edge length, whose
+flat facets are fans of slivers, is seen as the CAD mesh it was; on other meshes a facet
+is one face):
 
 - crease edges: the angle between *bilaterally filtered* face normals (noise is smoothed,
   creases are kept) above :data:`SHARP_ANGLE`;
@@ -45,11 +48,14 @@ A drop is then refined by one of two methods (``infer(seed, method=...)``):
     factorisation per drop.
 
 ``"grow"`` is the default: on the labelled test set (``tests/region_shapes.py``, 18
-shapes and variants) its worst area-weighted min(precision, recall) is 0.962 (near a
-cone's tip) and its mean 0.996, against 0.211 and 0.953 for the harmonic field, which
+shapes and variants) its worst area-weighted min(precision, recall) is 0.961 (near a
+cone's tip) and its mean 0.996, against 0.203 and 0.952 for the harmonic field, which
 decays along a band much longer than wide (the rim of a phone case); it also needs no
 factorisation (the harmonic field's first drop at a new level costs one: about 1 s at
-100k faces, 10 to 15 s at 1M) and its queries are faster.
+100k faces, 10 to 15 s at 1M) and its queries are faster. On the nine shapes triangulated
+cleanly, as CAD strips, as those strips subdivided, and remeshed at another resolution
+(``RETRIANGULATIONS``), its worst min(precision, recall), against the labels and against
+each other triangulation, is 0.958.
 
 Every query returns a new :class:`Region`; nothing is mutated.
 """
@@ -81,6 +87,9 @@ __all__ = [
 
 #: Degrees between (filtered) normals of adjacent faces above which their edge is a crease.
 SHARP_ANGLE = 30.0
+#: Radians (sine) between the normals of adjacent faces below which they are one planar
+#: facet: far below any bend a mesh resolves, above float32 rounding.
+COPLANAR_ANGLE = 3e-4
 #: A face belongs with the seed while its curvature is within this factor of the seed's.
 CURVATURE_RATIO = 3.0
 #: Curvatures below ``FLAT_CURVATURE / surface.scale`` (1/mm) count as flat.
@@ -106,7 +115,7 @@ DEFAULT_METHOD = "grow"
 
 #: Share of a facet's own turn (seed curvature times face size) tolerated in border
 #: refinement.
-_FACET_SHARE = 0.25
+_FACET_SHARE = 0.15
 #: Rings of faces around the seed whose (area-weighted median) curvature is the seed's.
 _SEED_RINGS = 3
 #: Iterations of the bilateral normal filter.
@@ -435,7 +444,7 @@ def _boundary_loops(faces: np.ndarray, region: np.ndarray, n_vertices: int) -> l
     index_of_pos[bpos] = np.arange(len(bpos))
     nxt = first[hb].copy()
     ambiguous = np.flatnonzero(counts[hb] > 1)
-    for h in ambiguous:
+    for h in ambiguous.tolist():
         # turn around vertex v = hb[h] inside the region until a boundary half-edge leaves v
         pos = bpos[h]
         face, corner = divmod(int(pos), 3)
@@ -480,7 +489,7 @@ class _FaceGraph:
         rows = np.r_[pairs[:, 0], pairs[:, 1]]
         cols = np.r_[pairs[:, 1], pairs[:, 0]]
         pid = np.r_[np.arange(k), np.arange(k)]
-        order = np.lexsort((cols, rows))
+        order = np.argsort(rows.astype(np.int64) * max(m, 1) + cols)  # (row, col) is unique
         # int32 indices (what scipy.sparse uses below 2**31 entries) halve the memory
         # traffic of the per-query gathers and spare scipy a conversion per subgraph
         itype = np.int32 if max(2 * k, m) < 2**31 else np.int64
@@ -544,6 +553,7 @@ class _Features:
     shape: np.ndarray  # (m, 3) unit shape operator in the (u, v) basis
     basis: tuple[np.ndarray, np.ndarray]  # (m, 3) u and v of each face
     centers: np.ndarray  # (m, 3) face centroids
+    facet_size: np.ndarray  # (m,) size of each face's planar facet, mm
     flat: float  # curvatures below this are flat
     reach: float  # how far border refinement may walk, mm
     noisy: bool
@@ -569,8 +579,122 @@ def _oriented_edges(faces: np.ndarray, pairs: np.ndarray, edges: np.ndarray) -> 
     return np.where(forward[:, None], edges, edges[:, ::-1])
 
 
+@dataclass
+class _Facets:
+    """Planar facets: maximal sets of coplanar faces joined across edges.
+
+    A CAD export subdivided to a maximum edge length (``trimesh.remesh.
+    subdivide_to_size``) is the CAD mesh with extra vertices inside its flat facets;
+    computed per facet, the curvature does not see those vertices. On a mesh without
+    coplanar neighbours every facet is one face and nothing changes.
+    """
+
+    of_face: np.ndarray  # (m,) facet of each face
+    count: int
+    pairs: np.ndarray  # (kf, 2) adjacent facets
+    of_pair: np.ndarray  # (k,) facet pair of each face pair, -1 inside a facet
+    area: np.ndarray  # (count,)
+    centers: np.ndarray  # (count, 3) area-weighted centroids
+    normals: np.ndarray  # (count, 3)
+    border: np.ndarray  # (kf,) length of the shared border
+
+
+def _facets(
+    pairs: np.ndarray, raw: np.ndarray, area: np.ndarray, centers: np.ndarray, edge_len: np.ndarray
+) -> _Facets:
+    """Group faces into planar facets (normals within :data:`COPLANAR_ANGLE`)."""
+    m = len(raw)
+    i, j = pairs[:, 0], pairs[:, 1]
+    # the facets are few and most faces are their own: only coplanar faces are joined,
+    # and only facet pairs that touch a joined facet need de-duplicating (a sort)
+    same = np.einsum("ij,ij->i", raw[i], raw[j]) > 1.0 - 0.5 * COPLANAR_ANGLE**2
+    if not same.any():  # no coplanar neighbours: the facets are the faces
+        count, of_face = m, np.arange(m, dtype=np.int64)
+        f_pairs = pairs
+        of_pair = np.arange(len(pairs), dtype=np.int64)
+        inter = np.ones(len(pairs), dtype=bool)
+    else:
+        si, sj = i[same], j[same]
+        nodes, local = np.unique(np.r_[si, sj], return_inverse=True)
+        k = len(si)
+        g = sp.coo_matrix((np.ones(k), (local[:k], local[k:])), shape=(len(nodes), len(nodes)))
+        joined, comp = csgraph.connected_components(g, directed=False)
+        of_face = np.full(m, -1, dtype=np.int64)
+        of_face[nodes] = comp  # joined facets first, then every other face its own
+        alone = of_face < 0
+        of_face[alone] = joined + np.arange(int(alone.sum()))
+        count = joined + int(alone.sum())
+        fi, fj = of_face[i], of_face[j]
+        inter = fi != fj
+        touch = inter & ((fi < joined) | (fj < joined))
+        plain = inter & ~touch  # two lone faces share one edge: a facet pair of its own
+        key = np.minimum(fi, fj)[touch] * count + np.maximum(fi, fj)[touch]
+        uk, inv = np.unique(key, return_inverse=True)
+        n_plain = int(plain.sum())
+        f_pairs = np.concatenate(
+            [np.column_stack([fi[plain], fj[plain]]), np.column_stack([uk // count, uk % count])]
+        ).astype(np.int64)
+        of_pair = np.full(len(pairs), -1, dtype=np.int64)
+        of_pair[plain] = np.arange(n_plain)
+        of_pair[touch] = n_plain + inv
+    # a lone face is its own facet; joined facets average their faces by area
+    f_area, f_centers, f_normals = area.copy(), np.array(centers), np.array(raw)
+    if count < m:
+        f_area, f_centers, f_normals = (
+            np.empty(count),
+            np.empty((count, 3)),
+            np.empty((count, 3)),
+        )
+        alone = of_face >= joined
+        f_area[joined:] = area[alone]
+        f_centers[joined:] = centers[alone]
+        f_normals[joined:] = raw[alone]
+        sub = of_face[nodes]
+        a_sub = area[nodes]
+        f_area[:joined] = np.bincount(sub, weights=a_sub, minlength=joined)
+        for c in range(3):
+            f_centers[:joined, c] = np.bincount(
+                sub, weights=a_sub * centers[nodes, c], minlength=joined
+            ) / np.maximum(f_area[:joined], 1e-300)
+            f_normals[:joined, c] = np.bincount(
+                sub, weights=a_sub * raw[nodes, c], minlength=joined
+            )
+        f_normals[:joined] /= np.maximum(
+            np.linalg.norm(f_normals[:joined], axis=1, keepdims=True), 1e-300
+        )
+    return _Facets(
+        of_face=of_face,
+        count=count,
+        pairs=f_pairs,
+        of_pair=of_pair,
+        area=f_area,
+        centers=f_centers,
+        normals=f_normals,
+        border=np.bincount(of_pair[inter], weights=edge_len[inter], minlength=len(f_pairs)),
+    )
+
+
+def _facet_size(
+    fac: _Facets, of: np.ndarray, pairs: np.ndarray, edge_len: np.ndarray
+) -> np.ndarray:
+    """(count,) how far each facet spans across, mm: ``sqrt(2 area)`` for one triangle
+    (its size), at most ``2 area / perimeter`` for several (a strip's width)."""
+    size = np.sqrt(2.0 * fac.area)
+    faces_in = np.bincount(of, minlength=fac.count)
+    inter = fac.of_pair >= 0
+    perimeter = np.bincount(of[pairs[inter, 0]], weights=edge_len[inter], minlength=fac.count)
+    perimeter += np.bincount(of[pairs[inter, 1]], weights=edge_len[inter], minlength=fac.count)
+    several = (faces_in > 1) & (perimeter > 0)
+    size[several] = np.minimum(size[several], 2.0 * fac.area[several] / perimeter[several])
+    return size
+
+
 def _features(surface: Surface) -> _Features:
-    """Crease edges, filtered normals and a per-face curvature magnitude."""
+    """Crease edges, filtered normals and a per-face curvature magnitude.
+
+    Normals are filtered, creases found and curvature estimated per planar facet
+    (:class:`_Facets`), then handed to the facet's faces.
+    """
     mesh = surface.mesh
     faces, verts = surface.faces, surface.vertices
     m = len(faces)
@@ -584,33 +708,59 @@ def _features(surface: Surface) -> _Features:
     edge_dir = ev / np.maximum(edge_len, 1e-300)[:, None]
     centers = np.asarray(mesh.triangles_center)
     dist = np.linalg.norm(centers[i] - centers[j], axis=1)
-    rho = float(np.median(edge_len)) if len(edge_len) else 1.0
-    # spatial weight of a neighbour: large faces far away (CAD) barely mix
-    w_space = np.exp(-((dist / max(rho, 1e-300)) ** 2))
     raw = surface.face_normals
+    fac = _facets(pairs, raw, area, centers, edge_len)
+    of = fac.of_face
+    fgraph = graph if fac.count == m else _FaceGraph(fac.pairs, fac.count)
+    fi, fj = fac.pairs[:, 0], fac.pairs[:, 1]
+    f_area = fac.area
+    f_dist = np.linalg.norm(fac.centers[fi] - fac.centers[fj], axis=1)
+    rho = float(np.median(fac.border)) if len(fac.border) else 1.0
+    # spatial weight of a neighbour: large facets far away (CAD) barely mix
+    w_space = np.exp(-((f_dist / max(rho, 1e-300)) ** 2))
 
     # bilateral normal filter (Zheng et al. 2011 style): averages noise, keeps creases.
     # Hand-written because no library filters face normals; it is a few sparse products.
-    n = raw.copy()
-    for _ in range(_FILTER_ITERATIONS):
-        cos = np.einsum("ij,ij->i", n[i], n[j])
-        w = w_space * np.exp(-(1.0 - cos) / _FILTER_RANGE**2)
-        acc = area[:, None] * n + graph.matrix(w[graph.pair] * area[graph.cols]) @ n
-        n = acc / np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
-    cos = np.clip(np.einsum("ij,ij->i", n[i], n[j]), -1.0, 1.0)
-    # a fold of 75 degrees or more is a crease whatever the filter made of it
-    sharp = (cos < math.cos(math.radians(SHARP_ANGLE))) | (
-        surface.dihedral_angles > math.radians(75.0)
+    # A neighbouring facet weighs by its faces along the shared border (spatial weight
+    # from their centroid distance), not by its whole area: a large flat facet must not
+    # flatten the first faces of the fillet beside it.
+    inter = fac.of_pair >= 0
+    ki = np.flatnonzero(inter)
+    w_face = np.exp(-((dist[ki] / max(rho, 1e-300)) ** 2))
+    low = of[i[ki]] == fac.pairs[fac.of_pair[ki], 0]  # face i is in the pair's first facet
+    kf = len(fac.pairs)
+    into_first = np.bincount(
+        fac.of_pair[ki], weights=w_face * area[np.where(low, j[ki], i[ki])], minlength=kf
     )
+    into_second = np.bincount(
+        fac.of_pair[ki], weights=w_face * area[np.where(low, i[ki], j[ki])], minlength=kf
+    )
+    into = np.where(
+        fgraph.rows == fi[fgraph.pair], into_first[fgraph.pair], into_second[fgraph.pair]
+    )
+    n = fac.normals.copy()
+    for _ in range(_FILTER_ITERATIONS):
+        cos = np.einsum("ij,ij->i", n[fi], n[fj])
+        w = np.exp(-(1.0 - cos) / _FILTER_RANGE**2)
+        acc = f_area[:, None] * n + fgraph.matrix(w[fgraph.pair] * into) @ n
+        n = acc / np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
+    f_cos = np.clip(np.einsum("ij,ij->i", n[fi], n[fj]), -1.0, 1.0)
+    f_sharp = f_cos < math.cos(math.radians(SHARP_ANGLE))
+    # a fold of 75 degrees or more is a crease whatever the filter made of it
+    sharp = surface.dihedral_angles > math.radians(75.0)
+    sharp[inter] |= f_sharp[fac.of_pair[inter]]
 
-    tensor = _normal_cycle_tensor(graph, pairs, n, edge_dir, edge_len, cos, sharp, area, w_space)
+    tensor = _normal_cycle_tensor(
+        fgraph, of, pairs, n, edge_dir, edge_len, sharp, f_area, w_space * ~f_sharp
+    )
     u, v = _tangent_basis(n)
     t2 = _in_plane(tensor, u, v)
     # the normal-cycle tensor bends along edges: swap its eigenvalues (tr I - T in 2D)
-    kappa, _ = _bending(np.column_stack([t2[:, 2], -t2[:, 1], t2[:, 0]]))
-    _, shape = _bending(_normal_gradient(graph, centers, raw, u, v, ~sharp))
-    dev = np.arccos(np.clip(np.einsum("ij,ij->i", raw, n), -1.0, 1.0))
-    noisy = bool(m) and math.degrees(_weighted_median(dev, area)) > NOISE_ANGLE
+    f_kappa, _ = _bending(np.column_stack([t2[:, 2], -t2[:, 1], t2[:, 0]]))
+    _, f_shape = _bending(_normal_gradient(fgraph, fac.centers, fac.normals, u, v, ~f_sharp))
+    dev = np.arccos(np.clip(np.einsum("ij,ij->i", fac.normals, n), -1.0, 1.0))
+    noisy = bool(m) and math.degrees(_weighted_median(dev, f_area)) > NOISE_ANGLE
+    kappa, shape, u, v, n = f_kappa[of], f_shape[of], u[of], v[of], n[of]
     reach = 3.0 * rho
     fit_radius = 0
     cut = None
@@ -632,6 +782,7 @@ def _features(surface: Surface) -> _Features:
         shape=shape,
         basis=(u, v),
         centers=centers,
+        facet_size=_facet_size(fac, of, pairs, edge_len)[of],
         flat=flat,
         reach=reach,
         noisy=noisy,
@@ -663,36 +814,39 @@ def _cut_along(
 
 
 def _normal_cycle_tensor(
-    graph: _FaceGraph,
+    fgraph: _FaceGraph,
+    of_face: np.ndarray,
     pairs: np.ndarray,
     normals: np.ndarray,
     edge_dir: np.ndarray,
     edge_len: np.ndarray,
-    cos: np.ndarray,
     sharp: np.ndarray,
     area: np.ndarray,
-    w_space: np.ndarray,
+    weights: np.ndarray,
 ) -> np.ndarray:
-    """(m, 6) the normal-cycle curvature tensor per face (Cohen-Steiner & Morvan 2003).
+    """(count, 6) the normal-cycle curvature tensor per facet (Cohen-Steiner & Morvan 2003).
 
-    Each non-crease edge adds ``beta * length / 2 * e e^T`` (``beta`` the signed angle
-    between the filtered normals, positive where convex) to both faces; the integrated
-    tensor is summed over a face's neighbourhood and divided by the neighbourhood's
-    area. Unlike k-ring or ball quadric fits this stays exact on long thin CAD
-    triangles, so it is the estimate for noise-free meshes (hand-written: libigl has no
-    normal-cycle estimator). Entries are ``xx, xy, xz, yy, yz, zz``; the tensor bends
-    *along* edges, so its eigenvectors are the principal directions swapped.
+    Each non-crease edge between facets adds ``beta * length / 2 * e e^T`` (``beta`` the
+    signed angle between the filtered facet ``normals``, positive where convex) to both
+    facets; the integrated tensor is summed over a facet's neighbourhood (``weights``
+    per facet pair) and divided by the neighbourhood's area. Unlike k-ring or ball
+    quadric fits this stays exact on long thin CAD triangles, so it is the estimate for
+    noise-free meshes (hand-written: libigl has no normal-cycle estimator). Entries are
+    ``xx, xy, xz, yy, yz, zz``; the tensor bends *along* edges, so its eigenvectors are
+    the principal directions swapped.
     """
-    m = len(area)
-    i, j = pairs[:, 0], pairs[:, 1]
-    sin = np.einsum("ij,ij->i", np.cross(normals[i], normals[j]), edge_dir)
-    beta = np.where(sharp, 0.0, np.arctan2(sin, cos))
+    count = len(area)
+    a_, b_ = of_face[pairs[:, 0]], of_face[pairs[:, 1]]
+    na, nb = normals[a_], normals[b_]
+    sin = np.einsum("ij,ij->i", np.cross(na, nb), edge_dir)
+    cos = np.einsum("ij,ij->i", na, nb)
+    beta = np.where(sharp | (a_ == b_), 0.0, np.arctan2(sin, cos))
     a, b = [0, 0, 0, 1, 1, 2], [0, 1, 2, 1, 2, 2]
     outer = edge_dir[:, a] * edge_dir[:, b]  # (k, 6): xx, xy, xz, yy, yz, zz
     per_pair = (beta * edge_len / 2.0)[:, None] * outer  # (k, 6) symmetric tensor entries
-    inc = _incidence(pairs, m)
+    inc = _incidence(np.column_stack([a_, b_]), count)
     tensor = inc @ per_pair
-    smooth = graph.matrix((w_space * ~sharp)[graph.pair])
+    smooth = fgraph.matrix(weights[fgraph.pair])
     acc_a = area.copy()
     for _ in range(2):
         tensor = tensor + smooth @ tensor
@@ -1035,10 +1189,12 @@ class RegionSelector:
         near[face] = True
         return _weighted_median(f.kappa[near], self.surface.face_areas[near])
 
-    def _level(self, ks: float) -> int:
-        """Half-octave level of a seed curvature ``ks`` (0: flat)."""
+    def _level(self, ks: float, upward: bool = False) -> int:
+        """Half-octave level of a seed curvature ``ks`` (0: flat), rounded to the
+        nearest level or, ``upward``, to the next one up."""
         flat = self._f.flat
-        return max(0, round(2.0 * math.log2(max(ks, flat) / flat)))
+        x = 2.0 * math.log2(max(ks, flat) / flat)
+        return max(0, math.ceil(x) if upward else round(x))
 
     def _band(self, level: int) -> tuple[float, float]:
         """Curvatures ``(lo, hi)`` that go with a seed of this level."""
@@ -1062,7 +1218,9 @@ class RegionSelector:
             comps[level] = np.where(ok, comp, -1)
         return comps[level]
 
-    def _core(self, face: int, ks: float, available: np.ndarray | None) -> np.ndarray:
+    def _core(
+        self, face: int, ks: float, available: np.ndarray | None, upward: bool = False
+    ) -> np.ndarray:
         """Faces reached from ``face`` across non-crease edges with curvature like ``ks``.
 
         The seed's curvature is rounded to half octaves, so that the connected pieces of
@@ -1070,7 +1228,7 @@ class RegionSelector:
         """
         f = self._f
         g = f.graph
-        level = self._level(ks)
+        level = self._level(ks, upward)
         if available is None:
             comp = self._level_components(level)
             if comp[face] >= 0:
@@ -1139,7 +1297,7 @@ class RegionSelector:
         dev = self._deviation(cand, src[cand], ks)
         # facets of size h on a surface bending at ks differ by up to ks h from the
         # smooth prediction: a coarse mesh's own faceting is not a border
-        size = np.sqrt(2.0 * self.surface.face_areas)
+        size = f.facet_size
         good = dev <= tol + _FACET_SHARE * ks * np.minimum(size[cand], size[src[cand]])
         # accepted faces join when connected to the core through accepted faces
         ok = np.flatnonzero(good)
@@ -1194,7 +1352,10 @@ class RegionSelector:
         w = (sa * du + sb * dv)[:, None] * u + (sb * du + sc * dv)[:, None] * v
         size = np.linalg.norm(w, axis=1)
         turn = np.arcsin(np.clip(ks * size, 0.0, 1.0))
-        toward = w / np.maximum(size, 1e-300)[:, None]
+        # the bending direction in the plane of the source's own normal (the basis
+        # comes from filtered normals, which may lean)
+        toward = w - np.einsum("ij,ij->i", w, n[src])[:, None] * n[src]
+        toward /= np.maximum(np.linalg.norm(toward, axis=1), 1e-300)[:, None]
         pred = np.cos(turn)[:, None] * n[src] + np.sin(turn)[:, None] * toward
         return np.arccos(np.clip(np.einsum("ij,ij->i", n[faces], pred), -1.0, 1.0))
 
@@ -1235,9 +1396,11 @@ class RegionSelector:
         out[rest_idx[ok[comp]]] = True
         return out
 
-    def _grow_mask(self, face: int, available: np.ndarray | None = None) -> np.ndarray:
+    def _grow_mask(
+        self, face: int, available: np.ndarray | None = None, upward: bool = False
+    ) -> np.ndarray:
         ks = self._seed_curvature(face, available)
-        core = self._core(face, ks, available)
+        core = self._core(face, ks, available, upward)
         return self._refine(core, face, ks, available)
 
     # ------------------------------------------------------------------ harmonic method
@@ -1285,7 +1448,9 @@ class RegionSelector:
             if ptr == m:
                 break
             seed = int(order[ptr])
-            mask = self._grow_mask(seed, available) & available
+            # the seed is its region's flattest face: the region lies at and above
+            # its curvature, so the band is rounded up
+            mask = self._grow_mask(seed, available, upward=True) & available
             labels[mask] = k
             available &= ~mask
             got = float(area[mask].sum())
@@ -1366,7 +1531,9 @@ class _Harmonic:
 
     The source is a unit load at the drop (barycentric on its face) and the field is
     normalised to 1 there; a terminal's pull on it falls off with its distance from the
-    drop. A face's value is the smallest of its corners' (cone tips aside).
+    drop. A face's value is the smallest of its corners' (cone tips aside), or the
+    largest on a calm face: a coarse CAD facet's corners may all sit beside thin fillet
+    triangles, which pull them towards the terminals.
     """
 
     _KEEP_LEVELS = 2  # factorised levels kept (each may be as large as the mesh)
@@ -1388,6 +1555,8 @@ class _Harmonic:
         nonzero = coo.data != 0
         self.edges = np.column_stack([coo.row[nonzero], coo.col[nonzero]])
         self.faces = faces
+        self.corner_columns = [np.ascontiguousarray(faces[:, c]) for c in range(3)]
+        self.tip_corners = [self.tip[c] for c in self.corner_columns] if self.tip.any() else None
         self.n, self.m = n, m
         self._sel = sel
         self._levels: dict[int, dict[str, Any]] = {}
@@ -1405,6 +1574,7 @@ class _Harmonic:
             g = sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(self.n, self.n))
             _, comp = csgraph.connected_components(g, directed=False)
             self._levels[lev] = {
+                "calm": calm > 0,
                 "terminal": terminal,
                 "block": np.where(free, comp, -1),
                 "solvers": {},
@@ -1454,9 +1624,21 @@ class _Harmonic:
         peak = float((z[local[inside]] * weights[inside]).sum() / weights[inside].sum())
         u = np.zeros(self.n)
         u[idx] = z / max(peak, 1e-300)
+        # a distorted face is judged by its lowest corner, a calm one (curvature in
+        # the drop's band) by its highest: a coarse CAD facet whose corners all sit
+        # beside thin fillet triangles (which pull them towards the terminals) stays in;
         # a cone tip is a point sink: a face is judged by its other corners
-        per_corner = np.where(self.tip[self.faces], np.inf, u[self.faces])
-        value = per_corner.min(axis=1)
+        # (column by column: reductions along a short axis are slow in numpy)
+        corners = [u[c] for c in self.corner_columns]
+        lows, highs = corners, corners
+        if self.tip_corners is not None:
+            lows = [np.where(t, np.inf, x) for t, x in zip(self.tip_corners, corners, strict=True)]
+            highs = [
+                np.where(t, -np.inf, x) for t, x in zip(self.tip_corners, corners, strict=True)
+            ]
+        low = np.minimum(np.minimum(lows[0], lows[1]), lows[2])
+        high = np.maximum(np.maximum(highs[0], highs[1]), highs[2])
+        value = np.where(lv["calm"], high, low)
         return np.where(np.isfinite(value), value, 0.0)
 
 

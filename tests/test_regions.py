@@ -3,6 +3,8 @@
 The accuracy test runs both methods on every shape of ``region_shapes.CASES`` and prints
 the table of area-weighted precision and recall (also written to
 ``.pytest_cache/d/regions/scores.txt``); the default method must reach 0.95 on each.
+The re-triangulation tests run the default method on every shape triangulated four ways
+(``region_shapes.RETRIANGULATIONS``): 0.95 against the labels and against each other.
 """
 
 from __future__ import annotations
@@ -13,13 +15,24 @@ import pickle
 import re
 import time
 from functools import cache
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 import trimesh
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from region_shapes import CASES, HARD_CASES, make
+from region_shapes import (
+    CASES,
+    HARD_CASES,
+    REGION_COUNT,
+    RETRIANGULATIONS,
+    SHAPES,
+    closest_faces,
+    labelled,
+    make,
+)
 
 import tabby_widget as tw
 from tabby_widget.errors import PlacementError, TabbyError
@@ -46,7 +59,7 @@ def precision_recall(
 
 
 @cache
-def scored(name: str, variant: str) -> dict[str, object]:
+def scored(name: str, variant: str) -> dict[str, Any]:
     mesh, truth, seed = make(name, variant)
     surface = tw.Surface(mesh)
     # the labels index the generator's faces: Surface must keep them in order
@@ -125,6 +138,109 @@ def test_scan_variants_take_the_noisy_path() -> None:
     cases = CASES + HARD_CASES
     assert all(scored(n, v)["noisy"] for n, v in cases if v == "scan")
     assert not any(scored(n, v)["noisy"] for n, v in cases if v != "scan")
+
+
+# ---------------------------------------------------------------------- re-triangulation
+
+RETRI_CASES = [
+    (name, variant, k)
+    for name in SHAPES
+    for variant in RETRIANGULATIONS
+    for k in range(REGION_COUNT[name])
+]
+
+
+@cache
+def retriangulated(
+    name: str, variant: str
+) -> tuple[tw.Surface, list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]]:
+    """The surface of a variant and, per labelled region, ``(truth, inferred, segment,
+    harmonic)``."""
+    mesh, regions = labelled(name, variant)
+    surface = tw.Surface(mesh)
+    assert len(surface.faces) == len(mesh.faces)  # the labels index the generator's faces
+    sel = selector(surface)
+    out = []
+    for truth, seed in regions:
+        sp = surface.snap(seed)
+        out.append(
+            (
+                truth,
+                sel.infer(sp).mask,
+                sel.segment(sp.face).mask,
+                sel.infer(sp, method="harmonic").mask,
+            )
+        )
+    return surface, out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "variant", "k"), RETRI_CASES)
+def test_retriangulated_regions_match_the_labels(name: str, variant: str, k: int) -> None:
+    surface, regions = retriangulated(name, variant)
+    truth, inferred, _, harmonic = regions[k]
+    p, r = precision_recall(surface, inferred, truth)
+    assert p >= 0.95 and r >= 0.95, f"{name}/{variant} region {k}: P={p:.3f} R={r:.3f}"
+    if (name, k) != ("phone_rim", 0):  # the harmonic field decays along a band 30 times its width
+        p, r = precision_recall(surface, harmonic, truth)
+        assert p >= 0.9 and r >= 0.9, f"harmonic on {name}/{variant} {k}: P={p:.3f} R={r:.3f}"
+
+
+@cache
+def carried(name: str, a: str, b: str) -> np.ndarray:
+    """The face of triangulation ``b`` of a shape closest to each face of ``a``."""
+    return closest_faces(retriangulated(name, b)[0].mesh, retriangulated(name, a)[0].mesh)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "k"), [(n, k) for n in SHAPES for k in range(REGION_COUNT[n])])
+def test_retriangulations_agree(name: str, k: int) -> None:
+    """The region of one triangulation, carried to another by closest face, is the other's."""
+    worst = []
+    for a in RETRIANGULATIONS:
+        sa, ra = retriangulated(name, a)
+        for b in RETRIANGULATIONS:
+            if a == b:
+                continue
+            carried_b = retriangulated(name, b)[1][k][1][carried(name, a, b)]
+            p, r = precision_recall(sa, ra[k][1], carried_b)
+            worst.append((min(p, r), a, b, p, r))
+    score, a, b, p, r = min(worst)
+    assert score >= 0.95, f"{name} region {k}: {a} vs {b}: P={p:.3f} R={r:.3f}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "variant", "k"), RETRI_CASES)
+def test_retriangulated_segment_is_close_to_infer(name: str, variant: str, k: int) -> None:
+    """The segment the view highlights under the cursor is (nearly) the region a drop
+    there infers, on every triangulation (the bar of the labelled set)."""
+    surface, regions = retriangulated(name, variant)
+    _, inferred, segment, _ = regions[k]
+    p, r = precision_recall(surface, segment, inferred)
+    assert p >= 0.95 and r >= 0.85, f"{name}/{variant} region {k}: P={p:.3f} R={r:.3f}"
+
+
+def test_subdivided_boss_side_is_the_whole_side() -> None:
+    """The issue's part: a box with a boss, CAD strips subdivided to a maximum edge. A
+    drop on the boss's side selects the side (15 mm x 2 pi 8 mm, 48 facets), all of it."""
+    surface, regions = retriangulated("boss_box", "subdivided")
+    _, inferred, segment, _ = regions[0]
+    side = 48 * 2 * 8.0 * math.sin(math.pi / 48) * 15.0  # a 48-gon's perimeter x 15
+    assert float(surface.face_areas[inferred].sum()) == pytest.approx(side, rel=1e-6)
+    assert np.array_equal(segment, inferred)
+
+
+def test_subdivided_cad_part_survives_a_float32_stl(tmp_path: Path) -> None:
+    """Planar facets are found up to float32 rounding: the same regions after an STL."""
+    mesh, regions = labelled("boss_box", "subdivided")
+    path = tmp_path / "boss.stl"
+    mesh.export(path)
+    surface = tw.Surface.load(path)
+    sel = selector(surface)
+    for truth, seed in regions:
+        carried_truth = truth[closest_faces(mesh, surface.mesh)]
+        p, r = precision_recall(surface, sel.infer(seed).mask, carried_truth)
+        assert p >= 0.99 and r >= 0.99, f"P={p:.3f} R={r:.3f}"
 
 
 # ---------------------------------------------------------------------- fixtures
@@ -475,7 +591,9 @@ def test_disconnected_parts() -> None:
     a = trimesh.creation.icosphere(subdivisions=3, radius=5.0)
     b = a.copy()
     b.apply_translation((20.0, 0.0, 0.0))
-    s = tw.Surface(trimesh.util.concatenate([a, b]))
+    both = trimesh.util.concatenate([a, b])
+    assert isinstance(both, trimesh.Trimesh)
+    s = tw.Surface(both)
     sel = selector(s)
     left = sel.infer((-5.0, 0.0, 0.0))
     assert left == sel.whole(int(left.faces[0])) and left.topology(s) == "closed"
