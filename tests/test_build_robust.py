@@ -261,13 +261,13 @@ def _part_a_micron_across(_: tw.Surface) -> tw.Design:
         ("sphere", _part_a_micron_across),
     ],
 )
-def test_degenerate_designs_build_a_volume_or_raise_build_error(
+def test_degenerate_designs_build_a_volume_or_are_refused(
     request: pytest.FixtureRequest, fixture: str, make
 ) -> None:
-    design = make(request.getfixturevalue(fixture))
-    try:
+    try:  # an element too small to make may be refused up front, before any mapping
+        design = make(request.getfixturevalue(fixture))
         solid = design.build()
-    except tw.BuildError as exc:
+    except (tw.BuildError, tw.PlacementError) as exc:
         assert str(exc)
         return
     assert solid_problem(solid.vertices, solid.faces) is None
