@@ -46,6 +46,8 @@ class Limits:
       Deepest nesting of a saved design's JSON.
     max_log_records : int
       Most operations one saved design may replay.
+    max_stroke_points : int
+      Most points of one line drawn across the surface (``Design.suggest_stroke``).
     """
 
     max_file_bytes: int = 512 * 1024**2
@@ -56,6 +58,7 @@ class Limits:
     max_element_vertices: int = 20_000
     max_json_depth: int = 64
     max_log_records: int = 100_000
+    max_stroke_points: int = 500
 
     def check(self, name: str, value: int, error: type[TabbyError], what: str) -> None:
         """Raise ``error`` if ``value`` exceeds limit ``name``.
