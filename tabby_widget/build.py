@@ -359,6 +359,73 @@ def build_solid(
     return combine(surface, texture, solids(surface, texture, prints))
 
 
+def build_layers(
+    surface: Surface,
+    groups: Sequence[tuple[Texture, Sequence[int], Sequence[Placement], Sequence[Patch]]],
+) -> trimesh.Trimesh:
+    """The solid of a design whose placements have different textures (textures per layer).
+
+    Each group's footprints are merged as in :func:`build_solid` (with its own
+    ``min_gap``); then every bump solid is united with the body in ONE batch boolean and
+    every cutter (deboss, hole, hollow) is subtracted from that in ONE more, so a mixed
+    design costs two booleans whatever the number of groups.
+
+    Parameters
+    ----------
+    groups : sequence of (Texture, indices, placements, patches)
+      The placements that share one texture, with their indices in the whole design
+      (for messages) and their patches; a placement belongs to one group only.
+
+    Raises
+    ------
+    BuildError
+      As :func:`build_solid`, or a bump that overlaps a cut (deboss, hole, hollow) of
+      another element: the cut would leave an overhang of bump over a pocket, so the
+      two must be apart (or share a texture).
+    """
+    adds: list[Prism] = []
+    cuts: list[Prism] = []
+    kinds: list[tuple[str, int, Placement]] = []
+    for texture, index, placements, patches in groups:
+        prints = footprints(surface, placements, patches, texture.min_gap)
+        named = [Footprint(tuple(index[k] for k in fp.members), fp.patch) for fp in prints]
+        (adds if texture.kind == "bump" else cuts).extend(solids(surface, texture, named))
+        kinds += [(texture.kind, i, p) for i, p in zip(index, placements, strict=True)]
+    _refuse_bump_on_cut(surface, kinds)
+    solid = surface_manifold(surface)
+    for parts, op in ((adds, m3d.OpType.Add), (cuts, m3d.OpType.Subtract)):
+        if parts:
+            layers = [_pack_layer([parts[i] for i in layer]) for layer in _layers(parts)]
+            solid = m3d.Manifold.batch_boolean([solid, *layers], op)
+    if solid.status() != m3d.Error.NoError or solid.is_empty() or solid.volume() <= 0:
+        raise BuildError(f"the boolean failed ({solid.status().name})")
+    return from_manifold(solid)
+
+
+def _refuse_bump_on_cut(surface: Surface, kinds: Sequence[tuple[str, int, Placement]]) -> None:
+    """BuildError if a bump's footprint meets a cut's (``kinds``: (kind, index, placement))."""
+    bumps = [(i, p) for k, i, p in kinds if k == "bump"]
+    cuts = [(k, i, p) for k, i, p in kinds if k != "bump"]
+    if not bumps or not cuts:
+        return
+    radius = max(p.element.radius * p.scale for _, _, p in kinds)
+    tree = cKDTree(np.array([p.point for _, p in bumps]))
+    near = tree.query_ball_point(np.array([p.point for _, _, p in cuts]), 2.0 * radius)
+    for (kind, i, cut), found in zip(cuts, near, strict=True):
+        for b in sorted(found):
+            j, bump = bumps[b]
+            reach = (cut.element.radius * cut.scale) + (bump.element.radius * bump.scale)
+            if np.linalg.norm(cut.point - bump.point) > reach:
+                continue
+            mine = _geometry_in_chart(surface, cut, cut)
+            if mine.intersects(_geometry_in_chart(surface, cut, bump)):
+                raise BuildError(
+                    f"element #{i + 1} ({kind}) overlaps element #{j + 1} (bump): a cut "
+                    "under a bump would leave an overhang. Move them apart or give both "
+                    "the same texture."
+                )
+
+
 def texture_summary(texture: Texture) -> str:
     """'bump 0.6 mm' style label."""
     return texture.kind + " " + ", ".join(f"{k} {v:g} mm" for k, v in texture.params.items() if v)
@@ -369,6 +436,7 @@ __all__ = [
     "PARAMETERS",
     "Footprint",
     "Texture",
+    "build_layers",
     "build_solid",
     "footprints",
     "prism",
