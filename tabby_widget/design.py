@@ -26,7 +26,7 @@ import trimesh
 from . import log as oplog
 from . import suggest
 from ._checks import number
-from .build import Texture, build_solid
+from .build import Texture, build_layers, build_solid
 from .elements import Element
 from .errors import BuildError, ExportError, LogError, PlacementError, TabbyError
 from .geodesic import Patch, map_patch
@@ -114,6 +114,39 @@ class DesignState:
     rejected: frozenset[str] = frozenset()
     #: Patterns accepted so far, each with the ids of the placements it generated.
     patterns: tuple[AcceptedPattern, ...] = ()
+    #: Textures set on some placements, in order (a later layer overrides earlier ones for
+    #: the placements it covers); ``texture`` applies to every placement none covers.
+    layers: tuple[TextureLayer, ...] = ()
+    #: A curve offered along a drawn line (:meth:`Design.suggest_stroke`), offered while
+    #: the placements are still those it was drawn over.
+    stroke: Stroke | None = None
+
+
+@dataclass(frozen=True)
+class TextureLayer:
+    """A texture set on some placements: ``ids`` (a tuple) or the accepted pattern ``pattern``.
+
+    A pattern layer covers whatever placements that pattern holds now (after
+    :meth:`Design.update_pattern` too).
+    """
+
+    texture: Texture
+    ids: frozenset[int] | None = None
+    pattern: int | None = None
+
+    def covers(self, placement: Placement, state: DesignState) -> bool:
+        if self.pattern is not None:
+            return placement.id in state.patterns[self.pattern].ids
+        return self.ids is not None and placement.id in self.ids
+
+
+@dataclass(frozen=True)
+class Stroke:
+    """The curve suggestion a drawn line made, and the placements it was drawn over."""
+
+    suggestion: suggest.Suggestion
+    anchor: int
+    over: tuple[Placement, ...]
 
 
 @dataclass(frozen=True)
@@ -202,13 +235,51 @@ class Design:
 
     @property
     def texture_settings(self) -> Texture:
-        """How elements become geometry (set by :meth:`texture`).
+        """The texture of every placement no targeted texture covers (set by :meth:`texture`
+        without a target).
 
         Returns
         -------
         Texture
         """
         return self._state.texture
+
+    @property
+    def texture_layers(self) -> list[TextureLayer]:
+        """The textures set on some placements, oldest first (later ones win).
+
+        Returns
+        -------
+        list of TextureLayer
+        """
+        return list(self._state.layers)
+
+    def texture_of(self, placement: Placement | int) -> Texture:
+        """The texture ``placement`` is built with: the last layer covering it, else
+        :attr:`texture_settings`.
+
+        Parameters
+        ----------
+        placement : Placement or int
+            The placement or its id.
+
+        Returns
+        -------
+        Texture
+
+        Raises
+        ------
+        PlacementError
+            If there is no such placement.
+        """
+        return self._texture_of(self._find(placement), self._state)
+
+    @staticmethod
+    def _texture_of(placement: Placement, state: DesignState) -> Texture:
+        for layer in reversed(state.layers):
+            if layer.covers(placement, state):
+                return layer.texture
+        return state.texture
 
     @property
     def log(self) -> list[dict[str, Any]]:
@@ -502,20 +573,25 @@ class Design:
     def move(
         self,
         placement: Placement | int,
-        to: Any,
+        to: Any = None,
         *,
         rotation: float | None = None,
         scale: float | None = None,
+        element: Element | None = None,
     ) -> Placement:
-        """Move a placement (and optionally turn or scale it); its id stays.
+        """Move a placement, turn or scale it, or swap its element; its id stays.
 
         Parameters
         ----------
         placement : Placement or int
             The placement or its id.
-        to : (3,) float or SurfacePoint
+        to : (3,) float or SurfacePoint, optional
+            Default: where it is.
         rotation, scale : float, optional
             Default: the placement's own.
+        element : Element, optional
+            Another element for this placement (its footprint is mapped anew); default:
+            the placement's own.
 
         Returns
         -------
@@ -525,16 +601,25 @@ class Design:
         Raises
         ------
         PlacementError
-            No such placement, or as :meth:`place`.
+            No such placement, or as :meth:`place` (the same size checks for a new element).
         """
         old = self._find(placement)
         rot = old.rotation if rotation is None else rotation
         sc = old.scale if scale is None else scale
-        p = self._make(old.id, old.element, to, rot, sc)
+        el = old.element if element is None else element
+        p = self._make(old.id, el, old.at if to is None else to, rot, sc)
         s = self._state
+        rec = _record(
+            "move",
+            PlacementError,
+            id=old.id,
+            to=p.at,
+            rotation=p.rotation,
+            scale=p.scale,
+            element=None if element is None else el,
+        )
         self._commit(
-            _record("move", PlacementError, id=old.id, to=p.at, rotation=p.rotation, scale=p.scale),
-            replace(s, placements=tuple(p if q.id == old.id else q for q in s.placements)),
+            rec, replace(s, placements=tuple(p if q.id == old.id else q for q in s.placements))
         )
         return p
 
@@ -588,13 +673,24 @@ class Design:
         return self.selected
 
     def texture(
-        self, kind: str = "bump", *, min_gap: float | None = None, **params: Any
+        self,
+        kind: str = "bump",
+        *,
+        target: Any = None,
+        min_gap: float | None = None,
+        **params: Any,
     ) -> Texture:
-        """Set how elements become geometry.
+        """Set how elements become geometry: for every placement, or for some (a layer).
 
         Parameters
         ----------
         kind : {'bump', 'deboss', 'hole', 'hollow'}
+        target : None, list of (Placement or int), PatternHandle, int or "selection"
+            None: every placement (and it replaces every layer set before). A list of
+            placements or ids; an accepted pattern (its handle, or its index), which covers
+            the placements it holds now and after :meth:`update_pattern`; or "selection",
+            the selected placement. A later layer overrides earlier ones for the placements
+            it covers; the others keep theirs (see :meth:`texture_of`).
         min_gap : float, optional
             Footprints closer than this (mm) are merged; default: keep the current one.
         **params : float
@@ -610,15 +706,67 @@ class Design:
         BuildError
             An unknown kind, a parameter the kind does not take, or a value that is not a
             positive finite number.
+        PlacementError
+            A target that names no placement of this design, or "selection" with nothing
+            selected.
+        TabbyError
+            A target pattern that was not accepted, or a target of another kind.
         """
         if not isinstance(kind, str):
             raise BuildError(f"the texture kind must be a name such as 'bump', got {kind!r:.40}")
-        gap = self._state.texture.min_gap if min_gap is None else min_gap
+        s = self._state
+        gap = s.texture.min_gap if min_gap is None else min_gap
         tex = Texture.make(kind, min_gap=gap, **params)
-        self._commit(
-            _record("texture", BuildError, **tex.to_dict()), replace(self._state, texture=tex)
-        )
+        resolved = self._resolve_target(target)
+        rec = _record("texture", BuildError, **tex.to_dict(), target=resolved)
+        if resolved is None:
+            state = replace(s, texture=tex, layers=())
+        elif isinstance(resolved, dict):
+            layer = TextureLayer(tex, pattern=resolved["pattern"])
+            state = replace(s, layers=(*s.layers, layer))
+        else:
+            state = replace(s, layers=(*s.layers, TextureLayer(tex, ids=frozenset(resolved))))
+        self._commit(rec, state)
         return tex
+
+    def _resolve_target(self, target: Any) -> list[int] | dict[str, int] | None:
+        """A texture target as the log records it: None, sorted ids or {"pattern": index}."""
+        s = self._state
+        if target is None:
+            return None
+        if isinstance(target, str):
+            if target != "selection":
+                raise TabbyError(
+                    f"a texture target is a list of placements, a pattern or 'selection', "
+                    f"got {target[:40]!r}"
+                )
+            if s.selected is None:
+                raise PlacementError("nothing is selected to texture: select a placement first")
+            return [s.selected]
+        if isinstance(target, PatternHandle) or (
+            isinstance(target, (int, np.integer)) and not isinstance(target, (bool, np.bool_))
+        ):
+            if isinstance(target, PatternHandle):
+                if target._design is not self:
+                    raise TabbyError("the target pattern belongs to another design")
+                index = target._index
+            else:
+                index = int(target)
+            n = len(s.patterns)
+            if not -n <= index < n:
+                raise TabbyError(f"there is no pattern {index} to texture (there are {n} accepted)")
+            return {"pattern": index % n}
+        if isinstance(target, Placement):
+            target = [target]
+        if not isinstance(target, (list, tuple, set, frozenset, np.ndarray)):
+            raise TabbyError(
+                "a texture target is a list of placements, a pattern or 'selection', "
+                f"got {type(target).__name__}"
+            )
+        ids = {self._find(p).id for p in target}
+        if not ids:
+            raise PlacementError("the texture target lists no placements")
+        return sorted(ids)
 
     def undo(self) -> None:
         """Go back one operation (the undo is itself logged).
@@ -808,6 +956,15 @@ class Design:
         list of Suggestion
             Best first; computed on demand and cached until the demonstration changes.
         """
+        offer = self._stroke_offer()
+        return ([offer.suggestion] if offer else []) + self._demo_suggestions()
+
+    def _stroke_offer(self) -> Stroke | None:
+        """The curve along the drawn line, while the placements are those it was drawn over."""
+        s = self._state
+        return s.stroke if s.stroke is not None and s.stroke.over == s.placements else None
+
+    def _demo_suggestions(self) -> list[suggest.Suggestion]:
         s = self._state
         demos = suggest.demonstration(self._free_placements())
         if s.region is None or len(demos) < 2:
@@ -873,6 +1030,77 @@ class Design:
             return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
         return np.concatenate(parts_v), np.concatenate(parts_f)
 
+    def suggest_stroke(self, points: Any, *, spacing: float | None = None) -> suggest.Suggestion:
+        """Offer a curve pattern of the selected placement along a line drawn on the surface.
+
+        The curve runs through the selected placement and along the line (from its end
+        nearer the placement), inside :attr:`region`; it becomes ``suggestions[0]``, so
+        ``accept(0)`` makes it a pattern (replacing the selected placement) and ``reject()``
+        withdraws it. It is offered until the placements change.
+
+        Parameters
+        ----------
+        points : sequence of (3,) float or SurfacePoint
+            The line, in order: 2 to ``tw.limits.max_stroke_points`` points (3D points are
+            snapped to the surface).
+        spacing : float, optional
+            Arc length (mm) between elements; default the element's size plus the
+            texture's ``min_gap``.
+
+        Returns
+        -------
+        Suggestion
+            Its ``pattern`` is a ``Pattern(kind='curve')``.
+
+        Raises
+        ------
+        PlacementError
+            Nothing is selected, or a point is not finite or far from the part.
+        PatternError
+            Fewer than 2 distinct points, more than ``tw.limits.max_stroke_points``, a
+            spacing that is not a positive number, or no element fits along the line.
+        """
+        sel = self.selected
+        if sel is None:
+            raise PlacementError("select the placement to repeat along the line first")
+        if isinstance(points, (str, bytes)) or not hasattr(points, "__len__"):
+            raise PatternError(f"a line is a list of points, got {type(points).__name__}")
+        n = len(points)
+        limits.check("max_stroke_points", n, PatternError, f"the line has {n:,} points")
+        snapped = [self._snap(p) for p in points]
+        step = None if spacing is None else number(spacing, "spacing", PatternError)
+        tex = self._texture_of(sel, self._state)
+        step = sel.size + tex.min_gap if step is None else step
+        line = _thin_line(self.surface, sel, snapped, step)
+        region = self._need_region()
+        pattern = Pattern(
+            "curve",
+            element=sel.element,
+            at=sel.at,
+            rotation=sel.rotation,
+            scale=sel.scale,
+            points=line,
+            spacing=step,
+            min_gap=0.0,  # the spacing is the designer's; the build merges what nearly touches
+        )
+        specs = pattern.generate(self.surface, region.mask)
+        limits.check(
+            "max_elements",
+            len(self._state.placements) - 1 + len(specs),
+            PatternError,
+            f"this line would make {len(specs):,} elements",
+        )
+        centres = np.array([self.surface.point(sp.at) for sp in specs]).reshape(-1, 3)
+        if not len(centres) or np.linalg.norm(centres - sel.point, axis=1).min() > 0.25 * step:
+            specs = [Spec(sel.at, sel.rotation, sel.scale), *specs]
+        label = pattern.label(len(specs))
+        key = f"stroke:{sel.id}:{step:.6g}:{len(line)}:{label}"
+        sug = suggest.Suggestion("curve", label, 1.0, pattern, tuple(specs), key)
+        s = self._state
+        rec = _record("suggest_stroke", PatternError, points=snapped, spacing=spacing)
+        self._commit(rec, replace(s, stroke=Stroke(sug, sel.id, s.placements)))
+        return sug
+
     def _realise(
         self, pattern: Pattern, specs: list[Spec], first_id: int
     ) -> tuple[list[Placement], int]:
@@ -919,7 +1147,11 @@ class Design:
         i = _suggestion_index(index, len(found))
         sug = found[i]
         s = self._state
-        demo_ids = {p.id for p in suggest.demonstration(self._free_placements())}
+        offer = self._stroke_offer()
+        if offer is not None and i == 0:  # the curve along a drawn line replaces its anchor
+            demo_ids = {offer.anchor}
+        else:
+            demo_ids = {p.id for p in suggest.demonstration(self._free_placements())}
         self._check_count(
             len(sug.specs),
             len(demo_ids),
@@ -934,6 +1166,7 @@ class Design:
                 placements=tuple(p for p in s.placements if p.id not in demo_ids) + tuple(made),
                 selected=None,
                 next_id=next_id,
+                stroke=None,
                 patterns=(
                     *s.patterns,
                     AcceptedPattern(sug.pattern, region, tuple(p.id for p in made)),
@@ -964,10 +1197,11 @@ class Design:
         i = _suggestion_index(index, len(found))
         key = found[i].key
         s = self._state
-        self._commit(
-            _record("reject", index=i, key=key),
-            replace(s, rejected=s.rejected | {key}),
-        )
+        if i == 0 and self._stroke_offer() is not None:  # the drawn line's curve: withdrawn
+            state = replace(s, stroke=None)
+        else:
+            state = replace(s, rejected=s.rejected | {key})
+        self._commit(_record("reject", index=i, key=key), state)
 
     @property
     def pattern(self) -> PatternHandle | None:
@@ -1086,10 +1320,24 @@ class Design:
             If the texture cannot be made into a watertight solid with these settings.
         """
         s = self._state
-        key = (s.placements, s.texture)
+        kinds = tuple(self._texture_of(p, s) for p in s.placements) if s.layers else ()
+        key = (s.placements, s.texture, kinds)
         if self._built is None or self._built[0] != key:
             patches = [self.patch(p) for p in s.placements]
-            mesh = build_solid(self.surface, s.placements, patches, s.texture)
+            groups: dict[Texture, list[int]] = {}
+            for i, tex in enumerate(kinds):
+                groups.setdefault(tex, []).append(i)
+            if len(groups) <= 1:  # one texture for all: the single-boolean build
+                tex = next(iter(groups), s.texture)
+                mesh = build_solid(self.surface, s.placements, patches, tex)
+            else:
+                mesh = build_layers(
+                    self.surface,
+                    [
+                        (tex, idx, [s.placements[i] for i in idx], [patches[i] for i in idx])
+                        for tex, idx in groups.items()
+                    ],
+                )
             self._built = (key, mesh)
         return self._built[1].copy()
 
@@ -1379,3 +1627,45 @@ def _estimate_count(surface: Surface, pattern: Pattern, region: Region) -> int |
     if pattern.count_u is not None and pattern.count_v is not None:
         n = min(n, float(pattern.count_u) * float(pattern.count_v))
     return int(min(n, 1e18))
+
+
+def _thin_line(
+    surface: Surface, anchor: Placement, points: list[SurfacePoint], spacing: float
+) -> tuple[SurfacePoint, ...]:
+    """A drawn line's control points for a curve through ``anchor``.
+
+    Consecutive points closer than half a ``spacing`` are dropped (a hand-drawn line has
+    many, and the curve through them would wiggle); the line starts at its end nearer the
+    anchor, and the anchor becomes (or is put before) its first point.
+
+    Raises
+    ------
+    PatternError
+        Fewer than 2 distinct points.
+    """
+    xyz = np.array([surface.point(p) for p in points]).reshape(-1, 3)
+    tiny = 1e-9 * surface.scale
+    distinct = len(xyz) >= 2 and float(np.linalg.norm(xyz - xyz[0], axis=1).max()) > tiny
+    if not distinct:
+        raise PatternError(f"a line needs at least 2 distinct points, got {len(points)}")
+    a = anchor.point
+    if np.linalg.norm(xyz[-1] - a) < np.linalg.norm(xyz[0] - a):
+        xyz, points = xyz[::-1], points[::-1]
+    keep = [0]
+    for i in range(1, len(xyz)):
+        if np.linalg.norm(xyz[i] - xyz[keep[-1]]) >= spacing / 2:
+            keep.append(i)
+    last = len(xyz) - 1
+    if keep[-1] != last:
+        if len(keep) > 1 and np.linalg.norm(xyz[last] - xyz[keep[-1]]) < spacing / 4:
+            keep[-1] = last
+        else:
+            keep.append(last)
+    out = [points[i] for i in keep]
+    if np.linalg.norm(xyz[0] - a) < spacing / 2:
+        out[0] = anchor.at
+    else:
+        out.insert(0, anchor.at)
+    if len(out) < 2:  # pragma: no cover - a distinct line keeps two points
+        raise PatternError("a line needs at least 2 distinct points")
+    return tuple(out)

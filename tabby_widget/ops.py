@@ -335,6 +335,51 @@ class Points(Field):
         return "(" + "".join(Point().code(p) + ", " for p in value) + ")"
 
 
+class Stroke(Points):
+    """A line drawn on the surface: 2 to ``limits.max_stroke_points`` surface points."""
+
+    def _norm(self, value: Any, where: str, error: Error) -> list[dict[str, Any]]:
+        if isinstance(value, (list, tuple)):
+            limits.check(
+                "max_stroke_points", len(value), error, f"{where} has {len(value):,} points"
+            )
+        return super()._norm(value, where, error)
+
+    def _code(self, value: Any) -> str:
+        return "[" + ", ".join(Point().code(p) for p in value) + "]"
+
+
+class Target(Field):
+    """What a texture applies to: a list of placement ids or ``{"pattern": index}``.
+
+    ``None`` (the default) is every placement. The Design resolves "selection" and a
+    :class:`~tabby_widget.design.PatternHandle` to these before logging, so replay is exact.
+    """
+
+    def _norm(self, value: Any, where: str, error: Error) -> Any:
+        if isinstance(value, Mapping):
+            if set(value) != {"pattern"}:
+                raise _fail(error, where, "a list of placement ids or {'pattern': index}", value)
+            return {"pattern": Whole(0).norm(value["pattern"], f"{where}.pattern", error)}
+        if not isinstance(value, (list, tuple, np.ndarray)) or len(value) == 0:
+            raise _fail(
+                error, where, "a non-empty list of placement ids or {'pattern': index}", value
+            )
+        limits.check("max_elements", len(value), error, f"{where} lists {len(value):,} placements")
+        ids = [Whole(0).norm(v, f"{where}[{i}]", error) for i, v in enumerate(value)]
+        return sorted(set(ids))
+
+    def decode(self, value: Any) -> Any:
+        if isinstance(value, Mapping):
+            return int(value["pattern"])
+        return value
+
+    def _code(self, value: Any) -> str:
+        if isinstance(value, Mapping):
+            return f"design.patterns[{int(value['pattern'])!r}]"
+        return repr([int(v) for v in value])
+
+
 class Data(Field):
     """Any plain JSON value (for pattern parameters this registry does not know yet)."""
 
@@ -424,7 +469,7 @@ def _texture_extra(rec: Mapping[str, Any], error: Error) -> dict[str, Any]:
     allowed = PARAMETERS.get(kind, {}) if isinstance(kind, str) else {}
     out = {}
     for key, value in rec.items():
-        if key in ("v", "op", "kind", "min_gap"):
+        if key in ("v", "op", "kind", "min_gap", "target"):
             continue
         if key not in allowed:
             raise error(
@@ -564,7 +609,15 @@ OPS: dict[str, Op] = {
     for op in (
         Op("place", (Arg("element", ElementRecord(), "pos"), Arg("at", Point()), *_where())),
         Op("paste", (Arg("at", Point()), *_where())),
-        Op("move", (Arg("id", _ID, "pos"), Arg("to", Point()), *_where())),
+        Op(
+            "move",
+            (
+                Arg("id", _ID, "pos"),
+                Arg("to", Point()),
+                *_where(),
+                Arg("element", ElementRecord(nullable=True, default=None)),
+            ),
+        ),
         Op("remove", (Arg("id", _ID, "pos"),)),
         Op("select", (Arg("id", Whole(0, nullable=True), "pos"),)),
         Op(
@@ -572,8 +625,16 @@ OPS: dict[str, Op] = {
             (
                 Arg("kind", Choice(_texture_kinds), "pos"),
                 Arg("min_gap", Real(positive=True, allow_zero=True, default=None)),
+                Arg("target", Target(nullable=True, default=None)),
             ),
             extra=_texture_extra,
+        ),
+        Op(
+            "suggest_stroke",
+            (
+                Arg("points", Stroke(), "pos"),
+                Arg("spacing", Real(positive=True, nullable=True, default=None)),
+            ),
         ),
         Op("undo"),
         Op("redo"),
