@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Any, Literal, cast
 
 from .errors import ProtocolError
+from .limits import limits
 
 __all__ = ["INTENT_FIELDS", "Intent", "IntentType", "parse_intent"]
 
@@ -53,8 +54,6 @@ TEXTURE_TARGETS = ("all", "selection", "pattern")
 MAX_ID_LENGTH = 100
 _MAX_NAME_LENGTH = 200
 _MAX_RINGS = 100
-#: A stroke is thinned in the view to at most this many points.
-MAX_STROKE_POINTS = 500
 TEXTURE_KINDS = ("bump", "deboss", "hole", "hollow")
 EXPORT_FORMATS = ("stl", "3mf")
 #: What the panel may change of an accepted pattern (names as ``Design.update_pattern``).
@@ -324,9 +323,11 @@ def parse_intent(
         points, faces = content["points"], content["faces"]
         if not isinstance(points, list) or not isinstance(faces, list):
             raise ProtocolError("a stroke needs lists of points and faces")
-        if not 2 <= len(points) <= MAX_STROKE_POINTS or len(faces) != len(points):
+        # the view thins a stroke to this many points (js/src/protocol.ts, MAX_STROKE_POINTS)
+        most = limits.max_stroke_points
+        if not 2 <= len(points) <= most or len(faces) != len(points):
             raise ProtocolError(
-                f"a stroke needs 2 to {MAX_STROKE_POINTS} points, each with its face; "
+                f"a stroke needs 2 to {most} points, each with its face; "
                 f"got {len(points)} points and {len(faces)} faces"
             )
         hits = [

@@ -20,7 +20,6 @@ intent leaves the design as it was and puts a readable message in
 from __future__ import annotations
 
 import difflib
-import inspect
 import logging
 import threading
 from collections.abc import Callable, Sequence
@@ -634,11 +633,6 @@ class TabbyWidget(anywidget.AnyWidget):
             to = self._surface_point(np.array(intent.point), intent.face)
         kwargs: dict[str, Any] = {"rotation": intent.rotation, "scale": intent.scale}
         if intent.element is not None:
-            if "element" not in inspect.signature(design.move).parameters:
-                raise ProtocolError(
-                    "changing a placement's element needs Design.move(..., element=), "
-                    "which this version of tabby_widget does not have"
-                )
             kwargs["element"] = self._palette_element(intent.element)
         design.move(old.id, to, **kwargs)
         return f"moved #{old.id}"
@@ -673,11 +667,6 @@ class TabbyWidget(anywidget.AnyWidget):
             design.texture(kind=intent.kind, **params)
             return f"texture: {what}"
         # A texture for one layer (textures per layer: Design.texture(..., target=)).
-        if "target" not in inspect.signature(design.texture).parameters:
-            raise ProtocolError(
-                f"a texture for the {intent.layer} alone needs Design.texture(..., target=), "
-                "which this version of tabby_widget does not have; choose 'all'"
-            )
         if intent.layer == "selection":
             selected = design.selected
             if selected is None:
@@ -736,21 +725,14 @@ class TabbyWidget(anywidget.AnyWidget):
     def _apply_stroke(self, intent: Intent) -> str:
         """A line drawn across the surface: the design offers a curve pattern along it.
 
-        Needs ``Design.suggest_stroke(points, spacing=None)`` (see the module notes of
-        :mod:`tabby_widget.intents`); a core without it refuses with a clear message.
+        One :meth:`Design.suggest_stroke`; the curve is shown as suggestion 1 (Tab accepts).
         """
-        suggest = getattr(self._design, "suggest_stroke", None)
-        if not callable(suggest):
-            raise ProtocolError(
-                "drawing a line needs Design.suggest_stroke(points, spacing=None), which this "
-                "version of tabby_widget does not have"
-            )
         if self._design.selected is None:
             raise ProtocolError("select the placement to repeat along the line first")
         assert intent.stroke is not None
         points = [self._surface_point(np.array(p), f) for p, f in intent.stroke]
         before = self._publishes
-        suggest(points)
+        self._design.suggest_stroke(points)
         if self._publishes == before:
             self._publish()
         return f"a curve along the line ({len(points)} points): Tab accepts it"

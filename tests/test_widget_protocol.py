@@ -960,7 +960,9 @@ WORKFLOW_BAD: list[tuple[dict[str, Any], str]] = [
     ({"type": "move", "target": 1, "scale": 0.0}, "move scale must be greater than 0"),
     ({"type": "move", "target": 1, "scale": "2"}, "move scale must be a number"),
     ({"type": "move", "target": 1, "point": [15, 0, 0]}, "needs both point and face"),
-    ({"type": "move", "target": 1, "element": "star"}, "Design.move(..., element=)"),
+    ({"type": "move", "target": 1, "element": "nope"}, "no element 'nope' in the palette"),
+    ({"type": "move", "target": 99, "element": "star"}, "no placement #99"),
+    ({"type": "move", "target": 1, "element": 7}, "palette element's name"),
     ({"type": "choose", "element": "nope"}, "no element 'nope' in the palette"),
     ({"type": "pattern", "changes": {"spacing": 3.0}}, "no accepted pattern"),
     ({"type": "pattern", "changes": {}}, "non-empty object"),
@@ -1017,16 +1019,6 @@ def test_the_real_core_accepts_and_the_panel_adjusts_the_pattern(h: Harness) -> 
     assert h.widget.pattern["element"] == "hexagon" and h.widget.pattern["fill"] == "clip"
 
 
-class StrokeDesign(tw.Design):
-    """A core with the line-stroke operation the view needs (not in the core yet): records
-    the stroke it was given."""
-
-    strokes: list[list[tw.SurfacePoint]]
-
-    def suggest_stroke(self, points: list[tw.SurfacePoint], spacing: float | None = None) -> None:
-        self.strokes = [*getattr(self, "strokes", []), list(points)]
-
-
 def stroke_message(h: Harness, n: int = 6) -> dict[str, Any]:
     points, faces = [], []
     for z in np.linspace(-10.0, 10.0, n):
@@ -1036,27 +1028,33 @@ def stroke_message(h: Harness, n: int = 6) -> dict[str, Any]:
     return {"type": "stroke", "id": "l", "points": points, "faces": faces}
 
 
-def test_a_stroke_goes_to_the_design_as_surface_points(grip: tw.Surface) -> None:
-    h = Harness(grip)
-    h.design = StrokeDesign(grip)
-    h.widget = TabbyWidget(h.design)
-    h.capture()
+def test_a_stroke_offers_a_curve_that_tab_accepts(h: Harness) -> None:
     msg = stroke_message(h)
+    before = h.snapshot()
     assert "select the placement" in h.send(msg)["message"]
+    assert h.snapshot() == before
     pick(h, (15.0, 0.0, 0.0))
     reply = h.send(msg)
     assert reply["type"] == "ack" and reply["message"].startswith("a curve along the line (6")
-    (stroke,) = h.design.strokes  # type: ignore[attr-defined]
-    assert [sp.face for sp in stroke] == msg["faces"]
-    back = np.array([h.design.surface.point(sp) for sp in stroke])
+    assert ops(h)[-1] == "suggest_stroke"
+    (stroke,) = (r["points"] for r in h.design.log if r["op"] == "suggest_stroke")
+    assert [sp["face"] for sp in stroke] == msg["faces"]
+    back = np.array([h.design.surface.point(tw.SurfacePoint.from_dict(sp)) for sp in stroke])
     np.testing.assert_allclose(back, np.array(msg["points"]), atol=1e-9)
+    best = h.design.suggestions[0]
+    assert best.pattern.kind == "curve" and h.widget.suggestions[0]["label"] == best.label
+    assert h.send({"type": "accept", "index": 0})["type"] == "ack"
+    handle = h.design.pattern
+    assert handle is not None and handle.kind == "curve"
+    assert len(h.design.placements) == len(best.specs) >= 4
 
 
-def test_a_stroke_without_the_design_operation_says_what_is_missing(h: Harness) -> None:
+def test_a_stroke_of_one_repeated_point_changes_nothing(h: Harness) -> None:
     pick(h, (15.0, 0.0, 0.0))
+    point, face = surface_point(h.design.surface, (15.0, 0.0, 5.0))
     before = h.snapshot()
-    reply = h.send(stroke_message(h))
-    assert reply["type"] == "error" and "Design.suggest_stroke(points" in reply["message"]
+    reply = h.send({"type": "stroke", "points": [point] * 3, "faces": [face] * 3})
+    assert reply["type"] == "error" and "2 distinct points" in reply["message"]
     assert h.snapshot() == before
 
 
@@ -1080,37 +1078,48 @@ def test_bad_strokes_change_nothing(h: Harness, content: Any, expected: str) -> 
     assert h.snapshot() == before
 
 
-class LayerDesign(tw.Design):
-    """A core with per-layer textures (``texture(..., target=)``, not in the core yet)."""
-
-    layers: list[Any]
-
-    def texture(self, kind: str = "bump", *, target: Any = None, **params: Any) -> Any:
-        self.layers = [*getattr(self, "layers", []), target]
-        return super().texture(kind, **params)
-
-
-def test_a_texture_for_the_selection_goes_to_its_layer(grip: tw.Surface) -> None:
-    h = Harness(grip)
-    h.design = LayerDesign(grip)
-    h.widget = TabbyWidget(h.design)
-    h.capture()
+def test_a_texture_for_the_selection_goes_to_its_layer(h: Harness) -> None:
     msg = {"type": "texture", "kind": "deboss", "amount": 0.4, "target": "selection"}
+    before = h.snapshot()
     assert "select a placement" in h.send(msg)["message"]
+    assert h.snapshot() == before
     pick(h, (15.0, 0.0, 0.0))
+    pick(h, (15.0, 0.0, 10.0))  # a copy, #2, now selected
     reply = h.send(msg)
     assert reply["message"] == "texture of the selection: deboss, depth 0.4 mm"
-    assert h.design.layers == [[1]]  # type: ignore[attr-defined]
-    assert "no accepted pattern" in h.send({**msg, "target": "pattern"})["message"]
-
-
-def test_a_layer_texture_without_the_design_operation_says_what_is_missing(h: Harness) -> None:
-    pick(h, (15.0, 0.0, 0.0))
+    assert h.design.log[-1]["target"] == [2]
+    assert h.design.texture_of(2).kind == "deboss" and h.design.texture_of(1).kind == "bump"
+    assert h.design.texture_settings.kind == "bump"
     before = h.snapshot()
-    msg = {"type": "texture", "kind": "bump", "amount": 0.4, "target": "selection"}
-    reply = h.send(msg)
-    assert reply["type"] == "error" and "Design.texture(..., target=)" in reply["message"]
-    assert h.snapshot() == before
+    assert "no accepted pattern" in h.send({**msg, "target": "pattern"})["message"]
     bad = h.send({**msg, "target": "everything"})
     assert "texture target must be one of all, selection, pattern" in bad["message"]
-    assert h.send({**msg, "target": "all"})["message"] == "texture: bump, height 0.4 mm"
+    assert h.snapshot() == before
+    assert h.send({**msg, "target": "all"})["message"] == "texture: deboss, depth 0.4 mm"
+    assert h.design.texture_layers == []
+
+
+def test_a_texture_for_the_accepted_pattern_covers_its_placements(h: Harness) -> None:
+    for z in (0.0, 6.0, 12.0):
+        h.send({"type": "drop", "element": "circle", **hit(h, (15.0, 0.0, z))})
+    assert h.send({"type": "accept", "index": 0})["type"] == "ack"
+    msg = {"type": "texture", "kind": "deboss", "amount": 0.5, "target": "pattern"}
+    assert h.send(msg)["message"] == "texture of the pattern: deboss, depth 0.5 mm"
+    assert h.design.log[-1]["target"] == {"pattern": 0}
+    handle = h.design.pattern
+    assert handle is not None
+    assert {h.design.texture_of(p).kind for p in handle.placements} == {"deboss"}
+
+
+def test_an_element_swap_keeps_the_place_and_is_one_move(h: Harness) -> None:
+    pick(h, (15.0, 0.0, 0.0))
+    (old,) = h.design.placements
+    reply = h.send({"type": "move", "target": 1, "element": "star"})
+    assert reply["type"] == "ack" and ops(h)[-1] == "move"
+    (new,) = h.design.placements
+    assert new.element == h.widget.elements["star"] and new.at == old.at and new.id == 1
+    h.widget.add_element(tw.Element.circle(radius=100.0), name="huge")
+    before = h.snapshot()
+    reply = h.send({"type": "move", "target": 1, "element": "huge"})
+    assert reply["type"] == "error" and "does not fit on the surface" in reply["message"]
+    assert h.snapshot() == before
