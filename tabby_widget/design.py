@@ -475,7 +475,7 @@ class Design:
             float(rotation),
             float(scale),
             tuple(xyz.tolist()),
-            tuple(n.tolist()),  # type: ignore[arg-type]
+            tuple(n.tolist()),
         )
 
     # ------------------------------------------------------------------ operations

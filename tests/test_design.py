@@ -188,6 +188,14 @@ OPS = st.lists(
         st.tuples(st.just("undo")),
         st.tuples(st.just("redo")),
         st.tuples(st.just("place"), st.just(float("nan")), st.just(0.0), st.just(0.0)),
+        st.tuples(
+            st.just("texture_on"),
+            st.sampled_from(["bump", "deboss"]),
+            st.floats(-1, 2),
+            st.lists(st.integers(0, 6), max_size=3),
+        ),
+        st.tuples(st.just("swap"), st.integers(0, 6), st.floats(-1, 100)),
+        st.tuples(st.just("stroke"), st.floats(-40, 40), st.floats(-40, 40)),
     ),
     max_size=12,
 )
@@ -216,6 +224,13 @@ def test_every_op_applies_or_changes_nothing_and_replay_matches(
             elif op[0] == "texture":
                 key = "height" if op[1] == "bump" else "depth"
                 d.texture(kind=op[1], **{key: op[2]})
+            elif op[0] == "texture_on":
+                key = "height" if op[1] == "bump" else "depth"
+                d.texture(kind=op[1], target=op[3], **{key: op[2]})
+            elif op[0] == "swap":
+                d.move(op[1], element=tw.Element.circle(radius=op[2]))
+            elif op[0] == "stroke":
+                d.suggest_stroke([(15.0, 0.0, op[1]), (0.0, 15.0, op[2])])
             else:
                 getattr(d, op[0])()
         except tw.TabbyError:
