@@ -490,6 +490,9 @@ class Arg:
     field: Field
     #: 'pos' (positional), 'kw' (keyword), 'comment' (logged and printed, not passed)
     passed: str = "kw"
+    #: Left out of the record when None, so records without it read as older versions wrote
+    #: them (and older versions still read them).
+    omit_none: bool = False
 
 
 @dataclass(frozen=True)
@@ -522,6 +525,8 @@ class Op:
                 raise error(f"the {self.name!r} record lacks {a.key!r}")
             else:
                 out[a.key] = a.field.default
+            if a.omit_none and out[a.key] is None:
+                del out[a.key]
         known = {a.key for a in self.args} | {"v", "op"}
         if self.extra is not None:
             out.update(self.extra(values, error))
@@ -535,7 +540,11 @@ class Op:
         """The positional and keyword arguments of the Design call for a normalised record."""
         fields = {a.key: a for a in self.args}
         pos = [a.field.decode(rec[a.key]) for a in self.args if a.passed == "pos"]
-        kw = {a.key: a.field.decode(rec[a.key]) for a in self.args if a.passed == "kw"}
+        kw = {
+            a.key: a.field.decode(rec[a.key])
+            for a in self.args
+            if a.passed == "kw" and a.key in rec
+        }
         for key, value in rec.items():
             if key not in fields and key not in ("v", "op"):
                 kw[key] = value  # open keys (texture parameters): plain numbers
@@ -546,7 +555,11 @@ class Op:
         fields = {a.key: a for a in self.args}
         parts = [a.field.code(rec[a.key]) for a in self.args if a.passed == "pos"]
         for a in self.args:
-            if a.passed == "kw" and not (a.field.default is None and rec[a.key] is None):
+            if (
+                a.passed == "kw"
+                and a.key in rec
+                and not (a.field.default is None and rec[a.key] is None)
+            ):
                 parts.append(f"{a.key}={a.field.code(rec[a.key])}")
         for key, value in rec.items():
             if key not in fields and key not in ("v", "op"):
@@ -615,7 +628,7 @@ OPS: dict[str, Op] = {
                 Arg("id", _ID, "pos"),
                 Arg("to", Point()),
                 *_where(),
-                Arg("element", ElementRecord(nullable=True, default=None)),
+                Arg("element", ElementRecord(nullable=True, default=None), omit_none=True),
             ),
         ),
         Op("remove", (Arg("id", _ID, "pos"),)),
@@ -625,7 +638,7 @@ OPS: dict[str, Op] = {
             (
                 Arg("kind", Choice(_texture_kinds), "pos"),
                 Arg("min_gap", Real(positive=True, allow_zero=True, default=None)),
-                Arg("target", Target(nullable=True, default=None)),
+                Arg("target", Target(nullable=True, default=None), omit_none=True),
             ),
             extra=_texture_extra,
         ),

@@ -111,6 +111,9 @@ def test_old_texture_records_without_a_target_still_replay() -> None:
     d.apply({"v": 1, "op": "texture", "kind": "deboss", "depth": 0.5, "min_gap": 0.3})
     assert d.texture_settings.kind == "deboss" and d.texture_layers == []
     assert "target" not in d.to_code()
+    # and an untargeted texture is still recorded as older versions wrote (and read) it
+    d.texture("bump", height=0.6)
+    assert set(d.log[-1]) == {"v", "op", "kind", "height", "min_gap"}
 
 
 def _on_shade(z: float, a: float) -> tuple[float, float, float]:

@@ -110,6 +110,9 @@ def test_an_element_swap_is_one_move_with_the_size_checks(
     design: tw.Design, tmp_path: Path
 ) -> None:
     (old,) = design.placements
+    design.move(old.id, rotation=10.0)  # no swap: the record older versions wrote
+    assert set(design.log[-1]) == {"v", "op", "id", "to", "rotation", "scale"}
+    design.undo()
     star = tw.Element.star(points=5, outer=1.2, inner=0.5)
     new = design.move(old.id, element=star)
     assert (new.id, new.at, new.element) == (old.id, old.at, star)
