@@ -662,6 +662,7 @@ class TabbyWidget(anywidget.AnyWidget):
             if (
                 current.kind == intent.kind
                 and current.params.get(AMOUNT[intent.kind]) == intent.amount
+                and not design.texture_layers  # "all" also replaces the per-layer textures
             ):
                 return "texture unchanged"
             design.texture(kind=intent.kind, **params)

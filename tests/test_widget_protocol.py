@@ -1095,8 +1095,11 @@ def test_a_texture_for_the_selection_goes_to_its_layer(h: Harness) -> None:
     bad = h.send({**msg, "target": "everything"})
     assert "texture target must be one of all, selection, pattern" in bad["message"]
     assert h.snapshot() == before
-    assert h.send({**msg, "target": "all"})["message"] == "texture: deboss, depth 0.4 mm"
-    assert h.design.texture_layers == []
+    # "all" with the texture all already have still clears the selection's own
+    same = {**msg, "kind": "bump", "amount": 0.6, "target": "all"}
+    assert h.send(same)["message"] == "texture: bump, height 0.6 mm"
+    assert h.design.texture_layers == [] and h.design.texture_of(2).kind == "bump"
+    assert h.send(same)["message"] == "texture unchanged"
 
 
 def test_a_texture_for_the_accepted_pattern_covers_its_placements(h: Harness) -> None:
