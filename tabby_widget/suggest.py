@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -161,6 +161,7 @@ def infer(
     rejected: frozenset[str] = frozenset(),
     *,
     fill: bool = True,
+    refused: list[str] | None = None,
 ) -> list[Suggestion]:
     """Ranked suggestions completing the demonstrations ``demos`` inside the region.
 
@@ -175,6 +176,9 @@ def infer(
       :attr:`Suggestion.key` s not to offer again.
     fill : bool
       Generate the specs (and counts in labels); False for inference alone.
+    refused : list of str, optional
+      Filled with the reasons candidates were dropped while generating them (e.g. a
+      pattern over ``tw.limits.max_elements``), so a caller can say why nothing is offered.
 
     Returns
     -------
@@ -199,7 +203,11 @@ def infer(
         seen.add(key)
         try:
             specs = tuple(pat.generate(surface, m)) if fill else ()
-        except (TabbyError, ValueError, IndexError):
+        except TabbyError as exc:
+            if refused is not None:
+                refused.append(f"{pat.label()}: {exc}")
+            continue
+        except (ValueError, IndexError):
             continue
         if fill:
             specs = _with_demos(surface, specs, demos, pat)
@@ -248,7 +256,7 @@ def _candidates(
     lens = np.linalg.norm(steps, axis=1)
     if lens.min() < SAME_SPOT * size or not np.all(np.isfinite(uv_a)):
         return []
-    base = {"element": el, "at": d0.at, "rotation": d0.rotation, "scale": d0.scale}
+    base: dict[str, Any] = {"element": el, "at": d0.at, "rotation": d0.rotation, "scale": d0.scale}
     rots = np.array([d.rotation for d in demos])
     rots = rots[0] + np.array([_wrap(r - rots[0]) for r in rots])
     scales = np.array([d.scale for d in demos])

@@ -1,0 +1,349 @@
+"""Grow a lattice over a surface from an anchor, with seams where it meets itself.
+
+The rule behind ``row`` and ``grid`` patterns. Lattice index ``(i, j)`` is the point
+``i`` steps along ``u`` and ``j`` along ``v`` from the anchor ``(0, 0)``. The lattice
+grows in rounds, a wavefront out from the anchor: every node laid in one round proposes
+those of its four neighbours (two for a row) not proposed before, each reached by one
+geodesic step from it (potpourri3d), its frame carried along the step. One convention,
+because geodesic steps do not commute on curved surfaces (DESIGN.md section 3): a node
+off the anchor's row is reached along its column when a column neighbour was laid, else
+along its row; so where nothing stops it, this is exactly the spine-then-columns walk of
+a geodesic grid.
+
+A proposed node is not laid, and never proposed again, when its step ends outside the
+region, or when it comes closer than ``reach`` to a node already laid: the lattice has
+met itself (it wrapped round a closed body, or columns converged). The wavefronts stop
+there, so the pattern ends in a clean seam instead of continuing over what is already
+laid, and every two nodes are at least ``reach`` apart. Where columns diverge (negative
+curvature, or a dead column), row steps from the live neighbours fill the gap.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .surface import Surface
+from .walks import both_ways
+
+__all__ = ["Grown", "grow"]
+
+_NO_LIMIT = 2**63 - 1
+
+
+@dataclass(frozen=True)
+class Grown:
+    """The nodes of a grown lattice, in the order they were laid.
+
+    Attributes
+    ----------
+    points : (k, 3) float
+    faces : (k,) int
+    bary : (k, 3) float
+    u : (k, 3) float
+      Unit tangent of the lattice's ``u`` direction at each node.
+    ij : (k, 2) int
+      Lattice indices, unique; the anchor ``(0, 0)`` first.
+    """
+
+    points: np.ndarray
+    faces: np.ndarray
+    bary: np.ndarray
+    u: np.ndarray
+    ij: np.ndarray
+
+
+def _tangents(t: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """Vectors ``t (k, 3)`` projected into the tangent planes of normals ``n (k, 3)``,
+    unit length."""
+    t = t - np.einsum("ij,ij->i", t, n)[:, None] * n
+    return t / np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-300)
+
+
+def _turn(t: np.ndarray, n: np.ndarray, angle: float) -> np.ndarray:
+    """Tangents ``t (k, 3)`` turned by ``angle`` radians CCW about normals ``n (k, 3)``."""
+    t = _tangents(t, n)
+    return math.cos(angle) * t + math.sin(angle) * np.cross(n, t)
+
+
+def grow(
+    surface: Surface,
+    mask: np.ndarray,
+    face: int,
+    bary: np.ndarray,
+    u: np.ndarray,
+    s_u: float,
+    v_angle: float | None,
+    s_v: float,
+    reach: float,
+    bounds: tuple[int, int, int, int],
+    max_nodes: int,
+    refuse: Callable[[int], None],
+) -> Grown:
+    """Grow the lattice from the anchor ``(face, bary)``.
+
+    Parameters
+    ----------
+    surface : Surface
+    mask : (m,) bool
+      The region, per face.
+    face, bary : int, (3,) float
+      The anchor.
+    u : (3,) float
+      Tangent of the ``u`` step at the anchor.
+    s_u, s_v : float
+      Step lengths (mm).
+    v_angle : float or None
+      Angle (radians, CCW about the normal) from ``u`` to ``v``; None grows a row.
+    reach : float
+      A proposed node closer than this to a laid one is not laid (a seam).
+    bounds : (i_min, i_max, j_min, j_max)
+      Index range to grow within.
+    max_nodes : int
+      Once more nodes than this are laid, call ``refuse(count)`` (which raises) and stop.
+    refuse : callable
+
+    Returns
+    -------
+    Grown
+    """
+    if v_angle is None:
+        return _row(surface, mask, face, bary, u, s_u, reach, bounds[:2], max_nodes, refuse)
+    phi = float(v_angle)
+    trace = surface.tracer.bound_tracer.trace_geodesic_from_face
+    normals = surface.face_normals
+    i_lo, i_hi, j_lo, j_hi = bounds
+    bary0 = np.asarray(bary, dtype=np.float64)
+    nodes = _Nodes(
+        surface.points(np.array([face]), bary0[None]),
+        np.array([face], dtype=np.int64),
+        bary0[None],
+        _tangents(np.asarray(u, dtype=np.float64)[None], normals[[face]]),
+        np.zeros((1, 2), dtype=np.int64),
+    )
+    near = _Near(reach)
+    near.add(nodes.points[:1])
+    moves = np.array([[1, 0], [-1, 0], [0, 1], [0, -1]])
+    frontier = np.zeros(1, dtype=np.int64)
+    width = j_hi - j_lo + 1
+    tried = np.array([-i_lo * width - j_lo], dtype=np.int64)  # sorted keys of (i, j)
+    while len(frontier):
+        # this round's targets: the frontier's neighbours not tried before, each from its
+        # conventional parent
+        fij = nodes.ij[frontier]
+        tij = (fij[:, None, :] + moves[None]).reshape(-1, 2)
+        par = np.repeat(frontier, len(moves))
+        step = np.tile(moves, (len(frontier), 1))
+        ok = (tij[:, 0] >= i_lo) & (tij[:, 0] <= i_hi) & (tij[:, 1] >= j_lo) & (tij[:, 1] <= j_hi)
+        key = (tij[:, 0] - i_lo) * width + (tij[:, 1] - j_lo)
+        at_key = np.minimum(np.searchsorted(tried, key), len(tried) - 1)
+        ok &= tried[at_key] != key
+        tij, par, step, key = tij[ok], par[ok], step[ok], key[ok]
+        if len(tij) == 0:
+            break
+        # up the column where the target is off the anchor's row, else along the row
+        preferred = np.where(tij[:, 1] != 0, step[:, 0] == 0, step[:, 1] == 0)
+        first = np.lexsort((~preferred, key))
+        sorted_keys = key[first]
+        head = np.r_[True, sorted_keys[1:] != sorted_keys[:-1]]
+        unique_keys, pick = sorted_keys[head], first[head]
+        tij, par, step = tij[pick], par[pick], step[pick]
+        tried = np.insert(tried, np.searchsorted(tried, unique_keys), unique_keys)
+        order = np.lexsort((tij[:, 0], tij[:, 1], np.abs(tij[:, 0]), np.abs(tij[:, 1])))
+        tij, par, step = tij[order], par[order], step[order]
+        along_u = step[:, 1] == 0
+        pdir = nodes.u[par]
+        vec = np.where(
+            along_u[:, None],
+            step[:, :1] * pdir * s_u,
+            step[:, 1:] * _turn(pdir, normals[nodes.faces[par]], phi) * s_v,
+        )
+        tail = np.empty((3, len(tij), 3))  # the last three points of every trace
+        pf, pb = nodes.faces[par].tolist(), nodes.bary[par]
+        for k in range(len(tij)):
+            poly = trace(pf[k], pb[k], vec[k], _NO_LIMIT)
+            tail[:, k] = poly[-3:] if len(poly) > 2 else poly[[0, 0, -1]]
+        at, faces, bcs = surface.closest(tail[2])
+        live = np.flatnonzero(mask[faces])
+        live = live[near.free(at[live])]  # a seam: the lattice has met itself here
+        if len(live) == 0:
+            break
+        nf = normals[faces[live]]
+        travel = _tangents(_last_move(tail[:, live], vec[live]), nf)
+        # the u direction at the new node, from the direction the step arrived in
+        du, dv = step[live, :1], step[live, 1:]
+        new_u = np.where(along_u[live, None], du * travel, _turn(dv * travel, nf, -phi))
+        frontier = nodes.extend(at[live], faces[live], bcs[live], new_u, tij[live])
+        near.add(at[live])
+        if nodes.count > max_nodes:
+            refuse(nodes.count)
+            break
+    return nodes.grown()
+
+
+def _row(
+    surface: Surface,
+    mask: np.ndarray,
+    face: int,
+    bary: np.ndarray,
+    u: np.ndarray,
+    s_u: float,
+    reach: float,
+    bounds: tuple[int, int],
+    max_nodes: int,
+    refuse: Callable[[int], None],
+) -> Grown:
+    """:func:`grow` for a row: its two walks are single geodesics, traced in a few long
+    chunks (:func:`~tabby_widget.walks.both_ways`), then laid step by step both ways at
+    once; each direction ends at its first sample closer than ``reach`` to one laid."""
+    bary0 = np.asarray(bary, dtype=np.float64)
+    n0 = surface.face_normals[face]
+    u0 = _tangents(np.asarray(u, dtype=np.float64)[None], n0[None])[0]
+    fwd, back = min(bounds[1], max_nodes), min(-bounds[0], max_nodes)  # no longer walks
+    w = both_ways(surface, [face], bary0[None], u0[None], s_u, fwd, back, mask)
+    sign = 1 - 2 * w.walk  # the walk is 0 forwards (i > 0), 1 backwards
+    pts = np.concatenate([surface.points(np.array([face]), bary0[None]), w.points])
+    # laid in rounds of |i|, the backward step first (the order grow uses)
+    order = np.r_[0, 1 + np.lexsort((sign, w.step))]
+    pairs = cKDTree(pts).query_pairs(reach, output_type="ndarray")
+    laid = np.zeros(len(pts), dtype=bool)
+    laid[0] = True
+    if len(pairs) == 0:
+        laid[:] = True
+    else:
+        rank = np.empty(len(order), dtype=np.int64)
+        rank[order] = np.arange(len(order))
+        earlier: list[list[int]] = [[] for _ in range(len(pts))]
+        for a, b in pairs.tolist():
+            later, first = (a, b) if rank[a] > rank[b] else (b, a)
+            earlier[later].append(first)
+        alive = [True, True]
+        for q in order[1:].tolist():
+            walk = int(w.walk[q - 1])
+            if alive[walk] and not any(laid[e] for e in earlier[q]):
+                laid[q] = True
+            else:
+                alive[walk] = False
+    keep = order[laid[order]]
+    if len(keep) > max_nodes:
+        refuse(len(keep))  # at least that many: the walks stopped at max_nodes steps
+    rest = keep[1:] - 1
+    ij = np.zeros((len(keep), 2), dtype=np.int64)
+    ij[1:, 0] = sign[rest] * w.step[rest]
+    return Grown(
+        pts[keep],
+        np.r_[face, w.faces[rest]].astype(np.int64),
+        np.concatenate([bary0[None], w.bary[rest]]),
+        np.concatenate([u0[None], sign[rest, None] * w.tangents[rest]]),
+        ij,
+    )
+
+
+class _Nodes:
+    """Growable arrays of the laid nodes (capacity doubles, so appending is amortised)."""
+
+    def __init__(
+        self, points: np.ndarray, faces: np.ndarray, bary: np.ndarray, u: np.ndarray, ij: np.ndarray
+    ) -> None:
+        self.count = len(points)
+        self._arrays = [points, faces, bary, u, ij]
+
+    @property
+    def points(self) -> np.ndarray:
+        return self._arrays[0]
+
+    @property
+    def faces(self) -> np.ndarray:
+        return self._arrays[1]
+
+    @property
+    def bary(self) -> np.ndarray:
+        return self._arrays[2]
+
+    @property
+    def u(self) -> np.ndarray:
+        return self._arrays[3]
+
+    @property
+    def ij(self) -> np.ndarray:
+        return self._arrays[4]
+
+    def extend(self, *rows: np.ndarray) -> np.ndarray:
+        """Append rows (one array per field); returns the new nodes' indices."""
+        n, k = self.count, len(rows[0])
+        if n + k > len(self._arrays[0]):
+            size = max(2 * (n + k), 64)
+            grown = []
+            for a in self._arrays:
+                b = np.empty((size, *a.shape[1:]), dtype=a.dtype)
+                b[:n] = a[:n]
+                grown.append(b)
+            self._arrays = grown
+        for a, r in zip(self._arrays, rows, strict=True):
+            a[n : n + k] = r
+        self.count = n + k
+        return np.arange(n, n + k)
+
+    def grown(self) -> Grown:
+        n = self.count
+        p, f, b, u, ij = (a[:n].copy() for a in self._arrays)
+        return Grown(p, f, b, u, ij)
+
+
+class _Near:
+    """Which new points are at least ``reach`` from every point added so far.
+
+    A KD-tree over most points, rebuilt as they grow by an eighth, and one over the
+    recent rest, rebuilt each call: a few rebuilds in all instead of one per round.
+    """
+
+    def __init__(self, reach: float) -> None:
+        self.reach = reach
+        self.old: cKDTree | None = None
+        self.n_old = 0
+        self.recent: list[np.ndarray] = []
+        self.n_recent = 0
+        self.all = np.zeros((0, 3))
+
+    def add(self, p: np.ndarray) -> None:
+        self.recent.append(p)
+        self.n_recent += len(p)
+        if self.n_recent > max(256, self.n_old // 8):
+            self.all = np.concatenate([self.all, *self.recent])
+            self.old, self.n_old = cKDTree(self.all), len(self.all)
+            self.recent, self.n_recent = [], 0
+
+    def free(self, p: np.ndarray) -> np.ndarray:
+        """(k,) bool for points ``p (k, 3)`` in order: none closer than ``reach`` to an
+        added point or to an earlier free one of ``p``."""
+        ok = np.ones(len(p), dtype=bool)
+        if len(p) == 0:
+            return ok
+        for tree in (self.old, cKDTree(np.concatenate(self.recent)) if self.recent else None):
+            if tree is not None:
+                d, _ = tree.query(p, distance_upper_bound=self.reach)
+                ok &= ~(d < self.reach)
+        live = np.flatnonzero(ok)
+        if len(live) > 1:
+            pairs = cKDTree(p[live]).query_pairs(self.reach, output_type="ndarray")
+            if len(pairs):
+                drop = np.zeros(len(live), dtype=bool)
+                for a, b in np.sort(pairs, axis=1)[np.lexsort(pairs.T[::-1])].tolist():
+                    if not drop[a]:
+                        drop[b] = True
+                ok[live[drop]] = False
+        return ok
+
+
+def _last_move(tail: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """(k, 3) directions of travel at the ends of traces, from their last three points
+    ``tail (3, k, 3)``: the last segment, or the one before where a trace ending on a
+    vertex or an edge repeats its end point (nearly); ``fallback (k, 3)`` if both are."""
+    tiny = 1e-12 * np.einsum("ij,ij->i", fallback, fallback)[:, None]
+    last, before = tail[2] - tail[1], tail[1] - tail[0]
+    out = np.where((last * last).sum(axis=1, keepdims=True) > tiny, last, before)
+    return np.where((out * out).sum(axis=1, keepdims=True) > tiny, out, fallback)
