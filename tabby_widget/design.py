@@ -1326,21 +1326,31 @@ class Design:
             If the texture cannot be made into a watertight solid with these settings.
         """
         s = self._state
+        # placements of a fill='clip' pattern are clipped to its region at build time
+        clipped = tuple((ap.region, ap.ids) for ap in s.patterns if ap.pattern.fill == "clip")
         kinds = tuple(self._texture_of(p, s) for p in s.placements) if s.layers else ()
-        key = (s.placements, s.texture, kinds)
+        key = (s.placements, s.texture, clipped, kinds)
         if self._built is None or self._built[0] != key:
             patches = [self.patch(p) for p in s.placements]
+            clip_to = {pid: region.mask for region, ids in clipped for pid in ids}
+            clip = [clip_to.get(p.id) for p in s.placements] if clip_to else None
             groups: dict[Texture, list[int]] = {}
             for i, tex in enumerate(kinds):
                 groups.setdefault(tex, []).append(i)
             if len(groups) <= 1:  # one texture for all: the single-boolean build
                 tex = next(iter(groups), s.texture)
-                mesh = build_solid(self.surface, s.placements, patches, tex)
+                mesh = build_solid(self.surface, s.placements, patches, tex, clip)
             else:
                 mesh = build_layers(
                     self.surface,
                     [
-                        (tex, idx, [s.placements[i] for i in idx], [patches[i] for i in idx])
+                        (
+                            tex,
+                            idx,
+                            [s.placements[i] for i in idx],
+                            [patches[i] for i in idx],
+                            None if clip is None else [clip[i] for i in idx],
+                        )
                         for tex, idx in groups.items()
                     ],
                 )

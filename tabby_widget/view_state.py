@@ -11,13 +11,11 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-import trimesh
 
-from . import io as mesh_io
 from .build import Texture
 from .design import Design
 from .elements import Element
-from .errors import ExportError, TabbyError
+from .errors import TabbyError
 
 logger = logging.getLogger("tabby_widget.widget")
 
@@ -104,18 +102,6 @@ def element_shape(element: Element) -> dict[str, Any]:
 #: The one amount each texture kind takes from the panel.
 AMOUNT = {"bump": "height", "deboss": "depth", "hole": "depth", "hollow": "thickness"}
 MIME = {"stl": "model/stl", "3mf": "model/3mf"}
-
-
-def checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str) -> bytes:
-    """The file bytes ``export`` would write, after the same read-back check."""
-    data = mesh_io.encode(mesh, suffix)
-    back = mesh_io.decode(data, suffix)
-    if not (back.is_watertight and back.is_winding_consistent and back.volume > 0):
-        raise ExportError(
-            f"{name} was not made: the {suffix[1:].upper()} file would not read back as a "
-            "watertight solid (float32 rounding merged or split vertices)"
-        )
-    return data
 
 
 def pattern_summary(handle: Any, name_of: Callable[[Element], str]) -> dict[str, Any]:

@@ -928,7 +928,7 @@ def test_download_sends_checked_file_bytes(h: Harness, fmt: str) -> None:
     assert r["type"] == "ack" and r["filename"] == f"{h.design.surface.name}-textured.{fmt}"
     assert r["mime"] == f"model/{fmt}" and r["message"].endswith("watertight")
     (data,) = h.buffers[-1]
-    back = tw.io.decode(bytes(data), f".{fmt}")
+    back = trimesh.Trimesh(*tw.io.decode(bytes(data), f".{fmt}"))
     assert back.is_watertight and back.volume == pytest.approx(h.design.build().volume, rel=1e-4)
 
 
@@ -937,12 +937,12 @@ def test_download_refuses_bytes_that_do_not_read_back(
 ) -> None:
     pick(h, (15.0, 0.0, 0.0))
     box = trimesh.creation.box()
-    monkeypatch.setattr(
-        tw.io, "decode", lambda data, suffix: trimesh.Trimesh(box.vertices, box.faces[:-1])
-    )
-    r = h.send({"type": "download", "format": "stl"})
-    assert r["type"] == "error" and "would not read back as a watertight solid" in r["message"]
-    assert h.buffers[-1] == []
+    open_box = trimesh.Trimesh(box.vertices, box.faces[:-1])  # one triangle missing
+    monkeypatch.setattr(h.design, "build", lambda: open_box)
+    for fmt in ("stl", "3mf"):
+        r = h.send({"type": "download", "format": fmt})
+        assert r["type"] == "error" and "would not read back as a watertight solid" in r["message"]
+        assert "some edges are open" in r["message"] and h.buffers[-1] == []
 
 
 WORKFLOW_BAD: list[tuple[dict[str, Any], str]] = [
