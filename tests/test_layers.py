@@ -121,7 +121,6 @@ def _on_shade(z: float, a: float) -> tuple[float, float, float]:
     return (r * math.cos(a), r * math.sin(a), z)
 
 
-@pytest.mark.slow
 def test_holes_on_one_pattern_and_bumps_on_another_of_a_lampshade(tmp_path: Path) -> None:
     d = tw.Design(tw.samples.lampshade())
     for z, el in ((-10.0, tw.Element.circle(radius=1.5)), (10.0, tw.Element.polygon(n=6))):
@@ -130,6 +129,7 @@ def test_holes_on_one_pattern_and_bumps_on_another_of_a_lampshade(tmp_path: Path
         d.paste(at=_on_shade(z, 0.5))
         d.accept(0)
     holes, bumps = d.patterns
+    bumps.update(fill="clip")  # its placements are clipped to its region by the build
     d.texture("bump", height=HEIGHT)
     d.texture("hole", depth=3.0, target=holes)
     assert d.log[-1]["target"] == {"pattern": 0}
