@@ -119,7 +119,7 @@ class DesignState:
     layers: tuple[TextureLayer, ...] = ()
     #: A curve offered along a drawn line (:meth:`Design.suggest_stroke`), offered while
     #: the placements are still those it was drawn over.
-    stroke: Stroke | None = None
+    stroke: LineOffer | None = None
 
 
 @dataclass(frozen=True)
@@ -141,7 +141,7 @@ class TextureLayer:
 
 
 @dataclass(frozen=True)
-class Stroke:
+class LineOffer:
     """The curve suggestion a drawn line made, and the placements it was drawn over."""
 
     suggestion: suggest.Suggestion
@@ -959,7 +959,7 @@ class Design:
         offer = self._stroke_offer()
         return ([offer.suggestion] if offer else []) + self._demo_suggestions()
 
-    def _stroke_offer(self) -> Stroke | None:
+    def _stroke_offer(self) -> LineOffer | None:
         """The curve along the drawn line, while the placements are those it was drawn over."""
         s = self._state
         return s.stroke if s.stroke is not None and s.stroke.over == s.placements else None
@@ -1075,6 +1075,14 @@ class Design:
         tex = self._texture_of(sel, self._state)
         step = sel.size + tex.min_gap if step is None else step
         line = _thin_line(self.surface, sel, snapped, step)
+        xyz = np.array([self.surface.point(p) for p in line])
+        length = float(np.linalg.norm(np.diff(xyz, axis=0), axis=1).sum())
+        limits.check(
+            "max_elements",
+            len(self._state.placements) + int(min(length / step, 1e18)),
+            PatternError,
+            f"this line would make about {length / step:,.0f} elements",
+        )
         region = self._need_region()
         pattern = Pattern(
             "curve",
@@ -1101,7 +1109,7 @@ class Design:
         sug = suggest.Suggestion("curve", label, 1.0, pattern, tuple(specs), key)
         s = self._state
         rec = _record("suggest_stroke", PatternError, points=snapped, spacing=spacing)
-        self._commit(rec, replace(s, stroke=Stroke(sug, sel.id, s.placements)))
+        self._commit(rec, replace(s, stroke=LineOffer(sug, sel.id, s.placements)))
         return sug
 
     def _realise(

@@ -98,6 +98,19 @@ def test_bad_lines_change_nothing(
     assert design.state == state and len(design.log) == n
 
 
+def test_a_line_that_would_make_too_many_elements_is_refused_before_generating(
+    design: tw.Design,
+) -> None:
+    state, n = design.state, len(design.log)
+    # the helix is ~25 mm long: ~250 elements at 0.1 mm
+    with (
+        tw.limits.override(max_elements=50),
+        pytest.raises(tw.PatternError, match=r"about 2\d\d elements.*max_elements"),
+    ):
+        design.suggest_stroke(helix(), spacing=0.1)
+    assert design.state == state and len(design.log) == n
+
+
 def test_a_line_needs_a_selection_and_a_positive_spacing(design: tw.Design) -> None:
     with pytest.raises(tw.PatternError, match="spacing"):
         design.suggest_stroke(helix(), spacing=-1.0)
