@@ -609,17 +609,25 @@ def build_solid(
         return _build(surface, placements, patches, texture, clip)
     except TabbyError:
         raise
-    except (
-        ValueError,
-        KeyError,
-        IndexError,
-        shapely.errors.GEOSException,
-        m3d.ManifoldError,
-    ) as exc:
-        raise BuildError(
-            f"the build failed inside a geometry library ({type(exc).__name__}: {exc}). "
-            "This is a bug: please report it with the saved design."
-        ) from exc
+    except _LIBRARY_ERRORS as exc:
+        raise _library_error(exc) from exc
+
+
+#: What the geometry libraries raise on input they cannot handle.
+_LIBRARY_ERRORS = (
+    ValueError,
+    KeyError,
+    IndexError,
+    shapely.errors.GEOSException,
+    m3d.ManifoldError,
+)
+
+
+def _library_error(exc: Exception) -> BuildError:
+    return BuildError(
+        f"the build failed inside a geometry library ({type(exc).__name__}: {exc}). "
+        "This is a bug: please report it with the saved design."
+    )
 
 
 def _build(
@@ -629,8 +637,22 @@ def _build(
     texture: Texture,
     clip: Sequence[np.ndarray | None] | None,
 ) -> trimesh.Trimesh:
+    _, placements, patches, shapes = _clip_all(surface, placements, patches, clip)
+    prints = footprints(surface, placements, patches, texture.min_gap, shapes)
+    return combine(surface, texture, solids(surface, texture, prints))
+
+
+def _clip_all(
+    surface: Surface,
+    placements: Sequence[Placement],
+    patches: Sequence[Patch],
+    clip: Sequence[np.ndarray | None] | None,
+) -> tuple[list[int], list[Placement], list[Patch], list[shapely.Geometry | None]]:
+    """The placements kept (their positions, themselves, their patches, their clipped
+    shapes or None), clipped to their masks; those wholly outside theirs are left out."""
     placements, patches = list(placements), list(patches)
     shapes: list[shapely.Geometry | None] = [None] * len(placements)
+    keep = list(range(len(placements)))
     if clip is not None:
         keep = []
         for i, mask in enumerate(clip):
@@ -646,8 +668,7 @@ def _build(
         placements = [placements[i] for i in keep]
         patches = [patches[i] for i in keep]
         shapes = [shapes[i] for i in keep]
-    prints = footprints(surface, placements, patches, texture.min_gap, shapes)
-    return combine(surface, texture, solids(surface, texture, prints))
+    return keep, placements, patches, shapes
 
 
 def _clipped_patch(surface: Surface, placement: Placement, shape: shapely.Geometry) -> Patch:
@@ -656,6 +677,105 @@ def _clipped_patch(surface: Surface, placement: Placement, shape: shapely.Geomet
         return map_patch(surface, placement.at, x, y, shape)
     except TabbyError as exc:  # pragma: no cover - a part of a footprint that fitted
         raise BuildError(f"the clipped footprint of a placement does not fit: {exc}") from exc
+
+
+if TYPE_CHECKING:
+    #: One texture's share of a layered design: the texture, the placements' numbers in
+    #: the whole design (for messages), the placements, their patches and their clip masks.
+    Group = tuple[
+        Texture,
+        Sequence[int],
+        Sequence[Placement],
+        Sequence[Patch],
+        Sequence[np.ndarray | None] | None,
+    ]
+
+
+def build_layers(surface: Surface, groups: Sequence[Group]) -> trimesh.Trimesh:
+    """The solid of a design whose placements have different textures (textures per layer).
+
+    Each group is clipped and its footprints merged as in :func:`build_solid` (with its
+    own ``min_gap``); then every bump solid is united with the body in ONE batch boolean
+    and every cutter (deboss, hole, hollow) is subtracted from that in ONE more, so a
+    mixed design costs two booleans whatever the number of groups. The result is
+    float32-exact like :func:`build_solid`'s.
+
+    Parameters
+    ----------
+    groups : sequence of (Texture, numbers, placements, patches, clip)
+      The placements that share one texture (a placement belongs to one group only),
+      their 0-based numbers in the whole design, their patches, and per placement the
+      region mask its footprint is clipped to (None: whole; the whole list may be None).
+
+    Raises
+    ------
+    BuildError
+      As :func:`build_solid`; or a bump whose footprint meets a cut's (deboss, hole,
+      hollow) of another element: cutting after adding would leave the bump hanging
+      over the pocket, so the two must be apart (or share a texture).
+    """
+    try:
+        return _build_layers(surface, groups)
+    except TabbyError:
+        raise
+    except _LIBRARY_ERRORS as exc:
+        raise _library_error(exc) from exc
+
+
+def _build_layers(surface: Surface, groups: Sequence[Group]) -> trimesh.Trimesh:
+    adds: list[Prism] = []
+    cuts: list[Prism] = []
+    kinds: list[tuple[str, int, Placement]] = []
+    for texture, numbers, placements, patches, clip in groups:
+        keep, kept, kept_patches, shapes = _clip_all(surface, placements, patches, clip)
+        prints = footprints(surface, kept, kept_patches, texture.min_gap, shapes)
+        index = [numbers[i] for i in keep]
+        named = [Footprint(tuple(index[k] for k in fp.members), fp.patch) for fp in prints]
+        (adds if texture.kind == "bump" else cuts).extend(solids(surface, texture, named))
+        kinds += [(texture.kind, i, p) for i, p in zip(index, kept, strict=True)]
+    _refuse_bump_on_cut(surface, kinds)
+    solid = surface_manifold(surface)
+    status = solid.status()
+    for parts, op in ((adds, m3d.OpType.Add), (cuts, m3d.OpType.Subtract)):
+        if parts and status == m3d.Error.NoError:
+            layers = [_pack_layer([parts[i] for i in layer]) for layer in _layers(parts)]
+            solid = m3d.Manifold.batch_boolean([solid, *layers], op)
+            status = solid.status()
+    if status != m3d.Error.NoError:
+        raise BuildError(f"the textures could not be combined with the part ({status.name})")
+    if solid.is_empty() or solid.volume() <= 0:
+        raise BuildError(
+            "the textures leave nothing of the part: the elements remove all of it. "
+            "Use fewer or smaller elements."
+        )
+    return printable(solid)
+
+
+def _refuse_bump_on_cut(surface: Surface, kinds: Sequence[tuple[str, int, Placement]]) -> None:
+    """BuildError if a bump's footprint meets a cut's (``kinds``: (kind, number, placement)).
+
+    The whole elements are compared (a clipped footprint is only smaller).
+    """
+    bumps = [(i, p) for k, i, p in kinds if k == "bump"]
+    cuts = [(k, i, p) for k, i, p in kinds if k != "bump"]
+    if not bumps or not cuts:
+        return
+    radius = max(p.element.radius * p.scale for _, _, p in kinds)
+    tree = cKDTree(np.array([p.point for _, p in bumps]))
+    near = tree.query_ball_point(np.array([p.point for _, _, p in cuts]), 2.0 * radius)
+    for (kind, i, cut), found in zip(cuts, near, strict=True):
+        for b in sorted(found):
+            j, bump = bumps[b]
+            reach = (cut.element.radius * cut.scale) + (bump.element.radius * bump.scale)
+            if np.linalg.norm(cut.point - bump.point) > reach:
+                continue
+            mine = _geometry_in_chart(surface, cut, cut)
+            if mine.intersects(_geometry_in_chart(surface, cut, bump)):
+                raise BuildError(
+                    f"element #{i + 1} ({kind}) overlaps element #{j + 1} (bump): a cut "
+                    "under a bump would leave it hanging over the pocket. Move them apart "
+                    "or give both the same texture."
+                )
 
 
 def texture_summary(texture: Texture) -> str:
@@ -668,6 +788,7 @@ __all__ = [
     "PARAMETERS",
     "Footprint",
     "Texture",
+    "build_layers",
     "build_solid",
     "clip_shape",
     "footprints",

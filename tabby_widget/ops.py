@@ -335,6 +335,51 @@ class Points(Field):
         return "(" + "".join(Point().code(p) + ", " for p in value) + ")"
 
 
+class Stroke(Points):
+    """A line drawn on the surface: 2 to ``limits.max_stroke_points`` surface points."""
+
+    def _norm(self, value: Any, where: str, error: Error) -> list[dict[str, Any]]:
+        if isinstance(value, (list, tuple)):
+            limits.check(
+                "max_stroke_points", len(value), error, f"{where} has {len(value):,} points"
+            )
+        return super()._norm(value, where, error)
+
+    def _code(self, value: Any) -> str:
+        return "[" + ", ".join(Point().code(p) for p in value) + "]"
+
+
+class Target(Field):
+    """What a texture applies to: a list of placement ids or ``{"pattern": index}``.
+
+    ``None`` (the default) is every placement. The Design resolves "selection" and a
+    :class:`~tabby_widget.design.PatternHandle` to these before logging, so replay is exact.
+    """
+
+    def _norm(self, value: Any, where: str, error: Error) -> Any:
+        if isinstance(value, Mapping):
+            if set(value) != {"pattern"}:
+                raise _fail(error, where, "a list of placement ids or {'pattern': index}", value)
+            return {"pattern": Whole(0).norm(value["pattern"], f"{where}.pattern", error)}
+        if not isinstance(value, (list, tuple, np.ndarray)) or len(value) == 0:
+            raise _fail(
+                error, where, "a non-empty list of placement ids or {'pattern': index}", value
+            )
+        limits.check("max_elements", len(value), error, f"{where} lists {len(value):,} placements")
+        ids = [Whole(0).norm(v, f"{where}[{i}]", error) for i, v in enumerate(value)]
+        return sorted(set(ids))
+
+    def decode(self, value: Any) -> Any:
+        if isinstance(value, Mapping):
+            return int(value["pattern"])
+        return value
+
+    def _code(self, value: Any) -> str:
+        if isinstance(value, Mapping):
+            return f"design.patterns[{int(value['pattern'])!r}]"
+        return repr([int(v) for v in value])
+
+
 class Data(Field):
     """Any plain JSON value (for pattern parameters this registry does not know yet)."""
 
@@ -424,7 +469,7 @@ def _texture_extra(rec: Mapping[str, Any], error: Error) -> dict[str, Any]:
     allowed = PARAMETERS.get(kind, {}) if isinstance(kind, str) else {}
     out = {}
     for key, value in rec.items():
-        if key in ("v", "op", "kind", "min_gap"):
+        if key in ("v", "op", "kind", "min_gap", "target"):
             continue
         if key not in allowed:
             raise error(
@@ -445,6 +490,9 @@ class Arg:
     field: Field
     #: 'pos' (positional), 'kw' (keyword), 'comment' (logged and printed, not passed)
     passed: str = "kw"
+    #: Left out of the record when None, so records without it read as older versions wrote
+    #: them (and older versions still read them).
+    omit_none: bool = False
 
 
 @dataclass(frozen=True)
@@ -477,6 +525,8 @@ class Op:
                 raise error(f"the {self.name!r} record lacks {a.key!r}")
             else:
                 out[a.key] = a.field.default
+            if a.omit_none and out[a.key] is None:
+                del out[a.key]
         known = {a.key for a in self.args} | {"v", "op"}
         if self.extra is not None:
             out.update(self.extra(values, error))
@@ -490,7 +540,11 @@ class Op:
         """The positional and keyword arguments of the Design call for a normalised record."""
         fields = {a.key: a for a in self.args}
         pos = [a.field.decode(rec[a.key]) for a in self.args if a.passed == "pos"]
-        kw = {a.key: a.field.decode(rec[a.key]) for a in self.args if a.passed == "kw"}
+        kw = {
+            a.key: a.field.decode(rec[a.key])
+            for a in self.args
+            if a.passed == "kw" and a.key in rec
+        }
         for key, value in rec.items():
             if key not in fields and key not in ("v", "op"):
                 kw[key] = value  # open keys (texture parameters): plain numbers
@@ -501,7 +555,11 @@ class Op:
         fields = {a.key: a for a in self.args}
         parts = [a.field.code(rec[a.key]) for a in self.args if a.passed == "pos"]
         for a in self.args:
-            if a.passed == "kw" and not (a.field.default is None and rec[a.key] is None):
+            if (
+                a.passed == "kw"
+                and a.key in rec
+                and not (a.field.default is None and rec[a.key] is None)
+            ):
                 parts.append(f"{a.key}={a.field.code(rec[a.key])}")
         for key, value in rec.items():
             if key not in fields and key not in ("v", "op"):
@@ -564,7 +622,15 @@ OPS: dict[str, Op] = {
     for op in (
         Op("place", (Arg("element", ElementRecord(), "pos"), Arg("at", Point()), *_where())),
         Op("paste", (Arg("at", Point()), *_where())),
-        Op("move", (Arg("id", _ID, "pos"), Arg("to", Point()), *_where())),
+        Op(
+            "move",
+            (
+                Arg("id", _ID, "pos"),
+                Arg("to", Point()),
+                *_where(),
+                Arg("element", ElementRecord(nullable=True, default=None), omit_none=True),
+            ),
+        ),
         Op("remove", (Arg("id", _ID, "pos"),)),
         Op("select", (Arg("id", Whole(0, nullable=True), "pos"),)),
         Op(
@@ -572,8 +638,16 @@ OPS: dict[str, Op] = {
             (
                 Arg("kind", Choice(_texture_kinds), "pos"),
                 Arg("min_gap", Real(positive=True, allow_zero=True, default=None)),
+                Arg("target", Target(nullable=True, default=None), omit_none=True),
             ),
             extra=_texture_extra,
+        ),
+        Op(
+            "suggest_stroke",
+            (
+                Arg("points", Stroke(), "pos"),
+                Arg("spacing", Real(positive=True, nullable=True, default=None)),
+            ),
         ),
         Op("undo"),
         Op("redo"),
