@@ -1533,6 +1533,30 @@ class Design:
         """
         return oplog.to_code(self.surface, self._log)
 
+    def to_pythreejs(self, what: str = "solid") -> Any:
+        """A pythreejs ``Mesh`` of the built solid, or of the surface with its shadows.
+
+        Parameters
+        ----------
+        what : {'solid', 'design'}
+            ``'solid'``: the textured solid (:meth:`build`); ``'design'``: the surface with
+            every placement's footprint as a child mesh.
+
+        Returns
+        -------
+        pythreejs.Mesh
+            float32 ``position`` and ``normal``, uint32 ``index`` (needs the ``pythreejs``
+            extra).
+
+        Raises
+        ------
+        TabbyError
+            If ``what`` is unknown; :class:`BuildError` if the solid cannot be built.
+        """
+        from .interop import to_pythreejs
+
+        return to_pythreejs(self, what)
+
 
 class PatternHandle:
     """An accepted pattern of a design; ``update`` changes it as one logged operation."""
