@@ -13,9 +13,10 @@ IPython's ``set_next_input``. The toolbar button runs in a comm callback, where
 ``set_next_input`` would only ride on the reply to whatever cell runs next, so the button
 shows the code in a text box to copy instead (no JavaScript is injected).
 
-Autosave: after every committed operation the design is saved (``Design.save``: a temporary
-file in the same folder, then ``os.replace``) to ``<name>.tabby.json`` in the working
-directory (next to the notebook), or ``autosave_path``. A failed write is reported in the
+Autosave: after every committed operation the design is saved (:class:`Autosave`: the
+document ``Design.save`` writes, compact, to a temporary file in the same folder, then
+``os.replace``) to ``<name>.tabby.json`` in the working directory (next to the notebook),
+or ``autosave_path``. A failed write is reported in the
 message line and tried again after the next operation; it never fails the operation.
 ``tw.open`` of that file resumes the design. A default autosave file left by an earlier
 session is never overwritten by a new design: the new one gets the next free name.
@@ -26,7 +27,9 @@ from __future__ import annotations
 import difflib
 import html
 import inspect
+import json
 import logging
+import os
 import re
 from collections.abc import Callable, Mapping
 from os import PathLike
@@ -36,17 +39,18 @@ from typing import Any
 import ipywidgets as ipw
 import trimesh
 
+from . import log as oplog
 from . import samples
 from .design import Design
 from .elements import Element
-from .errors import TabbyError
+from .errors import ExportError, TabbyError
 from .io import MESH_SUFFIXES
 from .sketch import SketchPad
 from .surface import Surface
 from .view_state import nice
 from .widget import TabbyWidget
 
-__all__ = ["SUFFIX", "AppError", "TabbyApp", "open"]
+__all__ = ["SUFFIX", "AppError", "Autosave", "TabbyApp", "open"]
 
 #: Suffix of a saved design (what the autosave writes and :func:`open` resumes).
 SUFFIX = ".tabby.json"
@@ -256,6 +260,7 @@ class TabbyApp(ipw.VBox):
 
         self.autosave_path: Path | None = None
         self._stop_autosave: Callable[[], None] | None = None
+        self._autosaver: Autosave | None = None
         if autosave:
             if autosave_path is None:
                 self.autosave_path = _free_path(Path.cwd(), self.name)
@@ -266,6 +271,7 @@ class TabbyApp(ipw.VBox):
                     )
             else:
                 self.autosave_path = Path(autosave_path).expanduser().resolve()
+            self._autosaver = Autosave(design, self.autosave_path)
             self._stop_autosave = design.subscribe(self._autosave)
 
     def __repr__(self) -> str:
@@ -450,16 +456,68 @@ class TabbyApp(ipw.VBox):
 
     def _autosave(self, _record: dict[str, Any]) -> None:
         """After an operation: save; a failure is shown and retried after the next one."""
-        assert self.autosave_path is not None
+        assert self._autosaver is not None
         failed = bool(self._notes) and self._notes[0].startswith("autosave failed")
         try:
-            self.design.save(self.autosave_path)
+            self._autosaver.write()
         except TabbyError as exc:
             self._say(f"autosave failed: {exc}; it is tried again after the next step")
-            logger.warning("tabby_widget: autosave to %s failed: %s", self.autosave_path, exc)
+            logger.warning("tabby_widget: %s", exc)
             return
         if failed:
-            self._say(f"autosaved to {self.autosave_path} again")
+            self._say(f"autosaved to {self._autosaver.path} again")
+
+
+class Autosave:
+    """Writes a design's saved-design document atomically, encoding each log record once.
+
+    The document is the one :meth:`Design.save` writes (``Design.load`` reads it), but
+    compact: ``Design.save`` pretty-prints, which takes Python's pure-Python JSON encoder,
+    and re-encodes the whole log each time (22 ms for 874 place records on this machine
+    against 3.3 ms compact and 0.09 ms for one record). A design's log only grows (every
+    operation, undo included, appends a record), so the records already written are kept
+    as JSON text and only new ones are encoded.
+
+    Parameters
+    ----------
+    design : Design
+    path : Path
+        The file; a temporary ``.<name>.tmp`` beside it is written first, then renamed
+        over it (``os.replace``), so the file always holds a whole document.
+    """
+
+    def __init__(self, design: Design, path: Path) -> None:
+        self.design = design
+        self.path = path
+        self._encoded: list[str] = []
+
+    def write(self) -> Path:
+        """Write the document now.
+
+        Raises
+        ------
+        ExportError
+            The file cannot be written (the message names it and why).
+        """
+        records = self.design.log
+        if len(records) < len(self._encoded):  # not this design's log any more: start over
+            self._encoded = []
+        self._encoded += [json.dumps(r, allow_nan=False) for r in records[len(self._encoded) :]]
+        doc = oplog.document(self.design.surface, [], base=self.path.parent)
+        head = json.dumps(doc, allow_nan=False)
+        assert head.endswith('"log": []}')  # the log is the document's last entry
+        text = f"{head[:-2]}{','.join(self._encoded)}]}}"
+        tmp = self.path.with_name(f".{self.path.name}.tmp")
+        try:
+            tmp.write_text(text)
+            os.replace(tmp, self.path)
+        except OSError as exc:
+            raise ExportError(
+                f"cannot autosave the design to {self.path}: {exc.strerror or exc}"
+            ) from None
+        finally:
+            tmp.unlink(missing_ok=True)
+        return self.path
 
 
 def _extent(element: Element) -> str:

@@ -7,6 +7,7 @@ sketch pad's strokes.
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 from pathlib import Path
@@ -253,6 +254,10 @@ def test_autosave_writes_after_each_step_atomically_and_resumes(in_tmp: Path) ->
         assert len(design.log) == n
         assert tw.Design.load(path).log == design.log  # written after this very step
         assert files_in(in_tmp) == [path.name]  # no temporary file left
+    # the document Design.save writes, only compact
+    saved = design.save(in_tmp / "sub.tabby.json")
+    assert json.loads(path.read_text()) == json.loads(saved.read_text())
+    saved.unlink()
     resumed = tw_open(path)
     assert resumed.design.log == design.log
     assert [p.to_dict() for p in resumed.design.placements] == [
@@ -302,7 +307,8 @@ def test_a_failed_autosave_keeps_the_step_says_so_and_retries(
 def test_autosave_into_a_missing_folder_fails_softly(in_tmp: Path) -> None:
     app = tw_open("plate", autosave_path=in_tmp / "later" / f"d{SUFFIX}")
     app.design.place(tw.Element.circle(radius=1.0), at=top(app.design))
-    assert len(app.design.placements) == 1 and "no such folder" in app.message
+    assert len(app.design.placements) == 1
+    assert app.message.startswith("autosave failed") and "No such file or directory" in app.message
     (in_tmp / "later").mkdir()
     app.design.undo()
     assert tw.Design.load(in_tmp / "later" / f"d{SUFFIX}").log == app.design.log
@@ -323,3 +329,12 @@ def test_a_closed_app_stops_autosaving(in_tmp: Path) -> None:
     app.close()
     app.design.undo()
     assert len(tw.Design.load(in_tmp / f"plate{SUFFIX}").log) == 1
+
+
+def test_an_app_on_a_design_with_a_log_autosaves_all_of_it(in_tmp: Path) -> None:
+    design = tw.Design(tw.Surface(tw.samples.plate()))
+    three_ops(design)
+    app = tw_open(design)
+    design.undo()
+    assert app.autosave_path is not None
+    assert tw.Design.load(app.autosave_path).log == design.log and len(design.log) == 4
