@@ -67,7 +67,11 @@ def main() -> None:
     bare = time.perf_counter() - start
     saving = tw.Design(surface)
     writer = Autosave(saving, folder / "saving.tabby.json")
-    saving.subscribe(lambda _record: writer.write())
+
+    def autosave(_record: dict[str, object]) -> None:
+        writer.write()
+
+    saving.subscribe(autosave)
     start = time.perf_counter()
     for at in points:
         saving.place(dot, at=at)
@@ -80,7 +84,8 @@ def main() -> None:
     for name, design in (("pattern", pattern), ("placed", placed)):
         auto = Autosave(design, folder / f"{name}.tabby.json")
         auto_ms = median_ms(auto.write)
-        save_ms = median_ms(lambda d=design, nm=name: d.save(folder / f"{nm}-save.tabby.json"))
+        target = folder / f"{name}-save.tabby.json"
+        save_ms = median_ms(lambda: design.save(target))  # noqa: B023 - called in this iteration
         size = (folder / f"{name}.tabby.json").stat().st_size
         print(
             f"{name:8} {len(design.log):7d} {size:9,d} {auto_ms:11.2f} {save_ms:8.2f} "
