@@ -85,7 +85,7 @@ def open(
     Parameters
     ----------
     source : str, os.PathLike, trimesh.Trimesh, Surface or Design
-        A name in ``tw.samples.names()``; a mesh file (STL, OBJ, PLY, OFF, GLB, glTF,
+        A name in ``tw.samples.names()`` (a ``str``; a ``Path`` is always a file); a mesh file (STL, OBJ, PLY, OFF, GLB, glTF,
         3MF); a ``.tabby.json`` saved design, whose log is replayed (it is also where the
         autosave goes, unless ``autosave_path`` says otherwise); or the object itself.
     autosave : bool
@@ -148,10 +148,12 @@ def _resolve(source: Any) -> tuple[Design, str, Path | None]:
                 f"tw.open accepts {ACCEPTS}"
             )
         return Design(Surface.load(path)), _stem(path.name), None
-    tried = [f"no sample is called {text!r}"]
-    close = difflib.get_close_matches(text, samples.names(), n=1)
-    if close:
-        tried[0] += f" (did you mean {close[0]!r}?)"
+    tried = []
+    if isinstance(source, str):  # a Path is always a file
+        tried.append(f"no sample is called {text!r}")
+        close = difflib.get_close_matches(text, samples.names(), n=1)
+        if close:
+            tried[0] += f" (did you mean {close[0]!r}?)"
     if path.is_file():
         tried.append(f"{path.name} is a file of unknown type {path.suffix or '(no suffix)'!r}")
     else:
@@ -294,7 +296,8 @@ class TabbyApp(ipw.VBox):
             self._stop_autosave()
             self._stop_autosave = None
         self._stop_pad()
-        self.view.close()
+        for child in self.children:  # the view (which stops following the design), the tools
+            _close_tree(child)
         super().close()
 
     # ------------------------------------------------------------------ messages
@@ -533,3 +536,10 @@ def _shell() -> Any:
     except ImportError:
         return None
     return get_ipython()
+
+
+def _close_tree(widget: ipw.Widget) -> None:
+    """Close ``widget`` and every widget under it (a container's close leaves its children)."""
+    for child in getattr(widget, "children", ()):
+        _close_tree(child)
+    widget.close()

@@ -113,6 +113,12 @@ def test_a_bad_source_says_what_was_tried_and_what_is_accepted(source: Any, patt
     assert "a sample name" in str(info.value) and SUFFIX in str(info.value)
 
 
+def test_a_path_is_never_taken_for_a_sample() -> None:
+    with pytest.raises(AppError) as info:
+        tw_open(Path("plate"))
+    assert "no sample" not in str(info.value) and "no file" in str(info.value)
+
+
 def test_a_file_of_unknown_type_is_named(in_tmp: Path) -> None:
     (in_tmp / "notes.txt").write_text("hello")
     with pytest.raises(AppError, match=r"notes\.txt is a file of unknown type '\.txt'"):
@@ -326,9 +332,13 @@ def test_autosave_off_writes_nothing_and_save_writes_on_demand(in_tmp: Path) -> 
 def test_a_closed_app_stops_autosaving(in_tmp: Path) -> None:
     app = tw_open("plate")
     app.design.place(tw.Element.circle(radius=1.0), at=top(app.design))
+    palette = app.view.elements
     app.close()
     app.design.undo()
     assert len(tw.Design.load(in_tmp / f"plate{SUFFIX}").log) == 1
+    assert app.view.comm is None and app.pad.widget.comm is None and app.comm is None
+    app.pad.add_polygon([[0.0, 0.0], [4.0, 0.0], [0.0, 4.0]])
+    assert app.view.elements == palette  # the pad is no longer followed
 
 
 def test_an_app_on_a_design_with_a_log_autosaves_all_of_it(in_tmp: Path) -> None:
