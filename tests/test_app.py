@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
 import sys
 from pathlib import Path
 from typing import Any
@@ -227,6 +228,41 @@ def test_to_cell_puts_code_in_the_next_cell_that_rebuilds_identical_bytes(
     a = app.design.export(in_tmp / "app.3mf", check=False)
     b = namespace["design"].export(in_tmp / "cell.3mf", check=False)
     assert a.read_bytes() == b.read_bytes() and len(a.read_bytes()) > 1000
+
+
+#: Runs a cell calling to_cell in an in-process IPython kernel; prints the reply and the code.
+KERNEL_SCRIPT = """
+import json
+from ipykernel.inprocess.manager import InProcessKernelManager
+manager = InProcessKernelManager()
+manager.start_kernel()
+client = manager.client()
+client.start_channels()
+client.execute(
+    "import tabby_widget.app as A\\n"
+    "app = A.open('plate', autosave=False)\\n"
+    "app.design.place(A.Element.circle(radius=1.0), at=(0.0, 0.0, 1.5))\\n"
+    "code = app.to_cell()"
+)
+reply = client.get_shell_msg(timeout=60)["content"]
+print(json.dumps({"reply": reply, "code": manager.kernel.shell.user_ns.get("code")}))
+client.stop_channels()
+manager.shutdown_kernel()
+"""
+
+
+def test_to_cell_in_a_kernel_sends_the_code_with_the_cells_reply(in_tmp: Path) -> None:
+    """A real IPython kernel (in a subprocess, so this process never has a shell)."""
+    pytest.importorskip("ipykernel.inprocess.manager")
+    out = subprocess.run(
+        [sys.executable, "-c", KERNEL_SCRIPT], capture_output=True, text=True, timeout=120
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    result = json.loads(out.stdout.strip().splitlines()[-1])
+    reply, code = result["reply"], result["code"]
+    assert reply["status"] == "ok", reply
+    assert reply["payload"] == [{"source": "set_next_input", "text": code, "replace": False}]
+    assert "design.place(tw.Element.circle(radius=1.0" in code
 
 
 def test_the_code_button_shows_the_code_instead_of_a_deferred_cell(
