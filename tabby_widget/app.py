@@ -85,9 +85,10 @@ def open(
     Parameters
     ----------
     source : str, os.PathLike, trimesh.Trimesh, Surface or Design
-        A name in ``tw.samples.names()`` (a ``str``; a ``Path`` is always a file); a mesh file (STL, OBJ, PLY, OFF, GLB, glTF,
-        3MF); a ``.tabby.json`` saved design, whose log is replayed (it is also where the
-        autosave goes, unless ``autosave_path`` says otherwise); or the object itself.
+        A name in ``tw.samples.names()`` (a ``str``; a ``Path`` is always a file); a mesh
+        file (STL, OBJ, PLY, OFF, GLB, glTF, 3MF); a ``.tabby.json`` saved design, whose log
+        is replayed (it is also where the autosave goes, unless ``autosave_path`` says
+        otherwise); or the object itself.
     autosave : bool
         Save the design after every operation (False: only the Save button saves).
     autosave_path : str or os.PathLike, optional
@@ -217,6 +218,11 @@ class TabbyApp(ipw.VBox):
         autosave_path: str | PathLike[str] | None = None,
         **widget_options: Any,
     ) -> None:
+        if not isinstance(autosave, bool):
+            raise TypeError(
+                f"autosave must be True or False, got {autosave!r:.40}; "
+                "give the file as autosave_path="
+            )
         view = TabbyWidget(design, **widget_options)
         view.layout.width = "100%"
         self.view = view

@@ -114,6 +114,11 @@ def test_a_bad_source_says_what_was_tried_and_what_is_accepted(source: Any, patt
     assert "a sample name" in str(info.value) and SUFFIX in str(info.value)
 
 
+def test_a_path_given_as_autosave_is_refused_not_ignored() -> None:
+    with pytest.raises(TypeError, match="autosave must be True or False.*autosave_path="):
+        tw_open("plate", autosave="mine.tabby.json")
+
+
 def test_a_path_is_never_taken_for_a_sample() -> None:
     with pytest.raises(AppError) as info:
         tw_open(Path("plate"))
