@@ -209,6 +209,10 @@ class TabbyApp(ipw.VBox):
         Where the design is saved after each operation (None: autosave is off).
     """
 
+    # Defaults for a half-made app, which ipywidgets closes when it is collected.
+    _stop_autosave: Callable[[], None] | None = None
+    _stop_pad: Callable[[], None] | None = None
+
     def __init__(
         self,
         design: Design,
@@ -267,7 +271,6 @@ class TabbyApp(ipw.VBox):
         )
 
         self.autosave_path: Path | None = None
-        self._stop_autosave: Callable[[], None] | None = None
         self._autosaver: Autosave | None = None
         if autosave:
             if autosave_path is None:
@@ -301,7 +304,9 @@ class TabbyApp(ipw.VBox):
         if self._stop_autosave is not None:
             self._stop_autosave()
             self._stop_autosave = None
-        self._stop_pad()
+        if self._stop_pad is not None:
+            self._stop_pad()
+            self._stop_pad = None
         for child in self.children:  # the view (which stops following the design), the tools
             _close_tree(child)
         super().close()

@@ -115,8 +115,10 @@ def test_a_bad_source_says_what_was_tried_and_what_is_accepted(source: Any, patt
 
 
 def test_a_path_given_as_autosave_is_refused_not_ignored() -> None:
-    with pytest.raises(TypeError, match="autosave must be True or False.*autosave_path="):
-        tw_open("plate", autosave="mine.tabby.json")
+    with pytest.raises(TypeError, match=r"autosave must be True or False.*autosave_path="):
+        tw_open("plate", autosave="mine.tabby.json")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"'heigth'; did you mean 'height'\?"):
+        tw_open("plate", heigth=300)
 
 
 def test_a_path_is_never_taken_for_a_sample() -> None:
