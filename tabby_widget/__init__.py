@@ -41,6 +41,10 @@ from .surface import Surface, SurfacePoint
 from .sweep import SweepTable, sweep
 
 if TYPE_CHECKING:
+    from .app import TabbyApp
+    from .app import (
+        open as open,  # tw.open, kept out of __all__ (it would shadow the builtin on import *)
+    )
     from .widget import TabbyWidget
 
 # The version is written once, in pyproject.toml; the installed metadata carries it here.
@@ -75,6 +79,7 @@ __all__ = [
     "Surface",
     "SurfacePoint",
     "SweepTable",
+    "TabbyApp",
     "TabbyError",
     "TabbyWidget",
     "Texture",
@@ -90,4 +95,8 @@ def __getattr__(name: str) -> Any:
         from .widget import TabbyWidget
 
         return TabbyWidget
+    if name in ("TabbyApp", "open"):  # tw.open(...): lazy, like the view (ipywidgets)
+        from . import app
+
+        return getattr(app, name)
     raise AttributeError(f"module 'tabby_widget' has no attribute {name!r}")

@@ -52,3 +52,19 @@ def test_bench_export_smoke() -> None:
     table = {r[0]: r for r in rows if r[0] in ("stl", "3mf", "obj")}
     assert sorted(table) == ["3mf", "obj", "stl"]
     assert all(len(r) == 4 and float(r[3]) > 0 for r in table.values())  # export/build ratio
+
+
+def test_bench_layers_smoke() -> None:
+    out = smoke("bench_layers.py")
+    mixed = [line for line in out if line.strip().startswith("mixed")]
+    assert len(mixed) == 2 and all("watertight True" in line for line in mixed)
+
+
+def test_bench_autosave_smoke() -> None:
+    rows = [
+        line.split()
+        for line in smoke("bench_autosave.py")
+        if line.startswith(("pattern", "placed"))
+    ]
+    assert [r[0] for r in rows] == ["pattern", "placed"]
+    assert all(float(r[3]) > 0 and float(r[4]) > 0 for r in rows)  # both write times printed
