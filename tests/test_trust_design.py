@@ -472,12 +472,9 @@ def test_every_public_method_has_numpydoc_sections(cls: type) -> None:
 
 
 # ---------------------------------------------------------------- found by the fuzz suite
-@pytest.mark.xfail(
-    reason="build.py: two overlapping accepted grids, one re-elemented as hexagons, make "
-    "manifold3d raise 'Not manifold' (not a TabbyError); found by tests/test_fuzz_design.py",
-    strict=False,
-)
 def test_overlapping_patterns_build_or_refuse() -> None:
+    """Two overlapping accepted grids, one re-elemented as hexagons, once made manifold3d
+    raise 'Not manifold' (not a TabbyError); found by tests/test_fuzz_design.py."""
     s = tw.Surface(tw.samples.get("sphere", radius=8.0, resolution=2.0))
     d = tw.Design(s)
     for face, spacing in ((0, 3.1032545733852195), (484, 2.673736922132207)):
