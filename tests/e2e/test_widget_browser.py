@@ -403,6 +403,7 @@ def test_the_papers_workflow_in_the_view(lab: Lab, page: Page, tmp_path: Path) -
     import tabby_widget as tw
 
     solid = trimesh.load(saved, force="mesh")  # read back as a slicer would
+    assert isinstance(solid, trimesh.Trimesh), f"{saved} is not one mesh: {solid!r}"
     assert saved.suffix == ".stl" and solid.is_watertight and solid.volume > 0, saved
     assert solid.is_winding_consistent
     assert tw.io.solid_problem(*tw.io.decode(saved.read_bytes(), saved.suffix)) is None
@@ -511,3 +512,96 @@ def _fits(root: Locator) -> bool:
               .every((el) => el.scrollWidth <= el.clientWidth + 1)"""
         )
     )
+
+
+STROKE_OFFERED = """s = w.design.suggestions
+print(f"offered={s[0].kind if s else None}")"""
+# The accepted curve: its centres one spacing (the element's size + min_gap) apart. A failing
+# check prints the placement count, or every gap / spacing, in place of True.
+CURVE_CHECK = """import numpy as np
+d = w.design
+p = d.patterns[-1]
+c = np.array([q.point for q in p.placements])
+gaps = np.linalg.norm(np.diff(c, axis=0), axis=1)
+step = p.pattern.spacings[0]
+default = d.placements[0].size + d.texture_of(d.placements[0]).min_gap
+print(f"kind={p.kind} all={len(d.placements) == len(p.placements) >= 3 or len(d.placements)} "
+      f"spaced={bool(np.all(np.abs(gaps - step) <= 0.05 * step)) or np.round(gaps / step, 3).tolist()} "
+      f"default={abs(step - default) <= 1e-6 * default} last={d.log[-1]['op']}")"""
+
+
+def across_the_side(page: Page, root: Locator, x: float, y: float) -> list[tuple[float, float]]:
+    """Canvas points 15 px apart on a horizontal line through (x, y), all over the part: the
+    widest of +-75, +-60 or +-45 px (found by hovering, as :func:`point_on_surface`).
+
+    Horizontal, around the grip: a line up the screen would run over the rim onto the inner
+    wall, and one too wide reaches the silhouette, where a pixel is many mm.
+    """
+    for half in (75, 60, 45):
+        line = [(x + dx, y) for dx in range(-half, half + 1, 15)]
+        hovered = True
+        for px, py in line:
+            page.mouse.move(px, py)
+            hovered = hovered and root.get_attribute("data-hover") == "1"
+        if hovered:
+            return line
+    pytest.fail(f"the part is not under a horizontal line 90 px wide through ({x}, {y})")
+
+
+def test_a_line_stroke_gives_a_curve_pattern(lab: Lab, page: Page, tmp_path: Path) -> None:
+    """With a placement selected, the Line tool's drag across the side offers a curve (Tab)."""
+    open_notebook(lab, page, NOTEBOOK.name)
+    run_all_cells(page)
+    root = page.locator(ROOT)
+    expect(root).to_have_attribute("data-ready", "1", timeout=READY_TIMEOUT_MS)
+    canvas = root.locator('[data-testid="tabby-canvas"]')
+    error = root.locator('[data-testid="tabby-banner"]')
+    x, y = point_on_surface(page, root, canvas)
+    line = across_the_side(page, root, x, y)  # probed before a selection's handles are drawn
+    x, y = line[0]  # the stroke starts at the placement it repeats
+
+    # A circle dropped from the palette is placed and selected.
+    tile = root.locator('[data-testid="tabby-element-circle"]').bounding_box()
+    assert tile is not None, "no circle in the palette"
+    page.mouse.move(tile["x"] + tile["width"] / 2, tile["y"] + tile["height"] / 2)
+    page.mouse.down()
+    page.mouse.move(x, y, steps=10)
+    page.mouse.up()
+    expect(root).to_have_attribute("data-placements", "1", timeout=STATE_TIMEOUT_MS)
+    expect(root).to_have_attribute("data-selected", "1", timeout=STATE_TIMEOUT_MS)
+
+    # The Line tool: a drag from the placement across the side is one stroke, not an orbit.
+    line_button = root.locator('[data-testid="tabby-line"]')
+    expect(line_button).to_be_enabled()
+    line_button.click()
+    expect(line_button).to_have_attribute("aria-pressed", "true")
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for px, py in line[1:]:
+        page.mouse.move(px, py, steps=3)
+    page.mouse.up()
+    expect(root, "the stroke offered no suggestion").to_have_attribute(
+        "data-suggestion", "0", timeout=STATE_TIMEOUT_MS
+    )
+    expect(root.locator('[data-testid="tabby-suggestion"]')).to_contain_text("curve")
+    expect(error).to_have_text("")
+    assert int(root.get_attribute("data-suggestion-faces") or "0") > 0, "no curve shadows drawn"
+    expect(line_button, "the Line tool stays on after its stroke").to_have_attribute(
+        "aria-pressed", "false"
+    )
+    page.mouse.move(0, 0)
+    page.wait_for_timeout(300)
+    _shot(root, tmp_path, "5-line")
+    run_cell(page, 2, "offered=curve", code=STROKE_OFFERED)
+
+    # Tab accepts it: a curve pattern in the kernel, its centres one spacing apart.
+    root.locator('[data-testid="tabby-status"]').click()  # the keys to the view again
+    page.keyboard.press("Tab")
+    expect(root, "Tab did not accept the curve").not_to_have_attribute(
+        "data-placements", "1", timeout=STATE_TIMEOUT_MS
+    )
+    expect(error).to_have_text("")
+    run_cell(page, 2, "kind=curve all=True spaced=True default=True last=accept", code=CURVE_CHECK)
+
+    errors = [line for line in lab.console if line.startswith("[pageerror]")]
+    assert not errors, "\n".join(errors)
