@@ -1,4 +1,4 @@
-"""Write the teaching notebooks 02, 03, 05, 06 and 07 under notebooks/ (outputs cleared).
+"""Write the teaching notebooks 02 to 07 under notebooks/ (outputs cleared).
 
 Run from the repository root: ``python scripts/make_notebooks.py``. The same source always
 gives the same files; tests/test_notebooks.py executes them.
@@ -267,6 +267,129 @@ show(glow, view=(15.0, -60.0))
 glowing = trimesh.util.concatenate([c.copy() for c in cavities])
 glowing.invert()
 show(glowing, view=(15.0, -60.0))
+"""),
+]
+
+# ---------------------------------------------------------------------------- 04
+PHONE_CASE = [
+    md("""
+# A phone case: a debossed logo and grip bumps, two textures in one design
+
+One design can mix textures: each **layer** sets how *some* placements become geometry.
+On the `phone_case` sample (a 70 x 140 x 9 mm rounded slab) we put
+
+1. a **logo** from an SVG file on the flat back, **debossed** 0.6 mm into it,
+2. a row of small round **grip bumps** along the half-round sides, raised 0.5 mm.
+
+Bumps and a shallow deboss keep the part's topology (no handle is added or removed), so
+the solid's Euler number stays that of the case. Runs in about ten seconds.
+"""),
+    code("""
+from pathlib import Path
+
+import numpy as np
+from IPython.display import Image, display
+
+import tabby_widget as tw
+"""),
+    code(SHOW),
+    code("""
+case = tw.samples.phone_case()
+design = tw.Design(case)
+print(f"phone case: {len(case.faces)} faces, {case.volume:.0f} mm³, Euler number {case.euler_number}")
+"""),
+    md("""
+## 1. A logo from an SVG file
+
+A small mark drawn as SVG paths (a hexagonal ring with a square in the middle, turned by a
+`transform`), written next to this notebook. `Element.from_svg` applies the transform,
+fills the ring by its `fill-rule` and scales the drawing to 18 mm across. It goes on the
+back (the flat face at z = 4.5 mm), above the middle.
+"""),
+    code("""
+LOGO = \"\"\"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100">
+  <g transform="translate(50 50) rotate(-15)">
+    <path fill-rule="evenodd"
+          d="M -40 -25 L 0 -45 L 40 -25 L 40 25 L 0 45 L -40 25 Z
+             M -22 -12 L 0 -24 L 22 -12 L 22 12 L 0 24 L -22 12 Z"/>
+    <path d="M -8 -8 H 8 V 8 H -8 Z"/>
+  </g>
+</svg>\"\"\"
+Path("logo.svg").write_text(LOGO)
+mark = tw.Element.from_svg("logo.svg", size=18)
+logo = design.place(mark, at=(0.0, 20.0, 4.5))
+print(f"logo: {mark.area:.1f} mm², {mark.size:.1f} mm across")
+"""),
+    md("""
+## 2. Grip bumps along the sides
+
+The long sides are half-rounds of radius 4.5 mm; their outermost line is at x = ±35 mm,
+z = 0. Place a 2.4 mm bump there and paste two copies 5 mm further along: three in a row
+suggest a row, and since the side runs all the way round the case, the row closes on
+itself around it.
+"""),
+    code("""
+bump = tw.Element.circle(radius=1.2)
+design.place(bump, at=(35.0, -30.0, 0.0))
+design.paste(at=(35.0, -25.0, 0.0))
+design.paste(at=(35.0, -20.0, 0.0))
+print("suggested:", design.suggestion.label)
+design.accept()
+bumps = design.patterns[0].placements
+print(f"accepted: {design.patterns[0].label()}")
+"""),
+    md("""
+## 3. Two textures, one per layer
+
+`texture(kind, target=...)` sets a layer: here the logo (by its id) is debossed and the
+accepted pattern gets bumps (a pattern target also covers what the pattern holds after it
+is updated). `texture_of` tells which texture each placement is built with.
+"""),
+    code("""
+design.texture("deboss", depth=0.6, target=[logo.id])
+design.texture("bump", height=0.5, target=design.patterns[0])
+kinds = [design.texture_of(p).kind for p in design.placements]
+assert design.texture_of(logo).kind == "deboss"
+assert all(design.texture_of(p).kind == "bump" for p in bumps)
+print(f"{len(bumps)} grip bumps and {kinds.count('deboss')} debossed logo")
+"""),
+    md("""
+## 4. Build and check
+
+The logo removes its area x 0.6 mm from the flat back. A bump adds its area x 0.5 mm, a
+little more on the convex side: the shell between the side (radius R = 4.5 mm) and its
+offset by h holds A h (1 + h / 2R) over a footprint of area A.
+"""),
+    code("""
+solid = design.build()
+R, h, d = 4.5, 0.5, 0.6
+added = sum(p.element.area for p in bumps) * h
+removed = mark.area * d
+expected = case.volume + added * (1 + h / (2 * R)) - removed
+change, predicted = solid.volume - case.volume, expected - case.volume
+print(f"watertight: {solid.is_watertight}, Euler number {case.euler_number} -> {solid.euler_number}")
+print(f"volume {solid.volume:.1f} mm³ (case + bumps - logo: {expected:.1f} mm³)")
+print(f"change {change:+.1f} mm³ (predicted {predicted:+.1f} mm³)")
+assert solid.is_watertight and solid.is_volume
+assert solid.euler_number == case.euler_number
+assert abs(solid.volume - expected) <= 0.05 * expected
+assert abs(change - predicted) <= 0.05 * abs(predicted)
+"""),
+    code("""
+out = Path("out")
+out.mkdir(exist_ok=True)
+path = design.export(out / "phone_case.3mf")
+print(f"wrote {path.as_posix()} ({path.stat().st_size / 1024:.0f} KiB)")
+"""),
+    md("""
+The back with the debossed logo and the bumps all round its edge, then one corner, cut off
+with two capped planes (trimesh's `slice_plane`) to see the bumps up close:
+"""),
+    code("""
+show(solid, view=(70.0, -90.0))
+corner = solid.slice_plane((10.0, 0.0, 0.0), (1.0, 0.0, 0.0), cap=True)
+corner = corner.slice_plane((0.0, 40.0, 0.0), (0.0, 1.0, 0.0), cap=True)
+show(corner, view=(30.0, -20.0))
 """),
 ]
 
@@ -630,6 +753,7 @@ assert all(Path(r["file"]).is_file() for r in kinds)
 NOTEBOOK_CELLS = {
     "02_bike_grip.ipynb": BIKE_GRIP,
     "03_lampshade.ipynb": LAMPSHADE,
+    "04_phone_case.ipynb": PHONE_CASE,
     "05_study_tasks.ipynb": STUDY,
     "06_sketch_and_text.ipynb": SKETCH,
     "07_replay_and_sweep.ipynb": REPLAY,

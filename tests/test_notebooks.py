@@ -37,6 +37,12 @@ EXPECTED: dict[str, list[str]] = {
         "Euler number 0 -> -46 (2 per hole: -46)",
         "closed cavities: 128 (one under every spot)",
     ],
+    "04_phone_case.ipynb": [
+        "accepted: row of 77",
+        "77 grip bumps and 1 debossed logo",
+        "watertight: True, Euler number 2 -> 2",
+        "wrote out/phone_case.3mf",
+    ],
     "05_study_tasks.ipynb": [
         "total",  # the table of step times
         *(
@@ -64,6 +70,7 @@ EXPECTED: dict[str, list[str]] = {
 PICTURES: dict[str, int] = {
     "02_bike_grip.ipynb": 1,
     "03_lampshade.ipynb": 3,
+    "04_phone_case.ipynb": 2,
     "05_study_tasks.ipynb": 6,
     "06_sketch_and_text.ipynb": 2,
     "07_replay_and_sweep.ipynb": 1,
