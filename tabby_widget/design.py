@@ -1074,7 +1074,8 @@ class Design:
         step = None if spacing is None else number(spacing, "spacing", PatternError)
         tex = self._texture_of(sel, self._state)
         step = sel.size + tex.min_gap if step is None else step
-        line = _thin_line(self.surface, sel, snapped, step)
+        region = self._need_region()
+        line = _thin_line(self.surface, sel, snapped, step, region.mask)
         xyz = np.array([self.surface.point(p) for p in line])
         length = float(np.linalg.norm(np.diff(xyz, axis=0), axis=1).sum())
         limits.check(
@@ -1083,7 +1084,6 @@ class Design:
             PatternError,
             f"this line would make about {length / step:,.0f} elements",
         )
-        region = self._need_region()
         pattern = Pattern(
             "curve",
             element=sel.element,
@@ -1678,18 +1678,24 @@ def _estimate_count(surface: Surface, pattern: Pattern, region: Region) -> int |
 
 
 def _thin_line(
-    surface: Surface, anchor: Placement, points: list[SurfacePoint], spacing: float
+    surface: Surface,
+    anchor: Placement,
+    points: list[SurfacePoint],
+    spacing: float,
+    mask: np.ndarray | None = None,
 ) -> tuple[SurfacePoint, ...]:
     """A drawn line's control points for a curve through ``anchor``.
 
     Consecutive points closer than half a ``spacing`` are dropped (a hand-drawn line has
     many, and the curve through them would wiggle); the line starts at its end nearer the
-    anchor, and the anchor becomes (or is put before) its first point.
+    anchor, and the anchor becomes (or is put before) its first point. With a region
+    ``mask`` ((F,) bool), the line ends where it first leaves the region: a stroke that
+    runs over a rim onto another wall (seen through an opening) must not join the two.
 
     Raises
     ------
     PatternError
-        Fewer than 2 distinct points.
+        Fewer than 2 distinct points (inside the region).
     """
     xyz = np.array([surface.point(p) for p in points]).reshape(-1, 3)
     tiny = 1e-9 * surface.scale
@@ -1699,6 +1705,16 @@ def _thin_line(
     a = anchor.point
     if np.linalg.norm(xyz[-1] - a) < np.linalg.norm(xyz[0] - a):
         xyz, points = xyz[::-1], points[::-1]
+    if mask is not None:
+        outside = np.flatnonzero(~mask[[p.face for p in points]])
+        if len(outside):
+            end = int(outside[0])
+            if end < 1 or float(np.linalg.norm(xyz[:end] - a, axis=1).max()) <= tiny:
+                raise PatternError(
+                    "the line leaves the region where it starts: draw it across the "
+                    "region of the selected placement"
+                )
+            xyz, points = xyz[:end], points[:end]
     keep = [0]
     for i in range(1, len(xyz)):
         if np.linalg.norm(xyz[i] - xyz[keep[-1]]) >= spacing / 2:

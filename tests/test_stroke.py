@@ -141,3 +141,23 @@ def test_an_element_swap_is_one_move_with_the_size_checks(
     design.save(tmp_path / "d.tabby.json")
     assert tw.Design.load(tmp_path / "d.tabby.json").placements == design.placements
     assert "element=tw.Element.star(" in design.to_code()
+
+
+def test_a_line_that_runs_onto_another_wall_ends_at_the_region() -> None:
+    """A stroke over the rim onto the inner wall (seen through the opening) once put the
+    curve's last element 30 mm away, across the jump; the line now ends where it leaves
+    the region."""
+    d = tw.Design(tw.samples.cylinder_grip())
+    a = np.radians(-52.0)
+    d.place(tw.Element.circle(radius=1.5), at=(15 * np.cos(a), 15 * np.sin(a), 0.0))
+    pts = [(15 * np.cos(a), 15 * np.sin(a), z) for z in np.arange(0.0, 30.1, 3.0)]
+    pts += [(-12 * np.cos(a), -12 * np.sin(a), z) for z in (28.0, 24.0, 20.0)]
+    d.suggest_stroke(pts)
+    d.accept(0)
+    centres = np.array([p.point for p in d.patterns[-1].placements])
+    gaps = np.linalg.norm(np.diff(centres, axis=0), axis=1)
+    assert len(centres) >= 5 and gaps.max() < 1.05 * gaps.min()
+    assert all(d.region.mask[p.at.face] for p in d.placements)
+    with pytest.raises(tw.PatternError, match="leaves the region where it starts"):
+        d.select(d.placements[0])
+        d.suggest_stroke([(-12 * np.cos(a), -12 * np.sin(a), z) for z in (2.0, 6.0, 10.0)])
