@@ -32,6 +32,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from . import progress
 from ._checks import number
 from .errors import BuildError, TabbyError
 from .geodesic import Patch, in_chart, log_coords, map_patch
@@ -438,13 +439,17 @@ Prism = tuple[np.ndarray, np.ndarray]
 
 
 def solids(surface: Surface, texture: Texture, prints: Sequence[Footprint]) -> list[Prism]:
-    """One closed prism per footprint, for ``texture``."""
+    """One closed prism per footprint, for ``texture`` (reported as stage ``"prisms"``)."""
     out = []
-    for fp in prints:
+    every = progress.batches(len(prints))
+    for k, fp in enumerate(prints):
+        if k % every == 0:
+            progress.step("prisms", k, len(prints))
         label = _label(fp.members)
         axis = _cut_axis(surface, fp.patch) if texture.kind == "hole" else None
         low, high = offsets(surface, texture, fp.patch, label, axis)
         out.append(prism(fp.patch, low, high, HIDDEN_SIDE.get(texture.kind), axis))
+    progress.step("prisms", len(prints), len(prints))
     return out
 
 
@@ -464,8 +469,10 @@ def combine(surface: Surface, texture: Texture, parts: Sequence[Prism]) -> trime
         layers = [_pack_layer([parts[i] for i in layer]) for layer in _layers(parts)]
         op = m3d.OpType.Add if texture.kind == "bump" else m3d.OpType.Subtract
         try:
+            progress.step("boolean", 0, 1)
             solid = m3d.Manifold.batch_boolean([body, *layers], op)
             status = solid.status()
+            progress.step("boolean", 1, 1)
         except m3d.ManifoldError as exc:  # pragma: no cover - layers are checked above
             raise BuildError(f"the texture could not be combined with the part ({exc})") from exc
     if status != m3d.Error.NoError:
@@ -555,6 +562,7 @@ def printable(solid: m3d.Manifold) -> trimesh.Trimesh:
     volume = solid.volume()
     candidate = solid
     problem = "two vertices land on the same point"
+    progress.step("float32 snap", 0, 1)
     for steps in (0.0, *SIMPLIFY_STEPS):
         if steps:
             candidate = solid.simplify(steps * F32_STEP * scale)
@@ -568,7 +576,9 @@ def printable(solid: m3d.Manifold) -> trimesh.Trimesh:
             )
             continue
         faces = np.asarray(out.tri_verts, dtype=np.int64)
-        return trimesh.Trimesh(v32.astype(np.float64), faces, process=False)
+        mesh = trimesh.Trimesh(v32.astype(np.float64), faces, process=False)
+        progress.step("float32 snap", 1, 1)
+        return mesh
     raise BuildError(
         f"the textured solid has details finer than a file can store ({problem} after "
         f"rounding to float32, {F32_STEP * scale:.1e} mm steps). Make the elements larger "
@@ -604,9 +614,14 @@ def build_solid(
     (:func:`printable`), so it writes to every export format. A failure inside a
     geometry library is reported as a :class:`BuildError` too (with its cause chained),
     never as the library's own exception.
+
+    Progress is reported to :mod:`tabby_widget.progress` (stages ``"clipping"``,
+    ``"footprints"``, ``"prisms"``, ``"boolean"``, ``"float32 snap"``); an exception
+    raised by its callback (or a ``KeyboardInterrupt``) stops the build and propagates.
     """
     try:
-        return _build(surface, placements, patches, texture, clip)
+        with progress.task("build"):
+            return _build(surface, placements, patches, texture, clip)
     except TabbyError:
         raise
     except _LIBRARY_ERRORS as exc:
@@ -638,7 +653,9 @@ def _build(
     clip: Sequence[np.ndarray | None] | None,
 ) -> trimesh.Trimesh:
     _, placements, patches, shapes = _clip_all(surface, placements, patches, clip)
+    progress.step("footprints", 0, 1)
     prints = footprints(surface, placements, patches, texture.min_gap, shapes)
+    progress.step("footprints", 1, 1)
     return combine(surface, texture, solids(surface, texture, prints))
 
 
@@ -655,7 +672,10 @@ def _clip_all(
     keep = list(range(len(placements)))
     if clip is not None:
         keep = []
+        every = progress.batches(len(clip))
         for i, mask in enumerate(clip):
+            if i % every == 0:
+                progress.step("clipping", i, len(clip))
             shape = None
             if mask is not None:
                 shape = clip_shape(surface, placements[i], patches[i], np.asarray(mask))
@@ -668,6 +688,7 @@ def _clip_all(
         placements = [placements[i] for i in keep]
         patches = [patches[i] for i in keep]
         shapes = [shapes[i] for i in keep]
+        progress.step("clipping", len(clip), len(clip))
     return keep, placements, patches, shapes
 
 
@@ -715,7 +736,8 @@ def build_layers(surface: Surface, groups: Sequence[Group]) -> trimesh.Trimesh:
       over the pocket, so the two must be apart (or share a texture).
     """
     try:
-        return _build_layers(surface, groups)
+        with progress.task("build"):
+            return _build_layers(surface, groups)
     except TabbyError:
         raise
     except _LIBRARY_ERRORS as exc:
@@ -728,7 +750,9 @@ def _build_layers(surface: Surface, groups: Sequence[Group]) -> trimesh.Trimesh:
     kinds: list[tuple[str, int, Placement]] = []
     for texture, numbers, placements, patches, clip in groups:
         keep, kept, kept_patches, shapes = _clip_all(surface, placements, patches, clip)
+        progress.step("footprints", 0, 1)
         prints = footprints(surface, kept, kept_patches, texture.min_gap, shapes)
+        progress.step("footprints", 1, 1)
         index = [numbers[i] for i in keep]
         named = [Footprint(tuple(index[k] for k in fp.members), fp.patch) for fp in prints]
         (adds if texture.kind == "bump" else cuts).extend(solids(surface, texture, named))
@@ -736,11 +760,14 @@ def _build_layers(surface: Surface, groups: Sequence[Group]) -> trimesh.Trimesh:
     _refuse_bump_on_cut(surface, kinds)
     solid = surface_manifold(surface)
     status = solid.status()
-    for parts, op in ((adds, m3d.OpType.Add), (cuts, m3d.OpType.Subtract)):
-        if parts and status == m3d.Error.NoError:
+    ops = [(p, op) for p, op in ((adds, m3d.OpType.Add), (cuts, m3d.OpType.Subtract)) if p]
+    for k, (parts, op) in enumerate(ops):
+        if status == m3d.Error.NoError:
             layers = [_pack_layer([parts[i] for i in layer]) for layer in _layers(parts)]
+            progress.step("boolean", k, len(ops))
             solid = m3d.Manifold.batch_boolean([solid, *layers], op)
             status = solid.status()
+    progress.step("boolean", len(ops), len(ops))
     if status != m3d.Error.NoError:
         raise BuildError(f"the textures could not be combined with the part ({status.name})")
     if solid.is_empty() or solid.volume() <= 0:

@@ -16,6 +16,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import TextIO
 
+from . import progress as reports
 from .errors import TabbyError
 
 DESCRIPTION = """\
@@ -52,7 +53,10 @@ def _parser() -> argparse.ArgumentParser:
         "--version", action="version", version=f"%(prog)s {version()}", help="print the version"
     )
     ap.add_argument(
-        "-q", "--quiet", action="store_true", help="no progress lines on stderr (errors still)"
+        "-q",
+        "--quiet",
+        action="store_true",
+        help="no progress lines or bars on stderr (errors still)",
     )
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
     b = sub.add_parser(
@@ -88,7 +92,11 @@ def _parser() -> argparse.ArgumentParser:
 
 
 class _Progress:
-    """One line per stage on stderr, with the time the previous stage took."""
+    """One line per stage on stderr, with the time the previous stage took.
+
+    Within a stage, a build or export that runs over a second also draws a bar
+    (:mod:`tabby_widget.progress`); ``--quiet`` silences both.
+    """
 
     def __init__(self, stream: TextIO | None) -> None:
         self.stream = stream
@@ -117,13 +125,18 @@ def _build(args: argparse.Namespace, progress: _Progress) -> None:
     )
 
 
+def _silent(stage: str, done: int, total: int) -> None:
+    """A progress receiver that shows nothing (``--quiet``)."""
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status (2 for input it refused, 1 for an internal error)."""
     args = _parser().parse_args(argv)
     progress = _Progress(None if args.quiet else sys.stderr)
     try:
         if args.command == "build":
-            _build(args, progress)
+            with reports.report(_silent if args.quiet else None):
+                _build(args, progress)
         elif args.command == "code":
             from .design import Design
 

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from . import progress
 from .errors import ExportError
 
 #: File types :func:`write_solid` writes, by suffix.
@@ -274,11 +275,15 @@ def checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str = "the file") ->
     ExportError
         If the file would not read back as a closed, outward-wound solid.
     """
-    if suffix == ".3mf":
+    if suffix == ".3mf":  # encode and check run together
+        progress.step("encode and check", 0, 1)
         data, problem = _checked_3mf(mesh, True)
     else:
+        progress.step("encode", 0, 1)
         data = encode(mesh, suffix)
+        progress.step("check", 0, 1)
         problem = solid_problem(*_written(mesh, data, suffix))
+    progress.step("check", 1, 1)
     if problem is not None:
         raise ExportError(
             f"{name} was not written: the {suffix[1:].upper()} file would not read back "
@@ -294,7 +299,16 @@ def write_solid(mesh: trimesh.Trimesh, path: str | os.PathLike[str], *, check: b
     before anything touches the disk; then they go to a temporary file in the target
     folder, get the mode the umask gives new files, and are renamed over ``path``. With
     ``check=False`` (a deliberate choice by the caller) an unchecked file is written.
+
+    Progress goes to :mod:`tabby_widget.progress` (stages ``"encode"``, ``"check"``,
+    ``"write"``). Whatever stops the work (an error, ``KeyboardInterrupt``, an exception
+    from a progress callback) leaves ``path`` as it was and no temporary file behind.
     """
+    with progress.task("export"):
+        return _write_solid(mesh, path, check)
+
+
+def _write_solid(mesh: trimesh.Trimesh, path: str | os.PathLike[str], check: bool) -> Path:
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix not in EXPORT_SUFFIXES:
@@ -302,18 +316,26 @@ def write_solid(mesh: trimesh.Trimesh, path: str | os.PathLike[str], *, check: b
             f"cannot export {p.name}: unknown type {suffix or '(no suffix)'!r}; "
             f"use one of {', '.join(EXPORT_SUFFIXES)}"
         )
-    data = checked_bytes(mesh, suffix, p.name) if check else encode(mesh, suffix)
+    if check:
+        data = checked_bytes(mesh, suffix, p.name)
+    else:
+        progress.step("encode", 0, 1)
+        data = encode(mesh, suffix)
     if not p.parent.is_dir():
         raise ExportError(f"cannot write {p}: the folder {p.parent} does not exist")
+    progress.step("write", 0, 1)
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
         os.chmod(tmp, 0o666 & ~_umask())
+        progress.step("write", 1, 1)  # the last point where a cancel still keeps the old file
         os.replace(tmp, p)
-    except OSError as exc:
+    except BaseException as exc:  # KeyboardInterrupt too: no .tmp left behind
         Path(tmp).unlink(missing_ok=True)
-        raise ExportError(f"cannot write {p}: {exc.strerror}") from exc
+        if isinstance(exc, OSError):
+            raise ExportError(f"cannot write {p}: {exc.strerror}") from exc
+        raise
     return p
 
 

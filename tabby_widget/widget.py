@@ -33,6 +33,7 @@ import traitlets
 import trimesh
 from anywidget.experimental import command
 
+from . import progress
 from .design import Design, Placement
 from .elements import Element
 from .errors import ProtocolError, TabbyError
@@ -141,6 +142,10 @@ class TabbyWidget(anywidget.AnyWidget):
     busy = traitlets.Unicode("", help="what the kernel is working on in the background").tag(
         sync=True
     )
+    build_progress = traitlets.Dict(
+        help="the running build's progress: {stage, done, total} ({}: none running); the "
+        "busy text says the same in words"
+    ).tag(sync=True)
     solid = traitlets.Dict(
         help="the built solid: {vertices: float32 xyz, faces: uint32} ({}: none); one trait, "
         "so that the build thread sets it in one message"
@@ -172,6 +177,7 @@ class TabbyWidget(anywidget.AnyWidget):
             "pattern",
             "texture",
             "busy",
+            "build_progress",
             "solid",
             "solid_info",
         }
@@ -750,7 +756,8 @@ class TabbyWidget(anywidget.AnyWidget):
 
         def job() -> None:
             try:
-                solid = self._design.build()
+                with progress.report(self._build_step):
+                    solid = self._design.build()
                 self._show_solid(solid, state)
             except TabbyError as exc:
                 self._build_failed(str(exc))
@@ -771,6 +778,13 @@ class TabbyWidget(anywidget.AnyWidget):
     # These two run in the build thread. They set whole traits one at a time and never
     # hold_sync (its flag is the widget's, not the thread's: a hold here would batch the
     # main thread's messages too), so each message is complete on its own.
+    def _build_step(self, stage: str, done: int, total: int) -> None:
+        """A progress report of the build: the trait, and the busy text in words."""
+        if self.build_progress == {"stage": stage, "done": done, "total": total}:
+            return
+        self.build_progress = {"stage": stage, "done": done, "total": total}
+        self.busy = f"building: {stage} {100 * done // max(total, 1)}%"
+
     def _show_solid(self, solid: trimesh.Trimesh, state: Any) -> None:
         self._built_state = state
         stale = state is not self._design.state
@@ -779,10 +793,12 @@ class TabbyWidget(anywidget.AnyWidget):
             f"solid: {len(solid.faces):,} faces, {solid.volume:,.0f} mm³, watertight"
             + (" (the design changed since: Build again)" if stale else "")
         )
+        self.build_progress = {}
         self.busy = ""
 
     def _build_failed(self, message: str) -> None:
         self.error = f"the build failed: {message}"
+        self.build_progress = {}
         self.busy = ""
 
     def _download(self, fmt: str) -> tuple[str, bytes, dict[str, Any]]:
