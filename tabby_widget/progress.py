@@ -139,7 +139,13 @@ class _Bar:
                 return
             from tqdm import tqdm
 
-            self.bar = tqdm(total=total, file=sys.stderr, leave=False, dynamic_ncols=True)
+            self.bar = tqdm(
+                total=total,
+                file=sys.stderr,
+                leave=False,
+                dynamic_ncols=True,
+                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n}/{total} [{elapsed}]",
+            )
         if stage != self.stage:
             self.stage = stage
             self.bar.set_description(f"{self.name}: {stage}", refresh=False)
