@@ -41,6 +41,7 @@ INTENT_FIELDS: dict[str, frozenset[str]] = {
     "grow": frozenset({"rings"}),
     "texture": frozenset({"kind", "amount", "target"}),
     "build": frozenset(),
+    "cancel": frozenset(),
     "download": frozenset({"format"}),
     "stroke": frozenset({"points", "faces"}),
 }
@@ -77,6 +78,7 @@ IntentType = Literal[
     "grow",
     "texture",
     "build",
+    "cancel",
     "download",
     "stroke",
 ]
