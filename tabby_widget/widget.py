@@ -36,7 +36,7 @@ from anywidget.experimental import command
 from . import progress
 from .design import Design, Placement
 from .elements import Element
-from .errors import ProtocolError, TabbyError
+from .errors import BuildError, ProtocolError, TabbyError
 from .export import checked_bytes
 from .intents import INTENT_FIELDS, MAX_ID_LENGTH, Intent, parse_intent
 from .surface import Surface, SurfacePoint
@@ -230,6 +230,8 @@ class TabbyWidget(anywidget.AnyWidget):
             self._element_name = self._add(element, None)
             self._element = element
         self._build_lock = threading.Lock()
+        #: Set by a cancel intent; the running build's next progress report stops it.
+        self._cancel = threading.Event()
         self._built_state: Any = None
         #: Runs a background job (a thread; tests replace it to run jobs inline).
         self._spawn: Callable[[Callable[[], None]], None] = _thread
@@ -581,6 +583,8 @@ class TabbyWidget(anywidget.AnyWidget):
             return self._apply_panel_intent(intent)
         if kind == "build":
             return self._start_build()
+        if kind == "cancel":
+            return self._cancel_build()
         if kind == "stroke":
             return self._apply_stroke(intent)
         assert kind == "pick" and intent.point is not None and intent.face is not None
@@ -752,6 +756,7 @@ class TabbyWidget(anywidget.AnyWidget):
         if not self._build_lock.acquire(blocking=False):
             raise ProtocolError("a build is already running")
         state = self._design.state
+        self._cancel.clear()
         self.busy = "building the solid…"
 
         def job() -> None:
@@ -778,8 +783,23 @@ class TabbyWidget(anywidget.AnyWidget):
     # These two run in the build thread. They set whole traits one at a time and never
     # hold_sync (its flag is the widget's, not the thread's: a hold here would batch the
     # main thread's messages too), so each message is complete on its own.
+    def _cancel_build(self) -> str:
+        """Stop the running build at its next progress report (it fails as "cancelled")."""
+        if not self._build_lock.locked():
+            raise ProtocolError("there is no build running to cancel")
+        self._cancel.set()
+        return "cancelling the build"
+
     def _build_step(self, stage: str, done: int, total: int) -> None:
-        """A progress report of the build: the trait, and the busy text in words."""
+        """A progress report of the build: the trait, and the busy text in words.
+
+        Raises
+        ------
+        BuildError
+            "cancelled" once a cancel intent came: the build stops, the design is as it was.
+        """
+        if self._cancel.is_set():
+            raise BuildError("cancelled (the design is unchanged)")
         if self.build_progress == {"stage": stage, "done": done, "total": total}:
             return
         self.build_progress = {"stage": stage, "done": done, "total": total}

@@ -10,7 +10,7 @@ import pytest
 
 import tabby_widget as tw
 from tabby_widget import progress
-from tabby_widget.widget import TabbyWidget
+from tabby_widget.widget import TabbyWidget, parse_intent
 
 
 @pytest.fixture(scope="module")
@@ -205,3 +205,36 @@ def test_a_failed_build_clears_the_progress(
     w._start_build()
     assert w.build_progress == {} and w.busy == ""
     assert w.error == "the build failed: cancelled"
+
+
+def test_a_cancel_intent_stops_the_running_build_at_its_next_report(grid: tw.Surface) -> None:
+    d = fresh(grid)
+    w = TabbyWidget(d)
+    jobs: list[Any] = []
+    w._spawn = jobs.append
+    assert w._start_build() == "building the solid"
+    state, log = d.state, list(d.log)
+    stopped: list[tuple[str, int, int]] = []
+    real = w._build_step
+
+    def cancel_mid_way(stage: str, done: int, total: int) -> None:
+        stopped.append((stage, done, total))
+        if stage == "prisms" and done > 0:  # the view's Cancel, while the prisms are made
+            assert (
+                w._apply(parse_intent({"type": "cancel"}, face_count=1)) == "cancelling the build"
+            )
+        real(stage, done, total)
+
+    w._build_step = cancel_mid_way  # type: ignore[method-assign]
+    jobs.pop()()
+    assert stopped[-1][0] == "prisms" and stopped[-1][1] < stopped[-1][2]
+    assert w.error == "the build failed: cancelled (the design is unchanged)"
+    assert w.busy == "" and w.build_progress == {} and w.solid == {}
+    assert d.state is state and list(d.log) == log
+    with pytest.raises(tw.ProtocolError, match="no build running"):
+        w._cancel_build()
+    # the next build runs to its end (the flag is cleared when a build starts)
+    w._build_step = real  # type: ignore[method-assign]
+    w._start_build()
+    jobs.pop()()
+    assert w.solid != {} and w.solid_info.startswith("solid: ")

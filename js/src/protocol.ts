@@ -59,6 +59,7 @@ export type Intent =
       readonly target: TextureTarget;
     }
   | { readonly type: "build"; readonly id: string }
+  | { readonly type: "cancel"; readonly id: string }
   | {
       readonly type: "stroke";
       readonly id: string;
@@ -254,6 +255,11 @@ export function strokeIntent(
 
 export function buildIntent(id = requestId()): Intent {
   return { type: "build", id };
+}
+
+/** Stops the running build at its next progress report; the design stays as it is. */
+export function cancelIntent(id = requestId()): Intent {
+  return { type: "cancel", id };
 }
 
 export function downloadIntent(format: ExportFormat, id = requestId()): Intent {

@@ -40,6 +40,7 @@ export class Chrome {
     "Then drag across the part: a curve of the selected placement along the line (Tab accepts)",
   );
   readonly build = button("tabby-build", "Build", "Build the textured solid (kernel)");
+  readonly cancel = button("tabby-cancel", "Cancel", "Stop the build (the design stays as it is)");
   readonly solid = button("tabby-show-solid", "Show solid", "Toggle the built solid / the design");
   readonly stl = button("tabby-download-stl", "STL", "Download the solid as STL");
   readonly threemf = button("tabby-download-3mf", "3MF", "Download the solid as 3MF");
@@ -69,6 +70,7 @@ export class Chrome {
     this.region.setAttribute("aria-pressed", "false");
     this.line.setAttribute("aria-pressed", "false");
     this.solid.setAttribute("aria-pressed", "false");
+    this.cancel.hidden = true; // shown while a build runs
     this.previous.setAttribute("aria-label", "previous suggestion");
     this.next.setAttribute("aria-label", "next suggestion");
     const spacer = element("span", { class: "tabby-spacer" });
@@ -80,6 +82,7 @@ export class Chrome {
       this.line,
       spacer,
       this.build,
+      this.cancel,
       this.solid,
       this.stl,
       this.threemf,
@@ -132,6 +135,8 @@ export class Chrome {
     this.solid.disabled = !s.haveSolid;
     const idle = s.busy === "" && s.placements > 0;
     this.build.disabled = this.stl.disabled = this.threemf.disabled = !idle;
+    // the kernel's busy text of a build is "building …" (with its progress)
+    this.cancel.hidden = !s.busy.startsWith("building");
     const line = suggestionText(s.suggestions, s.shown);
     const others = alternativesText(s.suggestions, s.shown);
     this.suggestion.textContent = others ? `${line}  —  ${others}` : line;

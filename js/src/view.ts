@@ -162,6 +162,7 @@ export class TabbyView {
     click(c.previous, () => this.keyAction("previous", false));
     click(c.next, () => this.keyAction("next", false));
     click(c.build, () => this.send(P.buildIntent()));
+    click(c.cancel, () => this.send(P.cancelIntent()));
     click(c.solid, () => this.showSolid(!this.scene.solidShown));
     click(c.stl, () => this.send(P.downloadIntent("stl")));
     click(c.threemf, () => this.send(P.downloadIntent("3mf")));
