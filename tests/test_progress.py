@@ -238,3 +238,22 @@ def test_a_cancel_intent_stops_the_running_build_at_its_next_report(grid: tw.Sur
     w._start_build()
     jobs.pop()()
     assert w.solid != {} and w.solid_info.startswith("solid: ")
+
+
+def test_the_cli_draws_the_bar_on_long_builds_and_quiet_silences_it(
+    grid: tw.Surface,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from tabby_widget import cli
+
+    saved = fresh(grid).save(tmp_path / "grid.tabby.json")
+    monkeypatch.setattr(progress, "DELAY", 0.0)  # every build counts as long here
+    assert cli.main(["build", str(saved), "-o", str(tmp_path / "a.stl")]) == 0
+    err = capsys.readouterr().err
+    assert "building the solid" in err  # the CLI's own stage line
+    assert "build: prisms" in err and "export: write" in err  # and the bars
+    assert cli.main(["-q", "build", str(saved), "-o", str(tmp_path / "b.stl")]) == 0
+    assert capsys.readouterr().err == ""
+    assert (tmp_path / "a.stl").read_bytes() == (tmp_path / "b.stl").read_bytes()
