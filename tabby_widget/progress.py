@@ -140,12 +140,15 @@ class _Bar:
             from tqdm import tqdm
 
             self.bar = tqdm(
+                desc=f"{self.name}: {stage}",
                 total=total,
+                initial=done,
                 file=sys.stderr,
                 leave=False,
                 dynamic_ncols=True,
-                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n}/{total} [{elapsed}]",
+                bar_format="{l_bar}{bar}| {n}/{total}",
             )
+            self.stage = stage
         if stage != self.stage:
             self.stage = stage
             self.bar.set_description(f"{self.name}: {stage}", refresh=False)
