@@ -44,8 +44,8 @@ def grip_design() -> tw.Design:
 def stubbed() -> Iterator[None]:
     """No reporting at all: ``step`` and ``task`` replaced by no-ops in build and export."""
     saved = progress.step, progress.task
-    progress.step = lambda stage, done, total: None  # type: ignore[assignment]
-    progress.task = lambda name: contextlib.nullcontext()  # type: ignore[assignment]
+    progress.step = lambda stage, done, total: None
+    progress.task = lambda name: contextlib.nullcontext()  # type: ignore[assignment,return-value]
     try:
         yield
     finally:
@@ -83,7 +83,7 @@ def main() -> None:
     times: dict[str, list[float]] = {k: [] for k in variants}
     for _ in range(args.rounds):
         for name, ctx in variants.items():
-            d._built = None  # type: ignore[attr-defined]
+            d._built = None
             with ctx():
                 t = time.perf_counter()
                 d.build()
