@@ -1,6 +1,6 @@
 """Benchmark: the cost of progress reports on the 874-bump grip build (issue 9, issue 10).
 
-One process, rounds interleaved: the build with reporting stubbed out (``step`` a no-op,
+One process, rounds interleaved (the order rotated each round): the build with reporting stubbed out (``step`` a no-op,
 no task), with the headless default (the delayed tqdm bar, drawn to /dev/null) and with
 a callback that records every report. Prints each variant's best and median seconds and
 the overhead against the stub.
@@ -81,8 +81,10 @@ def main() -> None:
         "callback": lambda: recorded(calls),
     }
     times: dict[str, list[float]] = {k: [] for k in variants}
-    for _ in range(args.rounds):
-        for name, ctx in variants.items():
+    order = list(variants)
+    for r in range(args.rounds):
+        for name in order[r % 3 :] + order[: r % 3]:  # rotated: no variant always first
+            ctx = variants[name]
             d._built = None
             with ctx():
                 t = time.perf_counter()
