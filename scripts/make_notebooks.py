@@ -6,6 +6,8 @@ gives the same files; tests/test_notebooks.py executes them.
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import nbformat
@@ -287,7 +289,6 @@ the solid's Euler number stays that of the case. Runs in about ten seconds.
     code("""
 from pathlib import Path
 
-import numpy as np
 from IPython.display import Image, display
 
 import tabby_widget as tw
@@ -774,6 +775,9 @@ def main() -> None:
         nbformat.validate(nb)
         nbformat.write(nb, NOTEBOOKS / name)
         print("wrote", (NOTEBOOKS / name).relative_to(NOTEBOOKS.parent))
+    # the code cells in the project's own style (ruff lints and format-checks notebooks too)
+    paths = [str(NOTEBOOKS / name) for name in NOTEBOOK_CELLS]
+    subprocess.run([sys.executable, "-m", "ruff", "format", "--quiet", *paths], check=True)
 
 
 if __name__ == "__main__":
