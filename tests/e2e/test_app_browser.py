@@ -34,10 +34,14 @@ APP_CODE = """import tabby_widget as tw
 
 app = tw.open("cylinder_grip", autosave=False, height=420)
 app"""
-SKETCH_CHECK = """e = app.pad.element
+SKETCH_CHECK = """from shapely import affinity
+e = app.pad.element
 g = e.geometry if e is not None else None
+def off(deg):  # the share of the area that moves when the shape turns by deg about its centre
+    return g.symmetric_difference(affinity.rotate(g, deg, origin=g.centroid)).area / g.area
 print(f"valid={g is not None and g.is_valid and g.area > 0} strokes={len(app.pad.strokes)} "
-      f"symmetry={app.pad.symmetry} palette={'sketch' in app.view.elements and app.view.elements['sketch'] == e}")"""
+      f"symmetry={app.pad.symmetry} star={off(72) < 1e-9 and off(144) < 1e-9 and off(36) > 0.2} "
+      f"palette={'sketch' in app.view.elements and app.view.elements['sketch'] == e}")"""
 TO_CELL = """code = app.to_cell()
 print(f"placements={len(app.design.placements)} sketched={app.design.placements[0].element == app.pad.element}")"""
 SAME_MESH = """import tempfile
@@ -149,7 +153,7 @@ def test_app_workflow(lab: Lab, page: Page, tmp_path: Path) -> None:
     page.mouse.up()
     cell(page, 1).locator(".jp-InputArea-editor").click()
     page.keyboard.insert_text(SKETCH_CHECK)
-    run(page, 1, "valid=True strokes=1 symmetry=5 palette=True")
+    run(page, 1, "valid=True strokes=1 symmetry=5 star=True palette=True")
     pad.screenshot(path=str(tmp_path / "app-pad.png"))
 
     # 3. Drag the sketch from the palette onto the grip's side; paste twice; Tab.
