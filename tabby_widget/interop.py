@@ -36,21 +36,41 @@ _SOLID_COLOR = "#c9b79c"
 _SHADOW_COLOR = "#2b6cb0"
 
 
-def _buffer_mesh(
-    vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, **material: Any
-) -> Any:
+#: Faces meeting at more than this are shaded apart (a box's edges stay sharp).
+CREASE_DEGREES = 30.0
+
+
+def _buffer_mesh(mesh: trimesh.Trimesh, **material: Any) -> Any:
+    """A pythreejs Mesh of ``mesh``, its vertices split at creases for the normals.
+
+    Normals are libigl's per-corner normals (faces meeting at more than
+    :data:`CREASE_DEGREES` are not averaged), and a vertex is shared by the corners that
+    agree on position and normal: a flat face is shaded flat instead of with normals
+    averaged over the faces round a corner. Faces keep their order.
+    """
+    import igl
     import pythreejs as three
 
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    f = np.asarray(mesh.faces, dtype=np.int64)
+    corner_normals = igl.per_corner_normals(v, f, CREASE_DEGREES)
+    corners = np.c_[f.reshape(-1, 1), np.round(corner_normals, 6)]
+    _, first, index = np.unique(corners, axis=0, return_index=True, return_inverse=True)
+    positions = v[f.reshape(-1)[first]]
+    normals = corner_normals[first]
+    faces = index.reshape(-1, 3)
     geometry = three.BufferGeometry(
         attributes={
             "position": three.BufferAttribute(
-                array=np.ascontiguousarray(vertices, dtype=np.float32), normalized=False
+                array=np.ascontiguousarray(positions, dtype=np.float32), normalized=False
             ),
             "normal": three.BufferAttribute(
-                array=np.ascontiguousarray(normals, dtype=np.float32), normalized=False
+                array=np.ascontiguousarray(normals, dtype=np.float32),
+                normalized=False,
             ),
             "index": three.BufferAttribute(
-                array=np.ascontiguousarray(faces, dtype=np.uint32).ravel(), normalized=False
+                array=np.ascontiguousarray(faces, dtype=np.uint32).ravel(),
+                normalized=False,
             ),
         }
     )
@@ -82,20 +102,18 @@ def to_pythreejs(design: Design, what: str = "solid") -> Any:
     """
     if what == "solid":
         solid = design.build()
-        return _buffer_mesh(solid.vertices, solid.faces, solid.vertex_normals, color=_SOLID_COLOR)
+        return _buffer_mesh(solid, color=_SOLID_COLOR)
     if what != "design":
         raise TabbyError(f"what must be 'solid' or 'design', got {what!r}")
     surface = design.surface
-    mesh = _buffer_mesh(
-        surface.vertices, surface.faces, surface.mesh.vertex_normals, color=_SOLID_COLOR
-    )
+    mesh = _buffer_mesh(surface.mesh, color=_SOLID_COLOR)
     parts = [design.shadow(p) for p in design.placements]
     if parts:
         offsets = np.cumsum([0] + [len(v) for v, _ in parts[:-1]])
         v = np.concatenate([v for v, _ in parts])
         f = np.concatenate([f + o for (_, f), o in zip(parts, offsets, strict=True)])
         shadow = trimesh.Trimesh(v, f, process=False)
-        mesh.children = (_buffer_mesh(v, f, shadow.vertex_normals, color=_SHADOW_COLOR),)
+        mesh.children = (_buffer_mesh(shadow, color=_SHADOW_COLOR),)
     return mesh
 
 

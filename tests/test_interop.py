@@ -29,9 +29,12 @@ def test_solid_mesh_is_an_indexed_float32_buffer(design: tw.Design) -> None:
     index, position, normal = attrs["index"].array, attrs["position"].array, attrs["normal"].array
     assert index.dtype == np.uint32 and index.shape == (3 * len(solid.faces),)
     assert position.dtype == np.float32 and normal.dtype == np.float32
-    np.testing.assert_array_equal(position, solid.vertices.astype(np.float32))
-    np.testing.assert_array_equal(index.reshape(-1, 3), solid.faces)
+    corners = position[index.reshape(-1, 3)]  # the solid's triangles, in order
+    np.testing.assert_array_equal(corners, solid.vertices[solid.faces].astype(np.float32))
     np.testing.assert_allclose(np.linalg.norm(normal, axis=1), 1.0, atol=1e-5)
+    # split at creases: no corner's normal is far from its face's (flat faces shade flat)
+    along = np.einsum("fcj,fj->fc", normal[index.reshape(-1, 3)], solid.face_normals)
+    assert np.degrees(np.arccos(np.clip(along, -1, 1))).max() < 45.0
 
 
 def test_design_mesh_has_the_shadows_as_a_child(design: tw.Design) -> None:
@@ -72,7 +75,7 @@ def test_png_of_a_pythreejs_mesh_equals_that_of_its_solid(design: tw.Design) -> 
     b = render_png(trimesh.Trimesh(solid.vertices.astype(np.float32), solid.faces), size=(64, 48))
     assert a == b
     v, f = mesh_arrays(to_pythreejs(design))
-    assert len(f) == len(solid.faces) and len(v) == len(solid.vertices)
+    assert len(f) == len(solid.faces) and len(v) >= len(solid.vertices)  # split at creases
 
 
 def test_view_changes_the_picture(design: tw.Design) -> None:
