@@ -475,6 +475,8 @@ class SketchPad:
         from ipycanvas import Canvas
 
         canvas = Canvas(width=CANVAS_PIXELS, height=CANVAS_PIXELS)
+        # shown at its own size: stretched to the column it took half the app's height
+        canvas.layout.width = canvas.layout.height = f"{CANVAS_PIXELS}px"
         canvas.on_mouse_down(self._on_down)
         canvas.on_mouse_move(self._on_move)
         canvas.on_mouse_up(self._on_up)
