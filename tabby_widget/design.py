@@ -29,7 +29,7 @@ from ._checks import number
 from .build import Texture, build_layers, build_solid
 from .elements import Element
 from .errors import BuildError, ExportError, LogError, PlacementError, TabbyError
-from .geodesic import Patch, map_patch
+from .geodesic import Patch, map_patch, map_patches
 from .io import write_solid
 from .limits import limits
 from .ops import Changes, Faces, Whole
@@ -1118,15 +1118,42 @@ class Design:
         """Placements for a pattern's specs (those that fit); returns them and the next id."""
         out: list[Placement] = []
         pid = first_id
-        for spec in specs:
-            p = self._placement(pid, pattern.element, spec.at, spec.rotation, spec.scale)
-            try:
-                self.patch(p)
-            except TabbyError:  # an element that does not fit there is dropped, not an error
+        cands = [
+            self._placement(first_id + i, pattern.element, spec.at, spec.rotation, spec.scale)
+            for i, spec in enumerate(specs)
+        ]
+        fits = self._map_many(cands)
+        for p, ok in zip(cands, fits, strict=True):
+            if not ok:  # an element that does not fit there is dropped, not an error
                 continue
-            out.append(p)
+            out.append(p if p.id == pid else replace(p, id=pid))
             pid += 1
         return out, pid
+
+    def _map_many(self, placements: list[Placement]) -> list[bool]:
+        """Map the footprints of ``placements`` in one batch into the cache; which fit."""
+        keys = [(p.element, p.at, p.rotation, p.scale) for p in placements]
+        todo: dict[tuple[Any, ...], Placement] = {}
+        for k, p in zip(keys, placements, strict=True):
+            if k not in self._patches and k not in todo:
+                todo[k] = p
+        jobs = []
+        for p in todo.values():
+            x, y, _ = self.surface.tangent_frame(p.at, p.rotation)
+            geom = p.element.geometry
+            if p.scale != 1.0:
+                geom = shapely.affinity.scale(geom, p.scale, p.scale, origin=(0, 0))
+            jobs.append((p.at, x, y, geom))
+        failed: set[tuple[Any, ...]] = set()
+        if len(self._patches) + len(todo) > _PATCH_CACHE:  # suggestions come and go
+            keep = {(p.element, p.at, p.rotation, p.scale) for p in self._state.placements}
+            self._patches = {k: v for k, v in self._patches.items() if k in keep}
+        for k, res in zip(todo, map_patches(self.surface, jobs), strict=True):
+            if isinstance(res, Patch):
+                self._patches[k] = res
+            else:
+                failed.add(k)
+        return [k not in failed for k in keys]
 
     def accept(self, index: int = 0) -> list[Placement]:
         """Accept suggestion ``index`` (the best by default).

@@ -10,6 +10,7 @@ exact on developable surfaces (plates, cylinders, cones) and curvature-limited e
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -163,23 +164,88 @@ def map_patch(
     return patch
 
 
+def map_patches(
+    surface: Surface,
+    jobs: Sequence[tuple[SurfacePoint, np.ndarray, np.ndarray, shapely.Geometry]],
+    max_edge: float | None = None,
+) -> list[Patch | PlacementError]:
+    """:func:`map_patch` of many elements at once (a pattern), with the same patches.
+
+    Parameters
+    ----------
+    jobs : sequence of ``(origin, x_axis (3,), y_axis (3,), geom)``
+
+    Returns
+    -------
+    list of Patch or PlacementError
+      One per job, in order: the patch, or the error :func:`map_patch` would raise.
+    """
+    if not jobs:
+        return []
+    meshes = [plane_mesh(geom, max_edge) for _, _, _, geom in jobs]
+    points, faces, bary = surface.exp_map_many(
+        [j[0] for j in jobs],
+        np.array([j[1] for j in jobs], dtype=np.float64),
+        np.array([j[2] for j in jobs], dtype=np.float64),
+        [m[0] for m in meshes],
+    )
+    normals = surface.normals(faces, bary)
+    sizes = np.array([len(m[0]) for m in meshes])
+    cut = np.cumsum(sizes)[:-1]
+    # the fold/stretch test of _check_patch, on every triangle of the batch at once
+    ntri = np.array([len(m[1]) for m in meshes])
+    first = np.r_[0, np.cumsum(ntri)[:-1]]
+    tris = np.concatenate([m[1] for m in meshes]) + np.repeat(np.r_[0, cut], ntri)[:, None]
+    t = points[tris]
+    tri_n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    n_mid = normals[tris].sum(axis=1)
+    flipped = np.add.reduceat(((tri_n * n_mid).sum(axis=1) <= 0.0).astype(np.float64), first)
+    areas = 0.5 * np.add.reduceat(np.sqrt((tri_n * tri_n).sum(axis=1)), first)
+    across = float(np.sort(surface.extent)[-1])
+    out: list[Patch | PlacementError] = []
+    for i, ((_, _, _, geom), (uv, tri, boundary, cap), p, n, f) in enumerate(
+        zip(
+            jobs,
+            meshes,
+            np.split(points, cut),
+            np.split(normals, cut),
+            np.split(faces, cut),
+            strict=True,
+        )
+    ):
+        patch = Patch(uv, tri, p, n, f, boundary, cap)
+        problem = _fold_problem(geom, flipped[i] / ntri[i], areas[i], patch.plane_area, across)
+        out.append(patch if problem is None else PlacementError(problem))
+    return out
+
+
 def _check_patch(surface: Surface, patch: Patch, geom: shapely.Geometry) -> None:
     """Refuse patches that wrap over the surface or fold (the element is too big there)."""
-    x0, y0, x1, y1 = geom.bounds
-    size = max(x1 - x0, y1 - y0)
     t = patch.points[patch.triangles]
     tri_n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
     n_mid = patch.normals[patch.triangles].sum(axis=1)
     flipped = (tri_n * n_mid).sum(axis=1) <= 0.0
     area = 0.5 * float(np.sqrt((tri_n * tri_n).sum(axis=1)).sum())
-    ratio = area / max(patch.plane_area, 1e-300)
     across = float(np.sort(surface.extent)[-1])
-    if flipped.mean() > 0.02 or not 0.6 < ratio < 1.6 or size > across:
-        raise PlacementError(
+    problem = _fold_problem(geom, float(flipped.mean()), area, patch.plane_area, across)
+    if problem is not None:
+        raise PlacementError(problem)
+
+
+def _fold_problem(
+    geom: shapely.Geometry, flipped: float, area: float, plane_area: float, across: float
+) -> str | None:
+    """Why a bent patch is refused (``flipped`` share of triangles, areas in mm²), or None."""
+    x0, y0, x1, y1 = geom.bounds
+    size = max(x1 - x0, y1 - y0)
+    ratio = area / max(plane_area, 1e-300)
+    if flipped > 0.02 or not 0.6 < ratio < 1.6 or size > across:
+        return (
             f"the element ({size:.3g} mm across) does not fit on the surface here: bent onto "
             f"it, it would fold or wrap over itself (the part is {across:.3g} mm across at "
             f"most). Use a smaller element or scale."
         )
+    return None
 
 
 def log_coords(

@@ -11,6 +11,7 @@ already closed volumes, so everything downstream can rely on that.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -403,6 +404,122 @@ class Surface:
         ends = np.array([trace(origin.face, bary0, v, big)[-1] if v.any() else start for v in vec])
         points, faces, bary = self.closest(ends)
         return points, faces, bary
+
+    def exp_map_many(
+        self,
+        origins: Sequence[SurfacePoint],
+        x_axes: np.ndarray,
+        y_axes: np.ndarray,
+        uvs: Sequence[np.ndarray],
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`exp_map` of many charts at once, with the same result point for point.
+
+        One closest-point query for every flat-patch test, one for every traced end, and
+        one loop over the traces: a pattern of a thousand elements pays the per-call
+        overhead of those queries once instead of a thousand times.
+
+        Parameters
+        ----------
+        origins : sequence of SurfacePoint, length e
+        x_axes, y_axes : (e, 3) float
+        uvs : sequence of (n_i, 2) float
+
+        Returns
+        -------
+        points : (sum n_i, 3) float
+        faces : (sum n_i,) int
+        bary : (sum n_i, 3) float
+          Chart after chart, in the order given.
+        """
+        e = len(origins)
+        if e == 0:
+            return np.zeros((0, 3)), np.zeros(0, dtype=np.int64), np.zeros((0, 3))
+        vecs = [
+            np.asarray(uv, dtype=np.float64).reshape(-1, 2)[:, :1] * x_axes[i]
+            + np.asarray(uv, dtype=np.float64).reshape(-1, 2)[:, 1:] * y_axes[i]
+            for i, uv in enumerate(uvs)
+        ]
+        starts = [self.point(o) for o in origins]
+        flat = self._flat_many(origins, starts, vecs)
+        out_p: list[np.ndarray | None] = [None] * e
+        out_f: list[np.ndarray | None] = [None] * e
+        out_b: list[np.ndarray | None] = [None] * e
+        for i, hit in flat.items():
+            out_p[i], out_f[i], out_b[i] = hit
+        curved = [i for i in range(e) if i not in flat]
+        if curved:
+            trace = self.tracer.bound_tracer.trace_geodesic_from_face
+            big = 2**62
+            ends: list[np.ndarray] = []
+            for i in curved:
+                face, bary0, start = origins[i].face, np.asarray(origins[i].bary), starts[i]
+                nonzero = vecs[i].any(axis=1)
+                ends.extend(
+                    trace(face, bary0, v, big)[-1] if nz else start
+                    for v, nz in zip(vecs[i], nonzero, strict=True)
+                )
+            points, faces, bary = self.closest(np.array(ends))
+            cut = np.cumsum([len(vecs[i]) for i in curved])[:-1]
+            for i, p, f, b in zip(
+                curved,
+                np.split(points, cut),
+                np.split(faces, cut),
+                np.split(bary, cut),
+                strict=True,
+            ):
+                out_p[i], out_f[i], out_b[i] = p, f, b
+        return (
+            np.concatenate(out_p),  # type: ignore[arg-type]
+            np.concatenate(out_f),  # type: ignore[arg-type]
+            np.concatenate(out_b),  # type: ignore[arg-type]
+        )
+
+    def _flat_many(
+        self,
+        origins: Sequence[SurfacePoint],
+        starts: list[np.ndarray],
+        vecs: list[np.ndarray],
+    ) -> dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """:meth:`_flat_map` of many charts: chart index -> its exact flat map, if flat."""
+        normals = [self.face_normals[o.face] for o in origins]
+        norms = [np.sqrt((v * v).sum(axis=1)) for v in vecs]
+        todo = [i for i in range(len(vecs)) if norms[i].max(initial=0.0) != 0.0]
+        # cheap rejection first: the farthest few targets must lie on the origin's plane
+        probes = [starts[i] + vecs[i][np.argsort(norms[i])[-8:]] for i in todo]
+        todo = [
+            i
+            for i, ok in zip(todo, self._on_planes(probes, [normals[i] for i in todo]), strict=True)
+            if ok
+        ]
+        fractions = (0.25, 0.5, 0.75, 1.0)
+        probes = [np.concatenate([starts[i] + f * vecs[i] for f in fractions]) for i in todo]
+        hits = self._on_planes(probes, [normals[i] for i in todo], keep=True)
+        out: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        for i, hit in zip(todo, hits, strict=True):
+            if hit:
+                k = len(vecs[i])
+                out[i] = (hit[0][-k:], hit[1][-k:], hit[2][-k:])
+        return out
+
+    def _on_planes(
+        self, probes: list[np.ndarray], normals: list[np.ndarray], keep: bool = False
+    ) -> list[Any]:
+        """:meth:`_on_plane` of many probe sets in one query: a hit (or True) or None each."""
+        if not probes:
+            return []
+        sizes = np.array([len(p) for p in probes])
+        flat = np.concatenate(probes)
+        points, faces, bary = self.closest(flat)
+        off = np.linalg.norm(points - flat, axis=1) > 1e-7 * self.scale
+        align = (self.face_normals[faces] * np.repeat(np.array(normals), sizes, axis=0)).sum(
+            axis=1
+        ) < 1.0 - 1e-9
+        bad = np.logical_or.reduceat(off | align, np.r_[0, np.cumsum(sizes)[:-1]])
+        cut = np.cumsum(sizes)[:-1]
+        if not keep:
+            return [None if b else True for b in bad]
+        parts = zip(np.split(points, cut), np.split(faces, cut), np.split(bary, cut), strict=True)
+        return [None if b else hit for b, hit in zip(bad, parts, strict=True)]
 
     def _flat_map(
         self, origin: SurfacePoint, start: np.ndarray, vec: np.ndarray
