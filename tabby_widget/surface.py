@@ -29,6 +29,10 @@ from .errors import MeshError, PlacementError
 FEATURE_ANGLE = 40.0
 
 
+#: Faces a batched geodesic walk crosses before it hands its unfinished rays to potpourri3d.
+_MAX_CROSSINGS = 5_000
+
+
 @dataclass(frozen=True)
 class SurfacePoint:
     """A point on a surface given intrinsically: a face and barycentric coordinates.
@@ -220,6 +224,123 @@ class Surface:
         """potpourri3d geodesic tracer over this mesh (built on first use)."""
         return pp3d.GeodesicTracer(self.vertices, self.faces)
 
+    @cached_property
+    def _across(self) -> np.ndarray:
+        """(m, 3) int: the face across the edge opposite each corner (-1: open or shared)."""
+        f = self.faces
+        edges = np.stack([f[:, [1, 2]], f[:, [2, 0]], f[:, [0, 1]]], axis=1).reshape(-1, 2)
+        _, inv, counts = np.unique(
+            np.sort(edges, axis=1), axis=0, return_inverse=True, return_counts=True
+        )
+        inv = inv.ravel()
+        order = np.argsort(inv, kind="stable")
+        out = np.full(len(edges), -1, dtype=np.int64)
+        pair = counts[inv[order]] == 2
+        first = order[pair][0::2]
+        second = order[pair][1::2]
+        out[first] = second // 3
+        out[second] = first // 3
+        return out.reshape(-1, 3)
+
+    @cached_property
+    def _walk(self) -> tuple[np.ndarray, ...]:
+        """Per-face data for :meth:`_trace_many`, computed once.
+
+        ``corner (m, 3)``, ``to_bary (m, 2, 3)`` (3D offset -> barycentric v, w), and per
+        corner edge ``axis, out_f, out_g (m, 3, 3)``: the edge direction and the in-plane
+        perpendicular to it in this face and in the face across.
+        """
+        tri = self.vertices[self.faces]
+        a, e0, e1 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+        d00 = (e0 * e0).sum(axis=1)
+        d01 = (e0 * e1).sum(axis=1)
+        d11 = (e1 * e1).sum(axis=1)
+        den = (d00 * d11 - d01 * d01)[:, None]
+        to_bary = np.stack(
+            [
+                (d11[:, None] * e0 - d01[:, None] * e1) / den,
+                (d00[:, None] * e1 - d01[:, None] * e0) / den,
+            ],
+            axis=1,
+        )
+        axis = np.stack([tri[:, 2] - tri[:, 1], tri[:, 0] - tri[:, 2], tri[:, 1] - tri[:, 0]], 1)
+        axis /= np.linalg.norm(axis, axis=2, keepdims=True)
+        n_f = np.broadcast_to(self.face_normals[:, None, :], axis.shape)
+        g = self._across
+        n_g = self.face_normals[np.where(g < 0, np.arange(len(g))[:, None], g)]
+        return a, to_bary, axis, np.cross(axis, n_f), np.cross(axis, n_g)
+
+    def _trace_many(
+        self, faces: np.ndarray, starts: np.ndarray, vecs: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Geodesic ends of many rays at once, walked face to face and unfolded at edges.
+
+        The same straightest geodesics potpourri3d traces (straight within a face, turned
+        about each crossed edge onto the next face), for all rays in one numpy loop. A ray
+        that meets a vertex or an open edge is left to potpourri3d.
+
+        Parameters
+        ----------
+        faces : (n,) int
+          Start faces.
+        starts : (n, 3) float
+          Start points on them.
+        vecs : (n, 3) float
+          Directions in the start faces' planes, as long as the geodesics.
+
+        Returns
+        -------
+        ends : (n, 3) float
+        ok : (n,) bool
+          False where the ray was not walked (its ``ends`` row is meaningless).
+        """
+        n = len(faces)
+        ends = np.array(starts, dtype=np.float64, copy=True)
+        ok = np.ones(n, dtype=bool)
+        length = np.sqrt((vecs * vecs).sum(axis=1))
+        live = np.flatnonzero(length > 0.0)
+        f = np.asarray(faces, dtype=np.int64)[live]
+        p = ends[live]
+        d = vecs[live] / length[live, None]
+        left = length[live]
+        corner, to_bary, axes, out_f, out_g = self._walk
+        across = self._across
+        eps = 1e-9
+        for _ in range(_MAX_CROSSINGS):
+            if len(live) == 0:
+                break
+            m = to_bary[f]
+            vw = np.einsum("nij,nj->ni", m, p - corner[f])
+            b = np.clip(np.stack([1.0 - vw[:, 0] - vw[:, 1], vw[:, 0], vw[:, 1]], 1), 0.0, None)
+            dvw = np.einsum("nij,nj->ni", m, d)
+            db = np.stack([-dvw[:, 0] - dvw[:, 1], dvw[:, 0], dvw[:, 1]], 1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = np.where(db < 0.0, b / -db, np.inf)
+            k = np.argmin(t, axis=1)  # the edge the ray leaves by
+            first_two = np.partition(t, 1, axis=1)
+            tk, t2 = first_two[:, 0], first_two[:, 1]
+            degenerate = ~np.isfinite(m[:, :, 0]).all(axis=1) | ~np.isfinite(vw).all(axis=1)
+            done = (tk >= left) & ~degenerate
+            ends[live[done]] = p[done] + left[done, None] * d[done]
+            g = across[f, k]
+            # a crossing that is also (nearly) at a second edge passes through a vertex
+            bad = ~done & ((t2 - tk <= eps * np.maximum(left, 1.0)) | (g < 0) | degenerate)
+            ok[live[bad]] = False
+            go = np.flatnonzero(~done & ~bad)
+            if len(go) == 0:
+                break
+            f0, k, g, dg = f[go], k[go], g[go], d[go]
+            q = p[go] + tk[go, None] * dg
+            axis = axes[f0, k]
+            along = (dg * axis).sum(axis=1)
+            out = (dg * out_f[f0, k]).sum(axis=1)
+            dn = along[:, None] * axis + out[:, None] * out_g[f0, k]
+            dn /= np.sqrt((dn * dn).sum(axis=1))[:, None]
+            live, f, p, d, left = live[go], g, q, dn, left[go] - tk[go]
+        else:  # rays still walking after so many faces (or circling an edge): potpourri3d
+            ok[live] = False
+        return ends, ok
+
     def closest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Closest surface points.
 
@@ -398,12 +519,36 @@ class Surface:
         flat = self._flat_map(origin, start, vec)
         if flat is not None:
             return flat
-        bary0 = np.asarray(origin.bary)
-        trace = self.tracer.bound_tracer.trace_geodesic_from_face
-        big = 2**62
-        ends = np.array([trace(origin.face, bary0, v, big)[-1] if v.any() else start for v in vec])
+        ends = self._geodesic_ends([origin], [start], [vec])
         points, faces, bary = self.closest(ends)
         return points, faces, bary
+
+    def _geodesic_ends(
+        self, origins: Sequence[SurfacePoint], starts: list[np.ndarray], vecs: list[np.ndarray]
+    ) -> np.ndarray:
+        """``(sum n_i, 3)`` ends of the geodesics ``vecs[i] (n_i, 3)`` from ``origins[i]``.
+
+        Walked by :meth:`_trace_many` in one batch; potpourri3d traces the rays it leaves.
+        """
+        sizes = [len(v) for v in vecs]
+        faces = np.repeat(np.array([o.face for o in origins], dtype=np.int64), sizes)
+        start = np.repeat(np.array(starts, dtype=np.float64).reshape(-1, 3), sizes, axis=0)
+        vec = np.concatenate(vecs).reshape(-1, 3)
+        ends, ok = self._trace_many(faces, start, vec)
+        missed = np.flatnonzero(~ok)
+        if len(missed):
+            owner = np.repeat(np.arange(len(origins)), sizes)
+            for i in missed:
+                o = origins[owner[i]]
+                ends[i] = self._trace_one(o, vec[i])
+        return ends
+
+    def _trace_one(self, origin: SurfacePoint, vec: np.ndarray) -> np.ndarray:
+        """(3,) end of one geodesic from ``origin`` along ``vec (3,)``, by potpourri3d."""
+        if not vec.any():
+            return self.point(origin)
+        trace = self.tracer.bound_tracer.trace_geodesic_from_face
+        return np.asarray(trace(origin.face, np.asarray(origin.bary), vec, 2**62)[-1])
 
     def exp_map_many(
         self,
@@ -448,17 +593,10 @@ class Surface:
             out_p[i], out_f[i], out_b[i] = hit
         curved = [i for i in range(e) if i not in flat]
         if curved:
-            trace = self.tracer.bound_tracer.trace_geodesic_from_face
-            big = 2**62
-            ends: list[np.ndarray] = []
-            for i in curved:
-                face, bary0, start = origins[i].face, np.asarray(origins[i].bary), starts[i]
-                nonzero = vecs[i].any(axis=1)
-                ends.extend(
-                    trace(face, bary0, v, big)[-1] if nz else start
-                    for v, nz in zip(vecs[i], nonzero, strict=True)
-                )
-            points, faces, bary = self.closest(np.array(ends))
+            ends = self._geodesic_ends(
+                [origins[i] for i in curved], [starts[i] for i in curved], [vecs[i] for i in curved]
+            )
+            points, faces, bary = self.closest(ends)
             cut = np.cumsum([len(vecs[i]) for i in curved])[:-1]
             for i, p, f, b in zip(
                 curved,

@@ -8,7 +8,7 @@ from shapely import affinity
 
 import tabby_widget as tw
 from tabby_widget.errors import PlacementError
-from tabby_widget.geodesic import Patch, map_patch, map_patches
+from tabby_widget.geodesic import Patch, map_patch, map_patches, plane_mesh
 
 ELEMENTS = [
     tw.Element.circle(radius=1.5),
@@ -82,3 +82,18 @@ def test_accepted_pattern_equals_one_by_one_mapping(grip: tw.Surface) -> None:
         want = fresh.patch(p)
         got = d.patch(p)
         assert np.abs(got.points - want.points).max() <= 1e-6 * p.element.size * p.scale
+
+
+@pytest.mark.parametrize("name", ["grip", "cone", "sphere"])
+def test_walked_geodesics_equal_potpourri3d_traces(
+    name: str, request: pytest.FixtureRequest
+) -> None:
+    """The batched face walk ends where potpourri3d's tracer ends, vertex by vertex."""
+    surface: tw.Surface = request.getfixturevalue(name)
+    for at, x, y, geom in _jobs(surface, 12, seed=3):
+        uv, *_ = plane_mesh(geom)
+        got = surface.exp_map(at, x, y, uv)[0]
+        vec = uv[:, :1] * x + uv[:, 1:] * y
+        want = surface.closest(np.array([surface._trace_one(at, v) for v in vec]))[0]
+        size = float(np.ptp(uv, axis=0).max())
+        assert np.abs(got - want).max() <= 1e-6 * size
