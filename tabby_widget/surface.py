@@ -272,7 +272,7 @@ class Surface:
 
     def _trace_many(
         self, faces: np.ndarray, starts: np.ndarray, vecs: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Geodesic ends of many rays at once, walked face to face and unfolded at edges.
 
         The same straightest geodesics potpourri3d traces (straight within a face, turned
@@ -291,14 +291,22 @@ class Surface:
         Returns
         -------
         ends : (n, 3) float
+        end_faces : (n,) int
+        end_bary : (n, 3) float
+          Where each walk ended (clamped barycentrics, as :meth:`barycentric`).
         ok : (n,) bool
-          False where the ray was not walked (its ``ends`` row is meaningless).
+          False where the ray was not walked (its rows are meaningless).
         """
         n = len(faces)
         ends = np.array(starts, dtype=np.float64, copy=True)
+        end_faces = np.array(faces, dtype=np.int64, copy=True)
+        end_bary = np.zeros((n, 3))
         ok = np.ones(n, dtype=bool)
         length = np.sqrt((vecs * vecs).sum(axis=1))
         live = np.flatnonzero(length > 0.0)
+        still = np.flatnonzero(length == 0.0)
+        if len(still):
+            end_bary[still] = self.barycentric(ends[still], end_faces[still])
         f = np.asarray(faces, dtype=np.int64)[live]
         p = ends[live]
         d = vecs[live] / length[live, None]
@@ -321,7 +329,15 @@ class Surface:
             tk, t2 = first_two[:, 0], first_two[:, 1]
             degenerate = ~np.isfinite(m[:, :, 0]).all(axis=1) | ~np.isfinite(vw).all(axis=1)
             done = (tk >= left) & ~degenerate
-            ends[live[done]] = p[done] + left[done, None] * d[done]
+            if done.any():
+                q = p[done] + left[done, None] * d[done]
+                qvw = np.einsum("nij,nj->ni", m[done], q - corner[f[done]])
+                qb = np.clip(
+                    np.stack([1.0 - qvw[:, 0] - qvw[:, 1], qvw[:, 0], qvw[:, 1]], 1), 0, None
+                )
+                ends[live[done]] = q
+                end_faces[live[done]] = f[done]
+                end_bary[live[done]] = qb / qb.sum(axis=1, keepdims=True)
             g = across[f, k]
             # a crossing that is also (nearly) at a second edge passes through a vertex
             bad = ~done & ((t2 - tk <= eps * np.maximum(left, 1.0)) | (g < 0) | degenerate)
@@ -339,7 +355,7 @@ class Surface:
             live, f, p, d, left = live[go], g, q, dn, left[go] - tk[go]
         else:  # rays still walking after so many faces (or circling an edge): potpourri3d
             ok[live] = False
-        return ends, ok
+        return ends, end_faces, end_bary, ok
 
     def closest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Closest surface points.
@@ -519,29 +535,28 @@ class Surface:
         flat = self._flat_map(origin, start, vec)
         if flat is not None:
             return flat
-        ends = self._geodesic_ends([origin], [start], [vec])
-        points, faces, bary = self.closest(ends)
-        return points, faces, bary
+        return self._geodesic_ends([origin], [start], [vec])
 
     def _geodesic_ends(
         self, origins: Sequence[SurfacePoint], starts: list[np.ndarray], vecs: list[np.ndarray]
-    ) -> np.ndarray:
-        """``(sum n_i, 3)`` ends of the geodesics ``vecs[i] (n_i, 3)`` from ``origins[i]``.
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Ends of the geodesics ``vecs[i] (n_i, 3)`` from ``origins[i]``: points, faces, bary.
 
-        Walked by :meth:`_trace_many` in one batch; potpourri3d traces the rays it leaves.
+        Walked by :meth:`_trace_many` in one batch; potpourri3d traces the rays it leaves
+        (their ends found on the surface by :meth:`closest`). Shapes ``(sum n_i, 3)``,
+        ``(sum n_i,)``, ``(sum n_i, 3)``.
         """
         sizes = [len(v) for v in vecs]
         faces = np.repeat(np.array([o.face for o in origins], dtype=np.int64), sizes)
         start = np.repeat(np.array(starts, dtype=np.float64).reshape(-1, 3), sizes, axis=0)
         vec = np.concatenate(vecs).reshape(-1, 3)
-        ends, ok = self._trace_many(faces, start, vec)
+        ends, end_faces, end_bary, ok = self._trace_many(faces, start, vec)
         missed = np.flatnonzero(~ok)
         if len(missed):
             owner = np.repeat(np.arange(len(origins)), sizes)
-            for i in missed:
-                o = origins[owner[i]]
-                ends[i] = self._trace_one(o, vec[i])
-        return ends
+            traced = np.array([self._trace_one(origins[owner[i]], vec[i]) for i in missed])
+            ends[missed], end_faces[missed], end_bary[missed] = self.closest(traced)
+        return ends, end_faces, end_bary
 
     def _trace_one(self, origin: SurfacePoint, vec: np.ndarray) -> np.ndarray:
         """(3,) end of one geodesic from ``origin`` along ``vec (3,)``, by potpourri3d."""
@@ -596,7 +611,7 @@ class Surface:
             ends = self._geodesic_ends(
                 [origins[i] for i in curved], [starts[i] for i in curved], [vecs[i] for i in curved]
             )
-            points, faces, bary = self.closest(ends)
+            points, faces, bary = ends
             cut = np.cumsum([len(vecs[i]) for i in curved])[:-1]
             for i, p, f, b in zip(
                 curved,

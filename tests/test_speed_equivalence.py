@@ -92,7 +92,9 @@ def test_walked_geodesics_equal_potpourri3d_traces(
     surface: tw.Surface = request.getfixturevalue(name)
     for at, x, y, geom in _jobs(surface, 12, seed=3):
         uv, *_ = plane_mesh(geom)
-        got = surface.exp_map(at, x, y, uv)[0]
+        got, faces, bary = surface.exp_map(at, x, y, uv)
+        # the face and barycentrics the walk ends in name the very point it returns
+        assert np.abs(surface.points(faces, bary) - got).max() <= 1e-9 * surface.scale
         vec = uv[:, :1] * x + uv[:, 1:] * y
         want = surface.closest(np.array([surface._trace_one(at, v) for v in vec]))[0]
         size = float(np.ptp(uv, axis=0).max())
