@@ -226,21 +226,18 @@ class Surface:
 
     @cached_property
     def _across(self) -> np.ndarray:
-        """(m, 3) int: the face across the edge opposite each corner (-1: open or shared)."""
-        f = self.faces
-        edges = np.stack([f[:, [1, 2]], f[:, [2, 0]], f[:, [0, 1]]], axis=1).reshape(-1, 2)
-        _, inv, counts = np.unique(
-            np.sort(edges, axis=1), axis=0, return_inverse=True, return_counts=True
-        )
-        inv = inv.ravel()
-        order = np.argsort(inv, kind="stable")
-        out = np.full(len(edges), -1, dtype=np.int64)
-        pair = counts[inv[order]] == 2
-        first = order[pair][0::2]
-        second = order[pair][1::2]
-        out[first] = second // 3
-        out[second] = first // 3
-        return out.reshape(-1, 3)
+        """(m, 3) int: the face across the edge opposite each corner (-1: open edge).
+
+        From trimesh's face adjacency (cached, and shared with the region code).
+        """
+        pairs = self.face_adjacency
+        edges = np.asarray(self.mesh.face_adjacency_edges, dtype=np.int64)
+        out = np.full((len(self.faces), 3), -1, dtype=np.int64)
+        for side in (0, 1):
+            f = self.faces[pairs[:, side]]
+            corner = np.argmax((f != edges[:, :1]) & (f != edges[:, 1:]), axis=1)
+            out[pairs[:, side], corner] = pairs[:, 1 - side]
+        return out
 
     @cached_property
     def _walk(self) -> tuple[np.ndarray, ...]:
