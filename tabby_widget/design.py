@@ -1138,11 +1138,18 @@ class Design:
             if k not in self._patches and k not in todo:
                 todo[k] = p
         jobs = []
-        for p in todo.values():
-            x, y, _ = self.surface.tangent_frame(p.at, p.rotation)
-            geom = p.element.geometry
-            if p.scale != 1.0:
-                geom = shapely.affinity.scale(geom, p.scale, p.scale, origin=(0, 0))
+        xs, ys, _ = self.surface.tangent_frames(
+            np.array([p.at.face for p in todo.values()], dtype=np.int64),
+            np.array([p.rotation for p in todo.values()], dtype=np.float64),
+        )
+        scaled: dict[tuple[Element, float], shapely.Geometry] = {}
+        for p, x, y in zip(todo.values(), xs, ys, strict=True):
+            geom = scaled.get((p.element, p.scale))
+            if geom is None:
+                geom = p.element.geometry
+                if p.scale != 1.0:
+                    geom = shapely.affinity.scale(geom, p.scale, p.scale, origin=(0, 0))
+                scaled[(p.element, p.scale)] = geom
             jobs.append((p.at, x, y, geom))
         failed: set[tuple[Any, ...]] = set()
         if len(self._patches) + len(todo) > _PATCH_CACHE:  # suggestions come and go

@@ -505,6 +505,38 @@ class Surface:
             x, y = c * x + s * y, -s * x + c * y
         return x, y, n
 
+    def tangent_frames(
+        self, faces: np.ndarray, rotations: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`tangent_frame` of many elements at once.
+
+        Parameters
+        ----------
+        faces : (e,) int
+          The faces the elements stand on.
+        rotations : (e,) float
+          Degrees, as in :meth:`tangent_frame`.
+
+        Returns
+        -------
+        x, y, n : (e, 3) float
+        """
+        n = self.face_normals[np.asarray(faces, dtype=np.int64)]
+        ref = np.where(
+            (np.abs(n[:, 2]) > 0.99)[:, None], np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
+        )
+        y = ref - (ref * n).sum(axis=1, keepdims=True) * n
+        y /= np.sqrt((y * y).sum(axis=1, keepdims=True))
+        x = np.cross(y, n)
+        r = np.radians(np.asarray(rotations, dtype=np.float64))[:, None]
+        turned = r[:, 0] != 0.0
+        c, s = np.cos(r), np.sin(r)
+        x, y = (
+            np.where(turned[:, None], c * x + s * y, x),
+            np.where(turned[:, None], -s * x + c * y, y),
+        )
+        return x, y, n
+
     def exp_map(
         self, origin: SurfacePoint, x_axis: np.ndarray, y_axis: np.ndarray, uv: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

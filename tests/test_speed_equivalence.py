@@ -99,3 +99,13 @@ def test_walked_geodesics_equal_potpourri3d_traces(
         want = surface.closest(np.array([surface._trace_one(at, v) for v in vec]))[0]
         size = float(np.ptp(uv, axis=0).max())
         assert np.abs(got - want).max() <= 1e-6 * size
+
+
+def test_tangent_frames_equal_one_by_one(sphere: tw.Surface, plate: tw.Surface) -> None:
+    for surface in (sphere, plate):
+        faces = np.arange(0, len(surface.faces), 37)
+        rotations = np.where(faces % 2 == 0, 0.0, faces * 1.7)
+        xs, ys, ns = surface.tangent_frames(faces, rotations)
+        for f, r, x, y, n in zip(faces, rotations, xs, ys, ns, strict=True):
+            want = surface.tangent_frame(tw.SurfacePoint(int(f), (1 / 3, 1 / 3, 1 / 3)), r)
+            assert np.abs(np.stack([x, y, n]) - np.stack(want)).max() <= 1e-12
