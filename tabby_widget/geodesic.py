@@ -182,7 +182,16 @@ def map_patches(
     """
     if not jobs:
         return []
-    meshes = [plane_mesh(geom, max_edge) for _, _, _, geom in jobs]
+    # a pattern repeats a few footprints: look each one up (and measure it) once
+    by_geom: dict[int, tuple[PlaneMesh, float]] = {}
+    for _, _, _, geom in jobs:
+        if id(geom) not in by_geom:
+            mesh = plane_mesh(geom, max_edge)
+            t = mesh[0][mesh[1]]
+            a, b = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
+            by_geom[id(geom)] = mesh, float(0.5 * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum())
+    meshes = [by_geom[id(geom)][0] for _, _, _, geom in jobs]
+    plane_areas = [by_geom[id(geom)][1] for _, _, _, geom in jobs]
     points, faces, bary = surface.exp_map_many(
         [j[0] for j in jobs],
         np.array([j[1] for j in jobs], dtype=np.float64),
@@ -214,7 +223,7 @@ def map_patches(
         )
     ):
         patch = Patch(uv, tri, p, n, f, boundary, cap)
-        problem = _fold_problem(geom, flipped[i] / ntri[i], areas[i], patch.plane_area, across)
+        problem = _fold_problem(geom, flipped[i] / ntri[i], areas[i], plane_areas[i], across)
         out.append(patch if problem is None else PlacementError(problem))
     return out
 
