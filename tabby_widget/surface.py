@@ -11,6 +11,7 @@ already closed volumes, so everything downstream can rely on that.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -26,6 +27,10 @@ from .errors import MeshError, PlacementError
 #: Faces whose normals differ by more than this many degrees meet at a sharp edge; normals
 #: are not averaged across it.
 FEATURE_ANGLE = 40.0
+
+
+#: Faces a batched geodesic walk crosses before it hands its unfinished rays to potpourri3d.
+_MAX_CROSSINGS = 5_000
 
 
 @dataclass(frozen=True)
@@ -219,6 +224,136 @@ class Surface:
         """potpourri3d geodesic tracer over this mesh (built on first use)."""
         return pp3d.GeodesicTracer(self.vertices, self.faces)
 
+    @cached_property
+    def _across(self) -> np.ndarray:
+        """(m, 3) int: the face across the edge opposite each corner (-1: open edge).
+
+        From trimesh's face adjacency (cached, and shared with the region code).
+        """
+        pairs = self.face_adjacency
+        edges = np.asarray(self.mesh.face_adjacency_edges, dtype=np.int64)
+        out = np.full((len(self.faces), 3), -1, dtype=np.int64)
+        for side in (0, 1):
+            f = self.faces[pairs[:, side]]
+            corner = np.argmax((f != edges[:, :1]) & (f != edges[:, 1:]), axis=1)
+            out[pairs[:, side], corner] = pairs[:, 1 - side]
+        return out
+
+    @cached_property
+    def _walk(self) -> tuple[np.ndarray, ...]:
+        """Per-face data for :meth:`_trace_many`, computed once.
+
+        ``corner (m, 3)``, ``to_bary (m, 2, 3)`` (3D offset -> barycentric v, w), and per
+        corner edge ``axis, out_f, out_g (m, 3, 3)``: the edge direction and the in-plane
+        perpendicular to it in this face and in the face across.
+        """
+        tri = self.vertices[self.faces]
+        a, e0, e1 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+        d00 = (e0 * e0).sum(axis=1)
+        d01 = (e0 * e1).sum(axis=1)
+        d11 = (e1 * e1).sum(axis=1)
+        den = (d00 * d11 - d01 * d01)[:, None]
+        to_bary = np.stack(
+            [
+                (d11[:, None] * e0 - d01[:, None] * e1) / den,
+                (d00[:, None] * e1 - d01[:, None] * e0) / den,
+            ],
+            axis=1,
+        )
+        axis = np.stack([tri[:, 2] - tri[:, 1], tri[:, 0] - tri[:, 2], tri[:, 1] - tri[:, 0]], 1)
+        axis /= np.linalg.norm(axis, axis=2, keepdims=True)
+        n_f = np.broadcast_to(self.face_normals[:, None, :], axis.shape)
+        g = self._across
+        n_g = self.face_normals[np.where(g < 0, np.arange(len(g))[:, None], g)]
+        return a, to_bary, axis, np.cross(axis, n_f), np.cross(axis, n_g)
+
+    def _trace_many(
+        self, faces: np.ndarray, starts: np.ndarray, vecs: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Geodesic ends of many rays at once, walked face to face and unfolded at edges.
+
+        The same straightest geodesics potpourri3d traces (straight within a face, turned
+        about each crossed edge onto the next face), for all rays in one numpy loop. A ray
+        that meets a vertex or an open edge is left to potpourri3d.
+
+        Parameters
+        ----------
+        faces : (n,) int
+          Start faces.
+        starts : (n, 3) float
+          Start points on them.
+        vecs : (n, 3) float
+          Directions in the start faces' planes, as long as the geodesics.
+
+        Returns
+        -------
+        ends : (n, 3) float
+        end_faces : (n,) int
+        end_bary : (n, 3) float
+          Where each walk ended (clamped barycentrics, as :meth:`barycentric`).
+        ok : (n,) bool
+          False where the ray was not walked (its rows are meaningless).
+        """
+        n = len(faces)
+        ends = np.array(starts, dtype=np.float64, copy=True)
+        end_faces = np.array(faces, dtype=np.int64, copy=True)
+        end_bary = np.zeros((n, 3))
+        ok = np.ones(n, dtype=bool)
+        length = np.sqrt((vecs * vecs).sum(axis=1))
+        live = np.flatnonzero(length > 0.0)
+        still = np.flatnonzero(length == 0.0)
+        if len(still):
+            end_bary[still] = self.barycentric(ends[still], end_faces[still])
+        f = np.asarray(faces, dtype=np.int64)[live]
+        p = ends[live]
+        d = vecs[live] / length[live, None]
+        left = length[live]
+        corner, to_bary, axes, out_f, out_g = self._walk
+        across = self._across
+        eps = 1e-9
+        for _ in range(_MAX_CROSSINGS):
+            if len(live) == 0:
+                break
+            m = to_bary[f]
+            vw = np.einsum("nij,nj->ni", m, p - corner[f])
+            b = np.clip(np.stack([1.0 - vw[:, 0] - vw[:, 1], vw[:, 0], vw[:, 1]], 1), 0.0, None)
+            dvw = np.einsum("nij,nj->ni", m, d)
+            db = np.stack([-dvw[:, 0] - dvw[:, 1], dvw[:, 0], dvw[:, 1]], 1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = np.where(db < 0.0, b / -db, np.inf)
+            k = np.argmin(t, axis=1)  # the edge the ray leaves by
+            first_two = np.partition(t, 1, axis=1)
+            tk, t2 = first_two[:, 0], first_two[:, 1]
+            degenerate = ~np.isfinite(m[:, :, 0]).all(axis=1) | ~np.isfinite(vw).all(axis=1)
+            done = (tk >= left) & ~degenerate
+            if done.any():
+                q = p[done] + left[done, None] * d[done]
+                qvw = np.einsum("nij,nj->ni", m[done], q - corner[f[done]])
+                qb = np.clip(
+                    np.stack([1.0 - qvw[:, 0] - qvw[:, 1], qvw[:, 0], qvw[:, 1]], 1), 0, None
+                )
+                ends[live[done]] = q
+                end_faces[live[done]] = f[done]
+                end_bary[live[done]] = qb / qb.sum(axis=1, keepdims=True)
+            g = across[f, k]
+            # a crossing that is also (nearly) at a second edge passes through a vertex
+            bad = ~done & ((t2 - tk <= eps * np.maximum(left, 1.0)) | (g < 0) | degenerate)
+            ok[live[bad]] = False
+            go = np.flatnonzero(~done & ~bad)
+            if len(go) == 0:
+                break
+            f0, k, g, dg = f[go], k[go], g[go], d[go]
+            q = p[go] + tk[go, None] * dg
+            axis = axes[f0, k]
+            along = (dg * axis).sum(axis=1)
+            out = (dg * out_f[f0, k]).sum(axis=1)
+            dn = along[:, None] * axis + out[:, None] * out_g[f0, k]
+            dn /= np.sqrt((dn * dn).sum(axis=1))[:, None]
+            live, f, p, d, left = live[go], g, q, dn, left[go] - tk[go]
+        else:  # rays still walking after so many faces (or circling an edge): potpourri3d
+            ok[live] = False
+        return ends, end_faces, end_bary, ok
+
     def closest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Closest surface points.
 
@@ -370,6 +505,38 @@ class Surface:
             x, y = c * x + s * y, -s * x + c * y
         return x, y, n
 
+    def tangent_frames(
+        self, faces: np.ndarray, rotations: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`tangent_frame` of many elements at once.
+
+        Parameters
+        ----------
+        faces : (e,) int
+          The faces the elements stand on.
+        rotations : (e,) float
+          Degrees, as in :meth:`tangent_frame`.
+
+        Returns
+        -------
+        x, y, n : (e, 3) float
+        """
+        n = self.face_normals[np.asarray(faces, dtype=np.int64)]
+        ref = np.where(
+            (np.abs(n[:, 2]) > 0.99)[:, None], np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
+        )
+        y = ref - (ref * n).sum(axis=1, keepdims=True) * n
+        y /= np.sqrt((y * y).sum(axis=1, keepdims=True))
+        x = np.cross(y, n)
+        r = np.radians(np.asarray(rotations, dtype=np.float64))[:, None]
+        turned = r[:, 0] != 0.0
+        c, s = np.cos(r), np.sin(r)
+        x, y = (
+            np.where(turned[:, None], c * x + s * y, x),
+            np.where(turned[:, None], -s * x + c * y, y),
+        )
+        return x, y, n
+
     def exp_map(
         self, origin: SurfacePoint, x_axis: np.ndarray, y_axis: np.ndarray, uv: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -397,12 +564,144 @@ class Surface:
         flat = self._flat_map(origin, start, vec)
         if flat is not None:
             return flat
-        bary0 = np.asarray(origin.bary)
+        return self._geodesic_ends([origin], [start], [vec])
+
+    def _geodesic_ends(
+        self, origins: Sequence[SurfacePoint], starts: list[np.ndarray], vecs: list[np.ndarray]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Ends of the geodesics ``vecs[i] (n_i, 3)`` from ``origins[i]``: points, faces, bary.
+
+        Walked by :meth:`_trace_many` in one batch; potpourri3d traces the rays it leaves
+        (their ends found on the surface by :meth:`closest`). Shapes ``(sum n_i, 3)``,
+        ``(sum n_i,)``, ``(sum n_i, 3)``.
+        """
+        sizes = [len(v) for v in vecs]
+        faces = np.repeat(np.array([o.face for o in origins], dtype=np.int64), sizes)
+        start = np.repeat(np.array(starts, dtype=np.float64).reshape(-1, 3), sizes, axis=0)
+        vec = np.concatenate(vecs).reshape(-1, 3)
+        ends, end_faces, end_bary, ok = self._trace_many(faces, start, vec)
+        missed = np.flatnonzero(~ok)
+        if len(missed):
+            owner = np.repeat(np.arange(len(origins)), sizes)
+            traced = np.array([self._trace_one(origins[owner[i]], vec[i]) for i in missed])
+            ends[missed], end_faces[missed], end_bary[missed] = self.closest(traced)
+        return ends, end_faces, end_bary
+
+    def _trace_one(self, origin: SurfacePoint, vec: np.ndarray) -> np.ndarray:
+        """(3,) end of one geodesic from ``origin`` along ``vec (3,)``, by potpourri3d."""
+        if not vec.any():
+            return self.point(origin)
         trace = self.tracer.bound_tracer.trace_geodesic_from_face
-        big = 2**62
-        ends = np.array([trace(origin.face, bary0, v, big)[-1] if v.any() else start for v in vec])
-        points, faces, bary = self.closest(ends)
-        return points, faces, bary
+        return np.asarray(trace(origin.face, np.asarray(origin.bary), vec, 2**62)[-1])
+
+    def exp_map_many(
+        self,
+        origins: Sequence[SurfacePoint],
+        x_axes: np.ndarray,
+        y_axes: np.ndarray,
+        uvs: Sequence[np.ndarray],
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`exp_map` of many charts at once, with the same result point for point.
+
+        One closest-point query for every flat-patch test, one for every traced end, and
+        one loop over the traces: a pattern of a thousand elements pays the per-call
+        overhead of those queries once instead of a thousand times.
+
+        Parameters
+        ----------
+        origins : sequence of SurfacePoint, length e
+        x_axes, y_axes : (e, 3) float
+        uvs : sequence of (n_i, 2) float
+
+        Returns
+        -------
+        points : (sum n_i, 3) float
+        faces : (sum n_i,) int
+        bary : (sum n_i, 3) float
+          Chart after chart, in the order given.
+        """
+        e = len(origins)
+        if e == 0:
+            return np.zeros((0, 3)), np.zeros(0, dtype=np.int64), np.zeros((0, 3))
+        vecs = [
+            np.asarray(uv, dtype=np.float64).reshape(-1, 2)[:, :1] * x_axes[i]
+            + np.asarray(uv, dtype=np.float64).reshape(-1, 2)[:, 1:] * y_axes[i]
+            for i, uv in enumerate(uvs)
+        ]
+        starts = [self.point(o) for o in origins]
+        flat = self._flat_many(origins, starts, vecs)
+        out_p: list[np.ndarray | None] = [None] * e
+        out_f: list[np.ndarray | None] = [None] * e
+        out_b: list[np.ndarray | None] = [None] * e
+        for i, hit in flat.items():
+            out_p[i], out_f[i], out_b[i] = hit
+        curved = [i for i in range(e) if i not in flat]
+        if curved:
+            ends = self._geodesic_ends(
+                [origins[i] for i in curved], [starts[i] for i in curved], [vecs[i] for i in curved]
+            )
+            points, faces, bary = ends
+            cut = np.cumsum([len(vecs[i]) for i in curved])[:-1]
+            for i, p, f, b in zip(
+                curved,
+                np.split(points, cut),
+                np.split(faces, cut),
+                np.split(bary, cut),
+                strict=True,
+            ):
+                out_p[i], out_f[i], out_b[i] = p, f, b
+        return (
+            np.concatenate(out_p),  # type: ignore[arg-type]
+            np.concatenate(out_f),  # type: ignore[arg-type]
+            np.concatenate(out_b),  # type: ignore[arg-type]
+        )
+
+    def _flat_many(
+        self,
+        origins: Sequence[SurfacePoint],
+        starts: list[np.ndarray],
+        vecs: list[np.ndarray],
+    ) -> dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """:meth:`_flat_map` of many charts: chart index -> its exact flat map, if flat."""
+        normals = [self.face_normals[o.face] for o in origins]
+        norms = [np.sqrt((v * v).sum(axis=1)) for v in vecs]
+        todo = [i for i in range(len(vecs)) if norms[i].max(initial=0.0) != 0.0]
+        # cheap rejection first: the farthest few targets must lie on the origin's plane
+        probes = [starts[i] + vecs[i][np.argsort(norms[i])[-8:]] for i in todo]
+        todo = [
+            i
+            for i, ok in zip(todo, self._on_planes(probes, [normals[i] for i in todo]), strict=True)
+            if ok
+        ]
+        fractions = (0.25, 0.5, 0.75, 1.0)
+        probes = [np.concatenate([starts[i] + f * vecs[i] for f in fractions]) for i in todo]
+        hits = self._on_planes(probes, [normals[i] for i in todo], keep=True)
+        out: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        for i, hit in zip(todo, hits, strict=True):
+            if hit:
+                k = len(vecs[i])
+                out[i] = (hit[0][-k:], hit[1][-k:], hit[2][-k:])
+        return out
+
+    def _on_planes(
+        self, probes: list[np.ndarray], normals: list[np.ndarray], keep: bool = False
+    ) -> list[Any]:
+        """:meth:`_on_plane` of many probe sets in one query: a hit (or True) or None each."""
+        if not probes:
+            return []
+        sizes = np.array([len(p) for p in probes])
+        flat = np.concatenate(probes)
+        points, faces, bary = self.closest(flat)
+        off = np.linalg.norm(points - flat, axis=1) > 1e-7 * self.scale
+        align = (self.face_normals[faces] * np.repeat(np.array(normals), sizes, axis=0)).sum(
+            axis=1
+        ) < 1.0 - 1e-9
+        bad = np.logical_or.reduceat(off | align, np.r_[0, np.cumsum(sizes)[:-1]])
+        cut = np.cumsum(sizes)[:-1]
+        if not keep:
+            return [None if b else True for b in bad]
+        parts = zip(np.split(points, cut), np.split(faces, cut), np.split(bary, cut), strict=True)
+        return [None if b else hit for b, hit in zip(bad, parts, strict=True)]
 
     def _flat_map(
         self, origin: SurfacePoint, start: np.ndarray, vec: np.ndarray
