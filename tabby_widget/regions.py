@@ -62,7 +62,9 @@ Every query returns a new :class:`Region`; nothing is mutated.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import threading
 import weakref
 from dataclasses import dataclass
 from functools import cached_property
@@ -83,6 +85,7 @@ __all__ = [
     "RegionError",
     "RegionSelector",
     "selector",
+    "warm",
 ]
 
 #: Degrees between (filtered) normals of adjacent faces above which their edge is a crease.
@@ -1642,10 +1645,47 @@ class _Harmonic:
         return np.where(np.isfinite(value), value, 0.0)
 
 
+#: guards the creation of each Surface's own lock (see :func:`selector`)
+_LOCKS_LOCK = threading.Lock()
+
+
 def selector(surface: Surface) -> RegionSelector:
-    """The :class:`RegionSelector` of ``surface``, built on first use and cached on it."""
+    """The :class:`RegionSelector` of ``surface``, built on first use and cached on it.
+
+    Thread-safe: while one thread (e.g. :func:`warm`'s) builds it, another asking for it
+    waits for that one instead of building a second.
+    """
     cached = surface.__dict__.get("_region_selector")
-    if cached is None:
-        cached = RegionSelector(surface)
-        surface.__dict__["_region_selector"] = cached
+    if cached is not None:
+        return cached
+    with _LOCKS_LOCK:
+        lock = surface.__dict__.setdefault("_region_selector_lock", threading.Lock())
+    with lock:
+        cached = surface.__dict__.get("_region_selector")
+        if cached is None:
+            cached = RegionSelector(surface)
+            surface.__dict__["_region_selector"] = cached
     return cached
+
+
+def warm(surface: Surface) -> threading.Thread:
+    """Start building ``surface``'s selector (:func:`selector`) in a daemon thread.
+
+    Call it when the part is shown, so that the first placement finds the region
+    precompute done (or waits only for the rest of it). An error is not raised here:
+    the next :func:`selector` call builds again and raises it.
+
+    Returns
+    -------
+    threading.Thread
+        Already started; ``join()`` it to wait.
+    """
+
+    def run() -> None:
+        # an error is raised again by the foreground call that needs the selector
+        with contextlib.suppress(Exception):
+            selector(surface)
+
+    thread = threading.Thread(target=run, name="tabby-regions-warm", daemon=True)
+    thread.start()
+    return thread

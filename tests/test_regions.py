@@ -43,6 +43,7 @@ from tabby_widget.regions import (
     RegionError,
     RegionSelector,
     selector,
+    warm,
 )
 from tabby_widget.surface import SurfacePoint
 
@@ -431,6 +432,40 @@ def test_selector_is_cached_and_labels_partition(cyl: tw.Surface) -> None:
     side = sel.segment(int(np.flatnonzero(cylinder()[1])[0]))
     assert side == Region.from_mask(sel.labels == 0) == Region.from_mask(cylinder()[1])
     assert repr(sel).startswith("<RegionSelector: ")
+
+
+def test_warm_builds_the_selector_once_in_the_background(monkeypatch: pytest.MonkeyPatch) -> None:
+    built: list[int] = []
+    real_init = RegionSelector.__init__
+
+    def counting_init(self: RegionSelector, surface: tw.Surface) -> None:
+        built.append(1)
+        time.sleep(0.2)  # a foreground call arrives while the background one is building
+        real_init(self, surface)
+
+    monkeypatch.setattr(RegionSelector, "__init__", counting_init)
+    surface = tw.Surface(make("capped_cylinder", "clean")[0])
+    thread = warm(surface)
+    assert thread.daemon and thread.is_alive()
+    sel = selector(surface)  # waits for the warm-up instead of building a second selector
+    thread.join(timeout=60)
+    assert not thread.is_alive()
+    assert built == [1] and selector(surface) is sel
+    assert sel.labels.max() == 2  # side and two caps, as the cached selector above
+
+
+def test_warm_swallows_an_error_that_the_foreground_call_raises(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    def failing_init(self: RegionSelector, surface: tw.Surface) -> None:
+        raise RegionError("boom")
+
+    monkeypatch.setattr(RegionSelector, "__init__", failing_init)
+    surface = tw.Surface(make("capped_cylinder", "clean")[0])
+    warm(surface).join(timeout=60)
+    with pytest.raises(RegionError, match="boom"):
+        selector(surface)
+    assert "_region_selector" not in surface.__dict__
 
 
 def test_grow_shrink_are_monotonic(cyl: tw.Surface, cyl_side: Region) -> None:
