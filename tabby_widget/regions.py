@@ -489,18 +489,22 @@ class _FaceGraph:
 
     def __init__(self, pairs: np.ndarray, m: int) -> None:
         k = len(pairs)
-        rows = np.r_[pairs[:, 0], pairs[:, 1]]
-        cols = np.r_[pairs[:, 1], pairs[:, 0]]
-        pid = np.r_[np.arange(k), np.arange(k)]
-        order = np.argsort(rows.astype(np.int64) * max(m, 1) + cols)  # (row, col) is unique
         # int32 indices (what scipy.sparse uses below 2**31 entries) halve the memory
         # traffic of the per-query gathers and spare scipy a conversion per subgraph
         itype = np.int32 if max(2 * k, m) < 2**31 else np.int64
+        pid = np.arange(k, dtype=itype)
+        # scipy's COO -> CSR conversion orders the entries by (row, col) in linear time
+        # (a counting sort by row, then each row's few columns): 2.5x faster than an
+        # argsort of a (row, col) key; (row, col) is unique, so nothing is summed
+        csr = sp.csr_matrix(
+            (np.r_[pid, pid], (np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]])),
+            shape=(m, m),
+        )
         self.m = m
-        self.rows = rows[order].astype(itype)
-        self.cols = cols[order].astype(itype)
-        self.pair = pid[order].astype(itype)
-        self.indptr = np.r_[0, np.cumsum(np.bincount(self.rows, minlength=m))].astype(itype)
+        self.indptr = csr.indptr.astype(itype, copy=False)
+        self.cols = csr.indices.astype(itype, copy=False)
+        self.pair = csr.data.astype(itype, copy=False)
+        self.rows = np.repeat(np.arange(m, dtype=itype), np.diff(self.indptr))
         self.cols32 = self.cols
         self.every_row = bool(k) and bool((np.diff(self.indptr) > 0).all())
 
@@ -753,8 +757,16 @@ def _features(surface: Surface) -> _Features:
     sharp = surface.dihedral_angles > math.radians(75.0)
     sharp[inter] |= f_sharp[fac.of_pair[inter]]
 
+    # the bend between two facets, once per facet pair: the sine of a face pair's bend is
+    # the facet pair's normal cross product along the shared edge, signed by which
+    # side face i is on; inside a facet, and across creases, nothing bends
+    axis = np.cross(n[fi], n[fj])
+    sin = np.einsum("ij,ij->i", axis[fac.of_pair[ki]], edge_dir[ki])
+    beta = np.zeros(len(pairs))
+    beta[ki] = np.arctan2(np.where(low, sin, -sin), f_cos[fac.of_pair[ki]])
+    beta[sharp] = 0.0
     tensor = _normal_cycle_tensor(
-        fgraph, of, pairs, n, edge_dir, edge_len, sharp, f_area, w_space * ~f_sharp
+        fgraph, of, pairs, beta, edge_dir, edge_len, f_area, w_space * ~f_sharp
     )
     u, v = _tangent_basis(n)
     t2 = _in_plane(tensor, u, v)
@@ -820,18 +832,17 @@ def _normal_cycle_tensor(
     fgraph: _FaceGraph,
     of_face: np.ndarray,
     pairs: np.ndarray,
-    normals: np.ndarray,
+    beta: np.ndarray,
     edge_dir: np.ndarray,
     edge_len: np.ndarray,
-    sharp: np.ndarray,
     area: np.ndarray,
     weights: np.ndarray,
 ) -> np.ndarray:
     """(count, 6) the normal-cycle curvature tensor per facet (Cohen-Steiner & Morvan 2003).
 
-    Each non-crease edge between facets adds ``beta * length / 2 * e e^T`` (``beta`` the
-    signed angle between the filtered facet ``normals``, positive where convex) to both
-    facets; the integrated tensor is summed over a facet's neighbourhood (``weights``
+    Each edge adds ``beta * length / 2 * e e^T`` (``beta`` per face pair: the signed
+    angle between the filtered normals of its facets, positive where convex, 0 inside a
+    facet and across creases) to both facets; the integrated tensor is summed over a facet's neighbourhood (``weights``
     per facet pair) and divided by the neighbourhood's area. Unlike k-ring or ball
     quadric fits this stays exact on long thin CAD triangles, so it is the estimate for
     noise-free meshes (hand-written: libigl has no normal-cycle estimator). Entries are
@@ -840,10 +851,6 @@ def _normal_cycle_tensor(
     """
     count = len(area)
     a_, b_ = of_face[pairs[:, 0]], of_face[pairs[:, 1]]
-    na, nb = normals[a_], normals[b_]
-    sin = np.einsum("ij,ij->i", np.cross(na, nb), edge_dir)
-    cos = np.einsum("ij,ij->i", na, nb)
-    beta = np.where(sharp | (a_ == b_), 0.0, np.arctan2(sin, cos))
     a, b = [0, 0, 0, 1, 1, 2], [0, 1, 2, 1, 2, 2]
     outer = edge_dir[:, a] * edge_dir[:, b]  # (k, 6): xx, xy, xz, yy, yz, zz
     per_pair = (beta * edge_len / 2.0)[:, None] * outer  # (k, 6) symmetric tensor entries
