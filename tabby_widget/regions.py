@@ -772,7 +772,7 @@ def _features(surface: Surface) -> _Features:
     t2 = _in_plane(tensor, u, v)
     # the normal-cycle tensor bends along edges: swap its eigenvalues (tr I - T in 2D)
     f_kappa, _ = _bending(np.column_stack([t2[:, 2], -t2[:, 1], t2[:, 0]]))
-    _, f_shape = _bending(_normal_gradient(fgraph, fac.centers, fac.normals, u, v, ~f_sharp))
+    _, f_shape = _bending(_normal_gradient(fac.pairs, fac.centers, fac.normals, u, v, ~f_sharp))
     dev = np.arccos(np.clip(np.einsum("ij,ij->i", fac.normals, n), -1.0, 1.0))
     noisy = bool(m) and math.degrees(_weighted_median(dev, f_area)) > NOISE_ANGLE
     kappa, shape, u, v, n = f_kappa[of], f_shape[of], u[of], v[of], n[of]
@@ -873,7 +873,7 @@ def _incidence(pairs: np.ndarray, m: int) -> sp.csr_matrix:
 
 
 def _normal_gradient(
-    graph: _FaceGraph,
+    pairs: np.ndarray,
     centers: np.ndarray,
     normals: np.ndarray,
     u: np.ndarray,
@@ -891,13 +891,18 @@ def _normal_gradient(
     Hand-written: a 3x3 solve per face, vectorised.
     """
     m = len(centers)
-    e = np.flatnonzero(smooth_pairs[graph.pair])
-    r, c = graph.rows[e], graph.cols[e]
-    d = centers[c] - centers[r]
-    dn = normals[c] - normals[r]
-    ur, vr = u[r], v[r]
-    du, dv = np.einsum("ij,ij->i", d, ur), np.einsum("ij,ij->i", d, vr)
-    nu, nv = np.einsum("ij,ij->i", dn, ur), np.einsum("ij,ij->i", dn, vr)
+    kept = pairs[smooth_pairs]
+    a, b = kept[:, 0], kept[:, 1]
+    # once per pair, seen from both faces: from b the offsets are the same, negated
+    d = centers[b] - centers[a]
+    dn = normals[b] - normals[a]
+    r = np.r_[a, b]
+    ua, ub, va, vb = u[a], u[b], v[a], v[b]
+
+    def both(x: np.ndarray, at_a: np.ndarray, at_b: np.ndarray) -> np.ndarray:
+        return np.r_[np.einsum("ij,ij->i", x, at_a), -np.einsum("ij,ij->i", x, at_b)]
+
+    du, dv, nu, nv = both(d, ua, ub), both(d, va, vb), both(dn, ua, ub), both(dn, va, vb)
     w = 1.0 / np.maximum(du**2 + dv**2, 1e-300)
     # normal equations of the residual (nu - a du - b dv, nv - b du - c dv) in (a, b, c)
     parts = [du * du, du * dv, dv * dv + du * du, dv * dv, du * nu, dv * nu + du * nv, dv * nv]
