@@ -88,15 +88,15 @@ def score_table() -> str:
     ]
     for name, variant in CASES + HARD_CASES:
         r = scored(name, variant)
-        cells = "  ".join(f"{r[m][0]:6.3f}/{r[m][1]:.3f}" for m in METHODS)  # type: ignore[index]
+        cells = "  ".join(f"{r[m][0]:6.3f}/{r[m][1]:.3f}" for m in METHODS)
         seg = r["segment"]
         hard = "  (hard case)" if (name, variant) in HARD_CASES else ""
         lines.append(
             f"{name:<16} {variant:<6} {r['faces']:>7} {r['pre']:>6.2f}  {cells}  "
-            f"{seg[0]:6.3f}/{seg[1]:.3f}{hard}"  # type: ignore[index]
+            f"{seg[0]:6.3f}/{seg[1]:.3f}{hard}"
         )
     for m in METHODS:
-        scores = [min(scored(n, v)[m]) for n, v in CASES]  # type: ignore[type-var]
+        scores = [min(scored(n, v)[m]) for n, v in CASES]
         lines.append(
             f"{m}: worst {min(scores):.3f}, mean {np.mean(scores):.3f} of min(P, R) over the set"
         )
@@ -115,7 +115,7 @@ def test_score_table(capsys: pytest.CaptureFixture[str], request: pytest.Fixture
 
 @pytest.mark.parametrize(("name", "variant"), CASES)
 def test_default_method_reaches_095(name: str, variant: str) -> None:
-    p, r = scored(name, variant)[DEFAULT_METHOD]  # type: ignore[misc]
+    p, r = scored(name, variant)[DEFAULT_METHOD]
     assert p >= 0.95 and r >= 0.95, f"{name}/{variant}: P={p:.3f} R={r:.3f}\n{score_table()}"
 
 
@@ -123,15 +123,15 @@ def test_default_method_reaches_095(name: str, variant: str) -> None:
 def test_harmonic_and_segment_are_close(name: str, variant: str) -> None:
     row = scored(name, variant)
     if name != "phone_rim":  # the harmonic field decays along a band 30 times its width
-        p, r = row["harmonic"]  # type: ignore[misc]
+        p, r = row["harmonic"]
         assert p >= 0.9 and r >= 0.9, f"harmonic on {name}/{variant}: P={p:.3f} R={r:.3f}"
-    p, r = row["segment"]  # type: ignore[misc]
+    p, r = row["segment"]
     assert p >= 0.95 and r >= 0.85, f"segment on {name}/{variant}: P={p:.3f} R={r:.3f}"
 
 
 @pytest.mark.parametrize(("name", "variant"), HARD_CASES)
 def test_hard_cases_stay_usable(name: str, variant: str) -> None:
-    p, r = scored(name, variant)[DEFAULT_METHOD]  # type: ignore[misc]
+    p, r = scored(name, variant)[DEFAULT_METHOD]
     assert p >= 0.85 and r >= 0.95, f"{name}/{variant}: P={p:.3f} R={r:.3f}"
 
 
