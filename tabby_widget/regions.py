@@ -1681,11 +1681,13 @@ def selector(surface: Surface) -> RegionSelector:
 
 
 def warm(surface: Surface) -> threading.Thread:
-    """Start building ``surface``'s selector (:func:`selector`) in a daemon thread.
+    """Start building what a first placement needs in a daemon thread.
 
-    Call it when the part is shown, so that the first placement finds the region
-    precompute done (or waits only for the rest of it). An error is not raised here:
-    the next :func:`selector` call builds again and raises it.
+    That is ``surface``'s selector (:func:`selector`: the region precompute), then the
+    Surface's own caches a placement reads (corner normals, the closest-point tree, the
+    geodesic tracer). Call it when the part is shown, so that the first placement finds
+    them built (or waits only for the rest: :func:`selector` waits for a build under
+    way). An error is not raised here: the call that needs the piece raises it.
 
     Returns
     -------
@@ -1697,6 +1699,10 @@ def warm(surface: Surface) -> threading.Thread:
         # an error is raised again by the foreground call that needs the selector
         with contextlib.suppress(Exception):
             selector(surface)
+        with contextlib.suppress(Exception):
+            surface.corner_normals  # noqa: B018 -- a cached property, built here
+            surface.closest(surface.vertices[:1])  # builds the closest-point tree
+            surface.tracer  # noqa: B018
 
     thread = threading.Thread(target=run, name="tabby-regions-warm", daemon=True)
     thread.start()
