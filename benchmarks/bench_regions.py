@@ -234,8 +234,12 @@ def ab(tree: str, kinds: list[str], size: str, repeat: int, harmonic: bool = Tru
     for kind in kinds:
         mesh = make_mesh(kind, SIZES[size])
         times: dict[str, list[list[float]]] = {"base": [[], [], []], "this": [[], [], []]}
-        for _ in range(repeat):
-            for name, mod in (("base", base), ("this", this)):
+        for rnd in range(repeat):
+            # the order alternates, and the last selector is freed before the next
+            # build, so that neither side is always built beside the other's arrays
+            order = [("base", base), ("this", this)]
+            for name, mod in order if rnd % 2 == 0 else order[::-1]:
+                sel = surface = None
                 surface = tw.Surface(mesh.copy())
                 for attr in ("face_adjacency", "face_normals", "dihedral_angles", "face_areas"):
                     getattr(surface, attr)  # the Surface's own caches are not the selector's
