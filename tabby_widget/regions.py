@@ -62,7 +62,9 @@ Every query returns a new :class:`Region`; nothing is mutated.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import threading
 import weakref
 from dataclasses import dataclass
 from functools import cached_property
@@ -83,6 +85,7 @@ __all__ = [
     "RegionError",
     "RegionSelector",
     "selector",
+    "warm",
 ]
 
 #: Degrees between (filtered) normals of adjacent faces above which their edge is a crease.
@@ -486,18 +489,22 @@ class _FaceGraph:
 
     def __init__(self, pairs: np.ndarray, m: int) -> None:
         k = len(pairs)
-        rows = np.r_[pairs[:, 0], pairs[:, 1]]
-        cols = np.r_[pairs[:, 1], pairs[:, 0]]
-        pid = np.r_[np.arange(k), np.arange(k)]
-        order = np.argsort(rows.astype(np.int64) * max(m, 1) + cols)  # (row, col) is unique
         # int32 indices (what scipy.sparse uses below 2**31 entries) halve the memory
         # traffic of the per-query gathers and spare scipy a conversion per subgraph
         itype = np.int32 if max(2 * k, m) < 2**31 else np.int64
+        pid = np.arange(k, dtype=itype)
+        # scipy's COO -> CSR conversion orders the entries by (row, col) in linear time
+        # (a counting sort by row, then each row's few columns): 2.5x faster than an
+        # argsort of a (row, col) key; (row, col) is unique, so nothing is summed
+        csr = sp.csr_matrix(
+            (np.r_[pid, pid], (np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]])),
+            shape=(m, m),
+        )
         self.m = m
-        self.rows = rows[order].astype(itype)
-        self.cols = cols[order].astype(itype)
-        self.pair = pid[order].astype(itype)
-        self.indptr = np.r_[0, np.cumsum(np.bincount(self.rows, minlength=m))].astype(itype)
+        self.indptr = csr.indptr.astype(itype, copy=False)
+        self.cols = csr.indices.astype(itype, copy=False)
+        self.pair = csr.data.astype(itype, copy=False)
+        self.rows = np.repeat(np.arange(m, dtype=itype), np.diff(self.indptr))
         self.cols32 = self.cols
         self.every_row = bool(k) and bool((np.diff(self.indptr) > 0).all())
 
@@ -750,14 +757,22 @@ def _features(surface: Surface) -> _Features:
     sharp = surface.dihedral_angles > math.radians(75.0)
     sharp[inter] |= f_sharp[fac.of_pair[inter]]
 
+    # the bend between two facets, once per facet pair: the sine of a face pair's bend is
+    # the facet pair's normal cross product along the shared edge, signed by which
+    # side face i is on; inside a facet, and across creases, nothing bends
+    axis = np.cross(n[fi], n[fj])
+    sin = np.einsum("ij,ij->i", axis[fac.of_pair[ki]], edge_dir[ki])
+    beta = np.zeros(len(pairs))
+    beta[ki] = np.arctan2(np.where(low, sin, -sin), f_cos[fac.of_pair[ki]])
+    beta[sharp] = 0.0
     tensor = _normal_cycle_tensor(
-        fgraph, of, pairs, n, edge_dir, edge_len, sharp, f_area, w_space * ~f_sharp
+        fgraph, of, pairs, beta, edge_dir, edge_len, f_area, w_space * ~f_sharp
     )
     u, v = _tangent_basis(n)
     t2 = _in_plane(tensor, u, v)
     # the normal-cycle tensor bends along edges: swap its eigenvalues (tr I - T in 2D)
     f_kappa, _ = _bending(np.column_stack([t2[:, 2], -t2[:, 1], t2[:, 0]]))
-    _, f_shape = _bending(_normal_gradient(fgraph, fac.centers, fac.normals, u, v, ~f_sharp))
+    _, f_shape = _bending(_normal_gradient(fac.pairs, fac.centers, fac.normals, u, v, ~f_sharp))
     dev = np.arccos(np.clip(np.einsum("ij,ij->i", fac.normals, n), -1.0, 1.0))
     noisy = bool(m) and math.degrees(_weighted_median(dev, f_area)) > NOISE_ANGLE
     kappa, shape, u, v, n = f_kappa[of], f_shape[of], u[of], v[of], n[of]
@@ -817,18 +832,17 @@ def _normal_cycle_tensor(
     fgraph: _FaceGraph,
     of_face: np.ndarray,
     pairs: np.ndarray,
-    normals: np.ndarray,
+    beta: np.ndarray,
     edge_dir: np.ndarray,
     edge_len: np.ndarray,
-    sharp: np.ndarray,
     area: np.ndarray,
     weights: np.ndarray,
 ) -> np.ndarray:
     """(count, 6) the normal-cycle curvature tensor per facet (Cohen-Steiner & Morvan 2003).
 
-    Each non-crease edge between facets adds ``beta * length / 2 * e e^T`` (``beta`` the
-    signed angle between the filtered facet ``normals``, positive where convex) to both
-    facets; the integrated tensor is summed over a facet's neighbourhood (``weights``
+    Each edge adds ``beta * length / 2 * e e^T`` (``beta`` per face pair: the signed
+    angle between the filtered normals of its facets, positive where convex, 0 inside a
+    facet and across creases) to both facets; the integrated tensor is summed over a facet's neighbourhood (``weights``
     per facet pair) and divided by the neighbourhood's area. Unlike k-ring or ball
     quadric fits this stays exact on long thin CAD triangles, so it is the estimate for
     noise-free meshes (hand-written: libigl has no normal-cycle estimator). Entries are
@@ -837,10 +851,6 @@ def _normal_cycle_tensor(
     """
     count = len(area)
     a_, b_ = of_face[pairs[:, 0]], of_face[pairs[:, 1]]
-    na, nb = normals[a_], normals[b_]
-    sin = np.einsum("ij,ij->i", np.cross(na, nb), edge_dir)
-    cos = np.einsum("ij,ij->i", na, nb)
-    beta = np.where(sharp | (a_ == b_), 0.0, np.arctan2(sin, cos))
     a, b = [0, 0, 0, 1, 1, 2], [0, 1, 2, 1, 2, 2]
     outer = edge_dir[:, a] * edge_dir[:, b]  # (k, 6): xx, xy, xz, yy, yz, zz
     per_pair = (beta * edge_len / 2.0)[:, None] * outer  # (k, 6) symmetric tensor entries
@@ -863,7 +873,7 @@ def _incidence(pairs: np.ndarray, m: int) -> sp.csr_matrix:
 
 
 def _normal_gradient(
-    graph: _FaceGraph,
+    pairs: np.ndarray,
     centers: np.ndarray,
     normals: np.ndarray,
     u: np.ndarray,
@@ -881,13 +891,18 @@ def _normal_gradient(
     Hand-written: a 3x3 solve per face, vectorised.
     """
     m = len(centers)
-    e = np.flatnonzero(smooth_pairs[graph.pair])
-    r, c = graph.rows[e], graph.cols[e]
-    d = centers[c] - centers[r]
-    dn = normals[c] - normals[r]
-    ur, vr = u[r], v[r]
-    du, dv = np.einsum("ij,ij->i", d, ur), np.einsum("ij,ij->i", d, vr)
-    nu, nv = np.einsum("ij,ij->i", dn, ur), np.einsum("ij,ij->i", dn, vr)
+    kept = pairs[smooth_pairs]
+    a, b = kept[:, 0], kept[:, 1]
+    # once per pair, seen from both faces: from b the offsets are the same, negated
+    d = centers[b] - centers[a]
+    dn = normals[b] - normals[a]
+    r = np.r_[a, b]
+    ua, ub, va, vb = u[a], u[b], v[a], v[b]
+
+    def both(x: np.ndarray, at_a: np.ndarray, at_b: np.ndarray) -> np.ndarray:
+        return np.r_[np.einsum("ij,ij->i", x, at_a), -np.einsum("ij,ij->i", x, at_b)]
+
+    du, dv, nu, nv = both(d, ua, ub), both(d, va, vb), both(dn, ua, ub), both(dn, va, vb)
     w = 1.0 / np.maximum(du**2 + dv**2, 1e-300)
     # normal equations of the residual (nu - a du - b dv, nv - b du - c dv) in (a, b, c)
     parts = [du * du, du * dv, dv * dv + du * du, dv * dv, du * nu, dv * nu + du * nv, dv * nv]
@@ -1642,10 +1657,53 @@ class _Harmonic:
         return np.where(np.isfinite(value), value, 0.0)
 
 
+#: guards the creation of each Surface's own lock (see :func:`selector`)
+_LOCKS_LOCK = threading.Lock()
+
+
 def selector(surface: Surface) -> RegionSelector:
-    """The :class:`RegionSelector` of ``surface``, built on first use and cached on it."""
+    """The :class:`RegionSelector` of ``surface``, built on first use and cached on it.
+
+    Thread-safe: while one thread (e.g. :func:`warm`'s) builds it, another asking for it
+    waits for that one instead of building a second.
+    """
     cached = surface.__dict__.get("_region_selector")
-    if cached is None:
-        cached = RegionSelector(surface)
-        surface.__dict__["_region_selector"] = cached
+    if cached is not None:
+        return cached
+    with _LOCKS_LOCK:
+        lock = surface.__dict__.setdefault("_region_selector_lock", threading.Lock())
+    with lock:
+        cached = surface.__dict__.get("_region_selector")
+        if cached is None:
+            cached = RegionSelector(surface)
+            surface.__dict__["_region_selector"] = cached
     return cached
+
+
+def warm(surface: Surface) -> threading.Thread:
+    """Start building what a first placement needs in a daemon thread.
+
+    That is ``surface``'s selector (:func:`selector`: the region precompute), then the
+    Surface's own caches a placement reads (corner normals, the closest-point tree, the
+    geodesic tracer). Call it when the part is shown, so that the first placement finds
+    them built (or waits only for the rest: :func:`selector` waits for a build under
+    way). An error is not raised here: the call that needs the piece raises it.
+
+    Returns
+    -------
+    threading.Thread
+        Already started; ``join()`` it to wait.
+    """
+
+    def run() -> None:
+        # an error is raised again by the foreground call that needs the selector
+        with contextlib.suppress(Exception):
+            selector(surface)
+        with contextlib.suppress(Exception):
+            surface.corner_normals  # noqa: B018 -- a cached property, built here
+            surface.closest(surface.vertices[:1])  # builds the closest-point tree
+            surface.tracer  # noqa: B018
+
+    thread = threading.Thread(target=run, name="tabby-regions-warm", daemon=True)
+    thread.start()
+    return thread

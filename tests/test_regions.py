@@ -43,6 +43,7 @@ from tabby_widget.regions import (
     RegionError,
     RegionSelector,
     selector,
+    warm,
 )
 from tabby_widget.surface import SurfacePoint
 
@@ -87,15 +88,15 @@ def score_table() -> str:
     ]
     for name, variant in CASES + HARD_CASES:
         r = scored(name, variant)
-        cells = "  ".join(f"{r[m][0]:6.3f}/{r[m][1]:.3f}" for m in METHODS)  # type: ignore[index]
+        cells = "  ".join(f"{r[m][0]:6.3f}/{r[m][1]:.3f}" for m in METHODS)
         seg = r["segment"]
         hard = "  (hard case)" if (name, variant) in HARD_CASES else ""
         lines.append(
             f"{name:<16} {variant:<6} {r['faces']:>7} {r['pre']:>6.2f}  {cells}  "
-            f"{seg[0]:6.3f}/{seg[1]:.3f}{hard}"  # type: ignore[index]
+            f"{seg[0]:6.3f}/{seg[1]:.3f}{hard}"
         )
     for m in METHODS:
-        scores = [min(scored(n, v)[m]) for n, v in CASES]  # type: ignore[type-var]
+        scores = [min(scored(n, v)[m]) for n, v in CASES]
         lines.append(
             f"{m}: worst {min(scores):.3f}, mean {np.mean(scores):.3f} of min(P, R) over the set"
         )
@@ -114,7 +115,7 @@ def test_score_table(capsys: pytest.CaptureFixture[str], request: pytest.Fixture
 
 @pytest.mark.parametrize(("name", "variant"), CASES)
 def test_default_method_reaches_095(name: str, variant: str) -> None:
-    p, r = scored(name, variant)[DEFAULT_METHOD]  # type: ignore[misc]
+    p, r = scored(name, variant)[DEFAULT_METHOD]
     assert p >= 0.95 and r >= 0.95, f"{name}/{variant}: P={p:.3f} R={r:.3f}\n{score_table()}"
 
 
@@ -122,15 +123,15 @@ def test_default_method_reaches_095(name: str, variant: str) -> None:
 def test_harmonic_and_segment_are_close(name: str, variant: str) -> None:
     row = scored(name, variant)
     if name != "phone_rim":  # the harmonic field decays along a band 30 times its width
-        p, r = row["harmonic"]  # type: ignore[misc]
+        p, r = row["harmonic"]
         assert p >= 0.9 and r >= 0.9, f"harmonic on {name}/{variant}: P={p:.3f} R={r:.3f}"
-    p, r = row["segment"]  # type: ignore[misc]
+    p, r = row["segment"]
     assert p >= 0.95 and r >= 0.85, f"segment on {name}/{variant}: P={p:.3f} R={r:.3f}"
 
 
 @pytest.mark.parametrize(("name", "variant"), HARD_CASES)
 def test_hard_cases_stay_usable(name: str, variant: str) -> None:
-    p, r = scored(name, variant)[DEFAULT_METHOD]  # type: ignore[misc]
+    p, r = scored(name, variant)[DEFAULT_METHOD]
     assert p >= 0.85 and r >= 0.95, f"{name}/{variant}: P={p:.3f} R={r:.3f}"
 
 
@@ -431,6 +432,42 @@ def test_selector_is_cached_and_labels_partition(cyl: tw.Surface) -> None:
     side = sel.segment(int(np.flatnonzero(cylinder()[1])[0]))
     assert side == Region.from_mask(sel.labels == 0) == Region.from_mask(cylinder()[1])
     assert repr(sel).startswith("<RegionSelector: ")
+
+
+def test_warm_builds_the_selector_once_in_the_background(monkeypatch: pytest.MonkeyPatch) -> None:
+    built: list[int] = []
+    real_init = RegionSelector.__init__
+
+    def counting_init(self: RegionSelector, surface: tw.Surface) -> None:
+        built.append(1)
+        time.sleep(0.2)  # a foreground call arrives while the background one is building
+        real_init(self, surface)
+
+    monkeypatch.setattr(RegionSelector, "__init__", counting_init)
+    surface = tw.Surface(make("capped_cylinder", "clean")[0])
+    thread = warm(surface)
+    assert thread.daemon and thread.is_alive()
+    sel = selector(surface)  # waits for the warm-up instead of building a second selector
+    thread.join(timeout=60)
+    assert not thread.is_alive()
+    assert built == [1] and selector(surface) is sel
+    assert sel.labels.max() == 2  # side and two caps, as the cached selector above
+    # the Surface caches a first placement reads are built too
+    assert {"corner_normals", "_aabb", "tracer"} <= surface.__dict__.keys()
+
+
+def test_warm_swallows_an_error_that_the_foreground_call_raises(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    def failing_init(self: RegionSelector, surface: tw.Surface) -> None:
+        raise RegionError("boom")
+
+    monkeypatch.setattr(RegionSelector, "__init__", failing_init)
+    surface = tw.Surface(make("capped_cylinder", "clean")[0])
+    warm(surface).join(timeout=60)
+    with pytest.raises(RegionError, match="boom"):
+        selector(surface)
+    assert "_region_selector" not in surface.__dict__
 
 
 def test_grow_shrink_are_monotonic(cyl: tw.Surface, cyl_side: Region) -> None:
