@@ -1685,7 +1685,7 @@ def warm(surface: Surface) -> threading.Thread:
 
     That is ``surface``'s selector (:func:`selector`: the region precompute), then the
     Surface's own caches a placement reads (corner normals, the closest-point tree, the
-    geodesic tracer). Call it when the part is shown, so that the first placement finds
+    geodesic walk's tables). Call it when the part is shown, so that the first placement finds
     them built (or waits only for the rest: :func:`selector` waits for a build under
     way). An error is not raised here: the call that needs the piece raises it.
 
@@ -1702,7 +1702,7 @@ def warm(surface: Surface) -> threading.Thread:
         with contextlib.suppress(Exception):
             surface.corner_normals  # noqa: B018 -- a cached property, built here
             surface.closest(surface.vertices[:1])  # builds the closest-point tree
-            surface.tracer  # noqa: B018
+            surface._walk  # noqa: B018 -- the batched geodesic walk's tables (potpourri3d's tracer is built only for rays it hands back)
 
     thread = threading.Thread(target=run, name="tabby-regions-warm", daemon=True)
     thread.start()

@@ -33,7 +33,7 @@ import traitlets
 import trimesh
 from anywidget.experimental import command
 
-from . import progress
+from . import progress, regions
 from .design import Design, Placement
 from .elements import Element
 from .errors import BuildError, ProtocolError, TabbyError
@@ -219,6 +219,8 @@ class TabbyWidget(anywidget.AnyWidget):
         surface = design.surface
         super().__init__(height=height)
         self._design = design
+        # the part is about to be shown: build what the first drop needs meanwhile
+        regions.warm(surface)
         self._palette: dict[str, Element] = presets(surface.scale)
         self._shape_cache: dict[Element, dict[str, Any]] = {}
         self._element = self._palette["circle"]

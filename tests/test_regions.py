@@ -453,7 +453,7 @@ def test_warm_builds_the_selector_once_in_the_background(monkeypatch: pytest.Mon
     assert built == [1] and selector(surface) is sel
     assert sel.labels.max() == 2  # side and two caps, as the cached selector above
     # the Surface caches a first placement reads are built too
-    assert {"corner_normals", "_aabb", "tracer"} <= surface.__dict__.keys()
+    assert {"corner_normals", "_aabb", "_walk"} <= surface.__dict__.keys()
 
 
 def test_warm_swallows_an_error_that_the_foreground_call_raises(
