@@ -100,6 +100,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--smoke", action="store_true", help="one coarse case (what CI runs)")
     args = ap.parse_args()
+    tw.progress.disable()  # the table is the output; no progress bars between its rows
     cases = SMOKE if args.smoke else CASES
     cols = " ".join(f"{c:>8}" for c in STEPS)
     header = f"{'case':<20} {'faces':>7} {'elems':>6} {cols} {'total':>8} {'floor':>7} {'build/fl':>8} {'tot/fl':>7}"
