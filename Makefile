@@ -64,7 +64,7 @@ fuzz: setup
 	TABBY_FUZZ=long $(BIN)/python -m pytest -ra tests/test_fuzz_design.py tests/test_hostile_files.py
 
 bench: setup
-	@set -e; for script in $(BENCH); do echo "== $$script"; $(BIN)/python $$script; done
+	@set -e; for script in $(BENCH); do echo "== $$script"; TABBY_PROGRESS=0 $(BIN)/python $$script; done
 
 clean:
 	rm -rf $(VENV) js/node_modules tabby_widget/static build/docs
