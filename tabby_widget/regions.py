@@ -891,22 +891,53 @@ def _normal_gradient(
     Hand-written: a 3x3 solve per face, vectorised.
     """
     m = len(centers)
-    kept = pairs[smooth_pairs]
-    a, b = kept[:, 0], kept[:, 1]
-    # once per pair, seen from both faces: from b the offsets are the same, negated
+    kept = np.flatnonzero(smooth_pairs)
+    a, b = pairs[kept, 0], pairs[kept, 1]
+    h = len(kept)
+    # once per pair, seen from both faces: from b the offsets are the same, negated.
+    # At 1M faces the time goes to fresh (2k,) arrays, so each is written in place.
     d = centers[b] - centers[a]
     dn = normals[b] - normals[a]
-    r = np.r_[a, b]
+    r = np.concatenate([a, b])
     ua, ub, va, vb = u[a], u[b], v[a], v[b]
 
     def both(x: np.ndarray, at_a: np.ndarray, at_b: np.ndarray) -> np.ndarray:
-        return np.r_[np.einsum("ij,ij->i", x, at_a), -np.einsum("ij,ij->i", x, at_b)]
+        out = np.empty(2 * h)
+        np.einsum("ij,ij->i", x, at_a, out=out[:h])
+        np.einsum("ij,ij->i", x, at_b, out=out[h:])
+        np.negative(out[h:], out=out[h:])
+        return out
 
     du, dv, nu, nv = both(d, ua, ub), both(d, va, vb), both(dn, ua, ub), both(dn, va, vb)
-    w = 1.0 / np.maximum(du**2 + dv**2, 1e-300)
+    del d, dn, ua, ub, va, vb
+    w = du * du
+    tmp = dv * dv
+    w += tmp
+    np.maximum(w, 1e-300, out=w)
+    np.divide(1.0, w, out=w)
+    other = np.empty(2 * h)
+
+    def gather(
+        x: np.ndarray, y: np.ndarray, x2: np.ndarray | None = None, y2: np.ndarray | None = None
+    ) -> np.ndarray:
+        # the normal-equation entry sum_r w (x y [+ x2 y2]), per face
+        np.multiply(x, y, out=tmp)
+        if x2 is not None and y2 is not None:
+            np.multiply(x2, y2, out=other)
+            np.add(tmp, other, out=tmp)
+        np.multiply(tmp, w, out=tmp)
+        return np.bincount(r, weights=tmp, minlength=m)
+
     # normal equations of the residual (nu - a du - b dv, nv - b du - c dv) in (a, b, c)
-    parts = [du * du, du * dv, dv * dv + du * du, dv * dv, du * nu, dv * nu + du * nv, dv * nv]
-    acc = [np.bincount(r, weights=w * p, minlength=m) for p in parts]
+    acc = [
+        gather(du, du),
+        gather(du, dv),
+        gather(dv, dv, du, du),
+        gather(dv, dv),
+        gather(du, nu),
+        gather(dv, nu, du, nv),
+        gather(dv, nv),
+    ]
     mat = np.zeros((m, 3, 3))
     mat[:, 0, 0], mat[:, 0, 1], mat[:, 1, 1] = acc[0], acc[1], acc[2]
     mat[:, 1, 0], mat[:, 1, 2], mat[:, 2, 1], mat[:, 2, 2] = acc[1], acc[1], acc[1], acc[3]
