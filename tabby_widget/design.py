@@ -879,10 +879,7 @@ class Design:
         TabbyError
             There is no region yet, or ``rings`` is not a whole number in range.
         """
-        n = _rings(rings)
-        region = selector(self.surface).grow(self._need_region(), n)
-        self._commit(_record("grow_region", rings=n), replace(self._state, region=region))
-        return region
+        return self._step_region("grow_region", rings)
 
     def shrink_region(self, rings: int = 1) -> Region:
         """Shrink the region by ``rings`` rings of faces.
@@ -901,9 +898,15 @@ class Design:
         TabbyError
             There is no region yet, or ``rings`` is not a whole number in range.
         """
+        return self._step_region("shrink_region", rings)
+
+    def _step_region(self, op: str, rings: Any) -> Region:
+        """Grow or shrink (``op``) the region by ``rings`` rings of faces: one logged op."""
         n = _rings(rings)
-        region = selector(self.surface).shrink(self._need_region(), n)
-        self._commit(_record("shrink_region", rings=n), replace(self._state, region=region))
+        sel = selector(self.surface)
+        step = sel.grow if op == "grow_region" else sel.shrink
+        region = step(self._need_region(), n)
+        self._commit(_record(op, rings=n), replace(self._state, region=region))
         return region
 
     def paint_region(self, faces: Any, *, erase: bool = False) -> Region:
