@@ -36,6 +36,9 @@ class Limits:
       checked from the archive's directory before inflating.
     max_faces : int
       Largest triangle count of a loaded mesh.
+    max_faces_to_decimate : int
+      Largest triangle count of a mesh file read in order to be simplified on loading
+      (``Surface.load(path, decimate=N)``): the hard ceiling on what decimation may read.
     max_elements : int
       Most placements one design may hold (placements plus generated patterns).
     max_svg_segments : int
@@ -48,17 +51,22 @@ class Limits:
       Most operations one saved design may replay.
     max_stroke_points : int
       Most points of one line drawn across the surface (``Design.suggest_stroke``).
+    max_grid_points : int
+      Most points of a volume grid sampled to build a mesh (the ``animal`` sample's level
+      set); memory grows with the cube of its resolution.
     """
 
     max_file_bytes: int = 512 * 1024**2
     max_inflated_bytes: int = 1024**3
     max_faces: int = 3_000_000
+    max_faces_to_decimate: int = 6_000_000
     max_elements: int = 10_000
     max_svg_segments: int = 200_000
     max_element_vertices: int = 20_000
     max_json_depth: int = 64
     max_log_records: int = 100_000
     max_stroke_points: int = 500
+    max_grid_points: int = 16_000_000
 
     def check(self, name: str, value: int, error: type[TabbyError], what: str) -> None:
         """Raise ``error`` if ``value`` exceeds limit ``name``.
