@@ -115,12 +115,20 @@ class Surface:
         self.name = name
 
     @classmethod
-    def load(cls, path: str | Path) -> Surface:
-        """Read a mesh file (STL, OBJ, PLY, OFF, GLB, 3MF) and repair it where safe."""
+    def load(cls, path: str | Path, *, decimate: int | None = None) -> Surface:
+        """Read a mesh file (STL, OBJ, PLY, OFF, GLB, 3MF) and repair it where safe.
+
+        ``decimate=N`` simplifies a part of more than ``N`` triangles to at most ``N``
+        (a file over ``limits.max_faces`` is refused without it); the surface's report says
+        by how much it moved, and saved designs record ``N`` with the file to replay it.
+        """
         from .io import read_mesh
 
-        mesh, report = read_mesh(path)
-        surface = cls(mesh, source={"path": str(path)}, name=Path(path).name)
+        mesh, report = read_mesh(path, decimate=decimate)
+        source: dict[str, Any] = {"path": str(path)}
+        if decimate is not None:
+            source["decimate"] = decimate
+        surface = cls(mesh, source=source, name=Path(path).name)
         surface.report = tuple(report) + surface.report
         return surface
 
