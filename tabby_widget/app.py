@@ -76,6 +76,7 @@ class AppError(TabbyError):
 def open(
     source: Any,
     *,
+    decimate: int | None = None,
     autosave: bool = True,
     autosave_path: str | PathLike[str] | None = None,
     **widget_options: Any,
@@ -89,6 +90,9 @@ def open(
         file (STL, OBJ, PLY, OFF, GLB, glTF, 3MF); a ``.tabby.json`` saved design, whose log
         is replayed (it is also where the autosave goes, unless ``autosave_path`` says
         otherwise); or the object itself.
+    decimate : int, optional
+        For a mesh file: simplify it to at most this many triangles if it has more (as
+        ``Surface.load(path, decimate=N)``; needed for a file over ``limits.max_faces``).
     autosave : bool
         Save the design after every operation (False: only the Save button saves).
     autosave_path : str or os.PathLike, optional
@@ -109,7 +113,7 @@ def open(
         The mesh file or the saved design cannot be read (as ``Surface.load``,
         ``Design.load``).
     """
-    design, name, saved = _resolve(source)
+    design, name, saved = _resolve(source, decimate)
     if autosave_path is None and saved is not None:
         autosave_path = saved
     return TabbyApp(
@@ -117,8 +121,14 @@ def open(
     )
 
 
-def _resolve(source: Any) -> tuple[Design, str, Path | None]:
+def _resolve(source: Any, decimate: int | None = None) -> tuple[Design, str, Path | None]:
     """The design ``source`` names, the name its autosave file takes and the file it came from."""
+    if decimate is not None and not _is_mesh_path(source):
+        raise AppError(
+            "decimate= simplifies a mesh file as it loads; give tw.open a mesh file ("
+            + ", ".join(MESH_SUFFIXES)
+            + ") with it (a saved design replays the simplification it recorded)"
+        )
     if isinstance(source, Design):
         return source, _stem(source.surface.name), None
     if isinstance(source, Surface):
@@ -148,7 +158,7 @@ def _resolve(source: Any) -> tuple[Design, str, Path | None]:
                 f"there is no mesh file {text!r} (looked in {path.resolve()}); "
                 f"tw.open accepts {ACCEPTS}"
             )
-        return Design(Surface.load(path)), _stem(path.name), None
+        return Design(Surface.load(path, decimate=decimate)), _stem(path.name), None
     tried = []
     if isinstance(source, str):  # a Path is always a file
         tried.append(f"no sample is called {text!r}")
@@ -160,6 +170,15 @@ def _resolve(source: Any) -> tuple[Design, str, Path | None]:
     else:
         tried.append(f"no file {path.resolve()}")
     raise AppError(f"tw.open({text!r}): {'; '.join(tried)}; tw.open accepts {ACCEPTS}")
+
+
+def _is_mesh_path(source: Any) -> bool:
+    """Whether ``source`` names a mesh file by its suffix (not a sample, not a design)."""
+    if not isinstance(source, (str, PathLike)):
+        return False
+    if isinstance(source, str) and source in samples.names():
+        return False
+    return Path(source).suffix.lower() in MESH_SUFFIXES
 
 
 def _stem(name: str) -> str:
