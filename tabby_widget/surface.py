@@ -129,7 +129,8 @@ class Surface:
         if decimate is not None:
             source["decimate"] = decimate
         surface = cls(mesh, source=source, name=Path(path).name)
-        surface.report = tuple(report) + surface.report
+        # a simplified mesh was repaired before simplifying: say each repair once
+        surface.report = tuple(dict.fromkeys(tuple(report) + surface.report))
         return surface
 
     def __repr__(self) -> str:
