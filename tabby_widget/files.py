@@ -20,6 +20,7 @@ import stat
 import struct
 import zipfile
 import zlib
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -70,7 +71,9 @@ def read_bytes(path: Path, error: type[TabbyError], label: str) -> bytes:
         raise error(f"cannot read {label}: {exc.strerror or exc}") from None
 
 
-def read_mesh_file(path: Path, suffix: str, name: str) -> trimesh.Trimesh:
+def read_mesh_file(
+    path: Path, suffix: str, name: str, *, decimating: bool = False
+) -> trimesh.Trimesh:
     """Check and parse one mesh file into an unprocessed trimesh.
 
     Parameters
@@ -80,25 +83,29 @@ def read_mesh_file(path: Path, suffix: str, name: str) -> trimesh.Trimesh:
       Lower-case suffix with the dot (``".stl"``), already known to be supported.
     name : str
       The file's name, for messages.
+    decimating : bool
+      The mesh will be simplified after reading: its triangle count is checked against
+      ``limits.max_faces_to_decimate`` instead of ``limits.max_faces``.
     """
+    cap = FaceCap(decimating)
     data = read_bytes(path, MeshError, name)
     if not data:
         raise MeshError(f"{name} is empty (0 bytes)")
     kind = suffix[1:]
     ascii_stl = False
     if kind == "stl":
-        ascii_stl = _check_stl(data, name)
+        ascii_stl = _check_stl(data, name, cap)
     elif kind == "ply":
-        _check_ply(data, name)
+        _check_ply(data, name, cap)
     elif kind == "off":
-        _check_off(data, name)
+        _check_off(data, name, cap)
     elif kind == "obj":
         faces = data.count(b"\nf ") + data.count(b"\nf\t") + data.startswith((b"f ", b"f\t"))
-        _check_faces(faces, name)
+        cap.check(faces, name)
     elif kind == "glb":
-        _check_glb(data, name)
+        _check_glb(data, name, cap)
     elif kind == "3mf":
-        data = _inflate_3mf(data, name)
+        data = _inflate_3mf(data, name, cap)
     resolver = _CheckedResolver(str(path)) if kind == "gltf" else None
     mesh = _parse(data, kind, name, resolver)
     if len(mesh.faces) == 0:
@@ -107,7 +114,7 @@ def read_mesh_file(path: Path, suffix: str, name: str) -> trimesh.Trimesh:
         raise MeshError(f"{name} holds no triangles")
     if ascii_stl and data.count(b"vertex") != 3 * len(mesh.faces):
         raise MeshError(_ascii_stl_problem(data, name, len(mesh.faces)))
-    _check_faces(len(mesh.faces), name)
+    cap.check(len(mesh.faces), name)
     return mesh
 
 
@@ -126,8 +133,36 @@ class _CheckedResolver(trimesh.resolvers.FilePathResolver):
         raise MeshError(f"{self.file_name} refers to {name!r}, which is not in its folder")
 
 
-def _check_faces(count: int, name: str) -> None:
-    limits.check("max_faces", count, MeshError, f"{name} has {count:,} triangles")
+@dataclass(frozen=True)
+class FaceCap:
+    """The triangle limit a file is read under.
+
+    ``max_faces`` for a mesh used as it is; ``max_faces_to_decimate`` (the hard ceiling
+    on what simplification may read) when it is to be simplified on loading.
+    """
+
+    decimating: bool = False
+
+    def check(self, count: int, name: str) -> None:
+        """Raise :class:`MeshError` if a file declaring ``count`` triangles is over the cap."""
+        what = f"{name} has {count:,} triangles"
+        if self.decimating:
+            limits.check("max_faces_to_decimate", count, MeshError, f"{what}, too many to simplify")
+            return
+        if count <= limits.max_faces:
+            return
+        ceiling = limits.max_faces_to_decimate
+        hint = (
+            f"; or simplify it to N triangles (at most {limits.max_faces:,}) as it loads: "
+            f"tw.Surface.load(path, decimate=N), tw.open(path, decimate=N) or "
+            f"tabby-widget check --decimate N"
+            if count <= ceiling
+            else f" (too many to simplify on loading too: over max_faces_to_decimate = {ceiling:,})"
+        )
+        try:
+            limits.check("max_faces", count, MeshError, what)
+        except MeshError as exc:
+            raise MeshError(f"{exc}{hint}") from None
 
 
 def _parse(
@@ -161,7 +196,7 @@ def _index_problem(message: str, kind: str, name: str) -> str:
 
 
 # ---------------------------------------------------------------------- STL
-def _check_stl(data: bytes, name: str) -> bool:
+def _check_stl(data: bytes, name: str, cap: FaceCap) -> bool:
     """Check an STL's size against its header; returns whether it is ASCII."""
     n = len(data)
     if n >= 84:
@@ -170,11 +205,11 @@ def _check_stl(data: bytes, name: str) -> bool:
         if expected == n:
             if count == 0:
                 raise MeshError(f"{name} has no triangles (its header count is 0)")
-            _check_faces(count, name)
+            cap.check(count, name)
             return False
     head = data[:1024]
     if head.lstrip()[:5].lower() == b"solid" and _is_text(head):
-        _check_faces(data.count(b"vertex") // 3, name)
+        cap.check(data.count(b"vertex") // 3, name)
         return True
     if n < 84:
         raise MeshError(
@@ -207,7 +242,7 @@ def _ascii_stl_problem(data: bytes, name: str, facets: int = 0) -> str:
 
 
 # ---------------------------------------------------------------------- PLY, OFF
-def _check_ply(data: bytes, name: str) -> None:
+def _check_ply(data: bytes, name: str, cap: FaceCap) -> None:
     end = data.find(b"end_header", 0, MAX_PLY_HEADER)
     if not data.startswith(b"ply") or end < 0:
         raise MeshError(f"{name} is not a PLY file (no 'ply' ... 'end_header' header)")
@@ -225,7 +260,7 @@ def _check_ply(data: bytes, name: str) -> None:
                 raise MeshError(
                     f"{name}: the PLY header has a bad element count: {line!r}"
                 ) from None
-    _check_faces(counts.get("face", 0), name)
+    cap.check(counts.get("face", 0), name)
     if fmt != "ascii":
         least = _ply_least_bytes(header)
         have = len(data) - end - len(b"end_header\n")
@@ -298,7 +333,7 @@ def _data_lines(body: bytes) -> int:
     return text.count(b"\n") + 1 - len(_BLANK_LINE.findall(b"\n" + text + b"\n"))
 
 
-def _check_off(data: bytes, name: str) -> None:
+def _check_off(data: bytes, name: str, cap: FaceCap) -> None:
     head: list[bytes] = []
     pos = 0
     while len(head) < 2 and pos < len(data):  # the first two lines with content
@@ -318,7 +353,7 @@ def _check_off(data: bytes, name: str) -> None:
         nv, nf = int(counts_line[0]), int(counts_line[1])
     except (IndexError, ValueError):
         raise MeshError(f"{name}: the OFF header has no vertex and face counts") from None
-    _check_faces(nf, name)
+    cap.check(nf, name)
     lines = _data_lines(data[pos:])
     if lines != nv + nf:
         raise MeshError(
@@ -328,7 +363,7 @@ def _check_off(data: bytes, name: str) -> None:
 
 
 # ---------------------------------------------------------------------- GLB
-def _check_glb(data: bytes, name: str) -> None:
+def _check_glb(data: bytes, name: str, cap: FaceCap) -> None:
     if len(data) < 20 or data[:4] != b"glTF":
         raise MeshError(f"{name} is not a GLB file (it does not start with 'glTF')")
     _, length = struct.unpack("<II", data[4:12])
@@ -349,7 +384,7 @@ def _check_glb(data: bytes, name: str) -> None:
                 doc = json.loads(data[offset + 8 : offset + 8 + size])
             except (ValueError, RecursionError) as exc:
                 raise MeshError(f"{name}: the GLB's JSON chunk is not valid JSON ({exc})") from None
-            _check_faces(_gltf_triangles(doc), name)
+            cap.check(_gltf_triangles(doc), name)
         offset += 8 + size
 
 
@@ -386,7 +421,7 @@ _ZIP_ERRORS = (
 )
 
 
-def _inflate_3mf(data: bytes, name: str) -> bytes:
+def _inflate_3mf(data: bytes, name: str, cap: FaceCap) -> bytes:
     """A stored (uncompressed) copy of a 3MF zip, inflated within the limits.
 
     The total the zip directory declares is checked against ``max_inflated_bytes``
@@ -451,6 +486,6 @@ def _inflate_3mf(data: bytes, name: str) -> bytes:
                 )
             if info.filename.lower().endswith(".model"):
                 triangles += member.count(b"<triangle ")
-                _check_faces(triangles, name)
+                cap.check(triangles, name)
             stored.writestr(info.filename, member)
     return out.getvalue()

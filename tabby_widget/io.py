@@ -31,16 +31,31 @@ MAX_COORDINATE = 1e9
 SLIVER_FRACTION = 1e-4
 
 
-def read_mesh(path: str | os.PathLike[str]) -> tuple[trimesh.Trimesh, list[str]]:
-    """Read a mesh file into one triangle mesh.
+def read_mesh(
+    path: str | os.PathLike[str], *, decimate: int | None = None
+) -> tuple[trimesh.Trimesh, list[str]]:
+    """Read a mesh file into one triangle mesh, simplified on request.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    decimate : int, optional
+      Simplify the part to at most this many triangles if it has more (see
+      :mod:`tabby_widget.decimate`). The file may then have up to
+      ``limits.max_faces_to_decimate`` triangles instead of ``limits.max_faces``; it is
+      repaired (:func:`prepare`) before it is simplified.
 
     Returns
     -------
     mesh : trimesh.Trimesh
-      Unprocessed (vertices not merged yet: :func:`prepare` does it).
+      Unprocessed (vertices not merged yet: :func:`prepare` does it), unless it was
+      simplified: then a closed solid of at most ``decimate`` triangles.
     report : list of str
-      What was noticed while reading.
+      What was noticed while reading (the repairs and the simplification, if any).
     """
+    from .decimate import decimate as simplify
+    from .decimate import target_faces
+
     p = Path(path)
     name = p.name or str(p)
     suffix = p.suffix.lower()
@@ -49,7 +64,16 @@ def read_mesh(path: str | os.PathLike[str]) -> tuple[trimesh.Trimesh, list[str]]
             f"{name}: unknown mesh type {suffix or '(no suffix)'!r}; "
             f"use one of {', '.join(MESH_SUFFIXES)}"
         )
-    return read_mesh_file(p, suffix, name), []
+    target = None if decimate is None else target_faces(decimate)
+    mesh = read_mesh_file(p, suffix, name, decimating=target is not None)
+    if target is None or len(mesh.faces) <= target:
+        return mesh, []
+    # repair at full size (the file was checked against max_faces_to_decimate), then simplify
+    with limits.override(max_faces=max(limits.max_faces, len(mesh.faces))):
+        solid, report = prepare(mesh, name=name)
+    del mesh
+    small, done = simplify(solid, target, name)
+    return small, [*report, done.describe()]
 
 
 def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh, list[str]]:

@@ -106,14 +106,15 @@ def surface_source(mesh: trimesh.Trimesh, claimed: dict[str, Any] | None) -> dic
     mesh : trimesh.Trimesh
       The mesh as given to the Surface (before repair).
     claimed : dict or None
-      What the caller says: ``{"path": str}`` (from :meth:`Surface.load`), ``{"sample":
+      What the caller says: ``{"path": str}`` or ``{"path": str, "decimate": int}`` (from
+      :meth:`Surface.load`, the second for a file simplified as it loaded), ``{"sample":
       name, ...}`` (checked against the registry), or None (looked up in the registry).
 
     Returns
     -------
     dict
-      ``{"sample": name, "params": {...}}``, ``{"path": absolute, "sha256": hex}`` or
-      ``{"inline": True}``.
+      ``{"sample": name, "params": {...}}``, ``{"path": absolute, "sha256": hex}`` (with
+      ``"decimate": int`` if it was simplified) or ``{"inline": True}``.
     """
     if claimed is not None and not isinstance(claimed, dict):
         raise MeshError(f"a surface's source must be a dict, got {type(claimed).__name__}")
@@ -126,7 +127,12 @@ def surface_source(mesh: trimesh.Trimesh, claimed: dict[str, Any] | None) -> dic
         p = Path(path).resolve()
         if not p.is_file():
             raise MeshError(f"the surface's source file {p} does not exist")
-        return {"path": str(p), "sha256": file_sha256(p)}
+        out: dict[str, Any] = {"path": str(p), "sha256": file_sha256(p)}
+        if claimed.get("decimate") is not None:  # the file, simplified as it loaded
+            from .decimate import target_faces
+
+            out["decimate"] = target_faces(claimed["decimate"])
+        return out
     found = sample_of(mesh)
     if claimed and "sample" in claimed:
         if found is None or found[0] != claimed["sample"]:
