@@ -21,6 +21,7 @@ import numpy as np
 import trimesh
 
 from . import ops
+from .decimate import target_faces
 from .errors import LogError, TabbyError
 from .limits import limits
 from .ops import OPS as _OPS
@@ -107,7 +108,10 @@ def surface_record(surface: Surface, base: Path | None = None) -> dict[str, Any]
         shown = str(p)
         if base is not None and p.is_relative_to(Path(base).resolve()):
             shown = p.relative_to(Path(base).resolve()).as_posix()
-        return {"path": shown, "sha256": src["sha256"]}
+        rec = {"path": shown, "sha256": src["sha256"]}
+        if src.get("decimate") is not None:  # simplified as it loaded: replayed the same way
+            rec["decimate"] = int(src["decimate"])
+        return rec
     return {
         "mesh": {
             "vertices": _pack(surface.vertices.astype(np.float64)),
@@ -162,7 +166,7 @@ def _surface_file(d: dict[str, Any], base: Path | None) -> Surface:
         raise LogError(f"the design's mesh file {p} is missing")
     if sha is not None and file_sha256(p) != sha:
         raise LogError(f"the design's mesh file {p} has changed since the design was saved")
-    return Surface.load(p)
+    return Surface.load(p, decimate=d.get("decimate"))
 
 
 # ------------------------------------------------------------------ documents
@@ -247,6 +251,9 @@ def _surface_code(rec: dict[str, Any]) -> str:
         args = "".join(f", {k}={v!r}" for k, v in params.items())  # names from the signature
         return f"tw.Surface(tw.samples.get({name!r}{args}))"
     if "path" in rec:
+        if rec.get("decimate") is not None:
+            n = target_faces(rec["decimate"])  # a checked int, printed as one
+            return f"tw.Surface.load({str(rec['path'])!r}, decimate={n!r})"
         return f"tw.Surface.load({str(rec['path'])!r})"
     literal = ops.plain(rec, "the surface", LogError)
     return f"tw.log.surface_from_record({literal!r})"
