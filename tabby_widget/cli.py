@@ -4,6 +4,7 @@ tabby-widget build design.tabby.json -o out.3mf
 tabby-widget code design.tabby.json          # the Python that replays it
 tabby-widget samples                         # built-in meshes
 tabby-widget sample cylinder_grip -o grip.stl
+tabby-widget check scan.ply --decimate 500000 -o scan-small.stl
 """
 
 from __future__ import annotations
@@ -29,6 +30,9 @@ EPILOG = """examples:
   tabby-widget code grip.tabby.json > grip.py       the Python that rebuilds it step by step
   tabby-widget samples                              list the built-in parts
   tabby-widget sample cylinder_grip -o grip.stl     export one to open elsewhere
+  tabby-widget check scan.ply                       will this part load? what is repaired?
+  tabby-widget check scan.ply --decimate 500000 -o scan-small.stl
+                                                    simplify a part over the face limit
 
 exit status: 0 done, 2 the input was refused (the message says why), 1 an internal error.
 """
@@ -88,6 +92,30 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument(
         "-o", "--output", type=Path, required=True, help="the mesh to write (.stl, .3mf or .obj)"
     )
+    k = sub.add_parser(
+        "check",
+        help="load a mesh file as a surface and say what was repaired or simplified",
+        description=(
+            "Load a mesh file as tabby_widget would (checked, repaired, simplified on request) "
+            "and print its size and the report; optionally write the surface."
+        ),
+    )
+    k.add_argument("mesh", type=Path, help="a mesh file: .stl, .obj, .ply, .off, .glb, .gltf, .3mf")
+    k.add_argument(
+        "--decimate",
+        type=int,
+        metavar="N",
+        help=(
+            "simplify a part of more than N triangles to at most N (needed for a file over "
+            "the face limit; as Surface.load(path, decimate=N))"
+        ),
+    )
+    k.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        help="also write the loaded surface (.stl, .3mf or .obj)",
+    )
     return ap
 
 
@@ -125,6 +153,23 @@ def _build(args: argparse.Namespace, progress: _Progress) -> None:
     )
 
 
+def _check(args: argparse.Namespace, progress: _Progress) -> None:
+    from .io import write_solid
+    from .surface import Surface
+
+    progress(f"reading {args.mesh}")
+    surface = Surface.load(args.mesh, decimate=args.decimate)
+    print(
+        f"{surface.name}: {len(surface.faces):,} triangles, {len(surface.vertices):,} vertices, "
+        f"{surface.extent[0]:.1f} x {surface.extent[1]:.1f} x {surface.extent[2]:.1f} mm, "
+        f"volume {surface.mesh.volume:.1f} mm^3"
+    )
+    for line in surface.report:
+        print(f"  {line}")
+    if args.output is not None:
+        print(f"wrote {write_solid(surface.mesh, args.output)}")
+
+
 def _silent(stage: str, done: int, total: int) -> None:
     """A progress receiver that shows nothing (``--quiet``)."""
 
@@ -137,6 +182,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command == "build":
             with reports.report(_silent if args.quiet else None):
                 _build(args, progress)
+        elif args.command == "check":
+            with reports.report(_silent if args.quiet else None):
+                _check(args, progress)
         elif args.command == "code":
             from .design import Design
 
