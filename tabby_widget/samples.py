@@ -37,10 +37,12 @@ import manifold3d as m3d
 import numpy as np
 import shapely
 import trimesh
+from scipy.spatial import cKDTree
 from shapely import affinity
 
 from ._checks import number
 from .errors import MeshError
+from .limits import limits
 from .provenance import register_sample
 
 __all__ = [
@@ -85,6 +87,7 @@ def plate(
     depth = number(depth, "depth", MeshError)
     thickness = number(thickness, "thickness", MeshError)
     h = number(resolution, "resolution", MeshError)
+    _fits("plate", lambda r: _box_faces([_cells(s, r) for s in (width, depth, thickness)]), h)
     axes = [_even(-s / 2.0, s / 2.0, h) for s in (width, depth, thickness)]
     vertices, faces = _box_surface(axes)
     params = {"width": width, "depth": depth, "thickness": thickness, "resolution": h}
@@ -124,6 +127,7 @@ def cylinder_grip(
         raise MeshError(f"the wall ({wall:g} mm) must be thinner than the radius ({radius:g} mm)")
     inner, z = radius - wall, height / 2.0
     profile = np.array([[inner, -z], [radius, -z], [radius, z], [inner, z]])
+    _fits("cylinder_grip", lambda r: _revolved_faces(profile, True, r), h)
     params = {"radius": radius, "height": height, "wall": wall, "resolution": h}
     return _mesh(*_revolve(profile, closed=True, spacing=h), "cylinder_grip", params)
 
@@ -146,10 +150,8 @@ def sphere(radius: float = 20.0, resolution: float = 1.0) -> trimesh.Trimesh:
     """
     radius = number(radius, "radius", MeshError)
     h = number(resolution, "resolution", MeshError)
-    level = 0
-    # the longest icosphere edge is about 1.14 R / 2**level (1.05 R at level 0)
-    while level < 7 and 1.15 * radius / 2**level > h:
-        level += 1
+    level = _ico_level(radius, h)
+    _fits("sphere", lambda r: 20.0 * 4.0 ** _ico_level(radius, r), h)
     ico = trimesh.creation.icosphere(subdivisions=level, radius=radius)
     vertices = np.asarray(ico.vertices, dtype=np.float64)
     vertices *= radius / np.linalg.norm(vertices, axis=1, keepdims=True)
@@ -190,6 +192,7 @@ def cone(
     z = height / 2.0
     points = [[0.0, -z], [radius, -z]]
     points += [[top, z], [0.0, z]] if top > 0 else [[0.0, z]]
+    _fits("cone", lambda r: _revolved_faces(np.array(points), False, r), h)
     params = {"radius": radius, "height": height, "top_radius": top, "resolution": h}
     return _mesh(*_revolve(np.array(points), closed=False, spacing=h), "cone", params)
 
@@ -236,6 +239,7 @@ def lampshade(
         )
     z = height / 2.0
     profile = np.array([[r0 - rim, -z], [r0, -z], [r1, z], [r1 - rim, z]])
+    _fits("lampshade", lambda r: _revolved_faces(profile, True, r), h)
     params = {
         "bottom_radius": r0,
         "top_radius": r1,
@@ -296,6 +300,8 @@ def phone_case(
             f"the corner radius ({corner:g} mm) must be at most half the smaller side "
             f"({min(width, height) / 2.0:g} mm) and at least depth/2"
         )
+    halves = ((width / 2.0, corner), (height / 2.0, corner), (f, f))
+    _fits("phone_case", lambda r: _box_faces([_banded_cells(a, c, f, r) for a, c in halves]), h)
     axes = [
         _banded(width / 2.0, corner, f, h),
         _banded(height / 2.0, corner, f, h),
@@ -350,6 +356,7 @@ def blob(
         raise MeshError(f"amplitude must be at most 0.5, got {amp:g}")
     s = _seed(seed)
     h = number(resolution, "resolution", MeshError)
+    _fits("blob", lambda r: 20.0 * 4.0 ** _ico_level(1.0, r / radius), h)
     base = sphere(radius=1.0, resolution=h / radius)
     d = np.asarray(base.vertices)
     rng = np.random.default_rng(s)
@@ -390,6 +397,13 @@ def animal(scale: float = 1.0, resolution: float = 0.9) -> trimesh.Trimesh:
     h = number(resolution, "resolution", MeshError)
     lo = np.array([-24.0, -14.5, -16.5]) * k  # the body's box and 1 mm or more
     hi = np.array([27.5, 14.5, 32.0]) * k
+    _fits("animal", lambda r: _ANIMAL_FACES_PER_AREA * _ANIMAL_AREA * (k / r) * (k / r), h)
+
+    def grid_points(r: float) -> float:
+        with np.errstate(over="ignore", invalid="ignore"):
+            return float(np.prod(2.0 * np.floor((hi - lo) / r + 1.0) + 1.0))
+
+    _fits("animal", grid_points, h, limit="max_grid_points", counted="level-set grid points")
     # the level set samples a body-centred cubic grid: the corners of cells of
     # ``step`` and their centres; tabulate the field on the half-step grid once
     n = np.floor((hi - lo) / h + 1.0)
@@ -446,6 +460,11 @@ _ANIMAL_PARTS = (
 )
 #: Blend width of the animal's smooth union, mm.
 _ANIMAL_BLEND = 4.5
+#: Surface area of the animal at ``scale = 1``, mm^2 (4,322 measured at resolution 0.9).
+_ANIMAL_AREA = 4322.0
+#: Triangles the level set makes per ``resolution**2`` of area (5.0-5.4 measured for
+#: resolutions 2-0.5 mm): the estimate that is checked before meshing.
+_ANIMAL_FACES_PER_AREA = 5.4
 
 
 def _animal_field(p: np.ndarray) -> np.ndarray:
@@ -520,8 +539,15 @@ def torus_knot(
 
     fine = curve(np.linspace(0.0, 2.0 * math.pi, 4097)[:-1])
     arc = np.linalg.norm(np.roll(fine, -1, axis=0) - fine, axis=1)
-    n_u = max(12, round(float(arc.sum()) / h))
-    n_v = max(6, round(2.0 * math.pi * a / h))
+
+    def sizes(r: float) -> tuple[float, float]:
+        """Stations along the knot and around the tube at resolution ``r``."""
+        with np.errstate(over="ignore"):
+            along = max(12.0, float(np.round(float(arc.sum()) / r)))
+            return along, max(6.0, float(np.round(2.0 * math.pi * a / r)))
+
+    _fits("torus_knot", lambda r: 2.0 * sizes(r)[0] * sizes(r)[1], h)
+    n_u, n_v = (int(x) for x in sizes(h))
     # equal arc-length stations along the knot
     cum = np.r_[0.0, np.cumsum(arc)]
     t_fine = np.linspace(0.0, 2.0 * math.pi, 4097)
@@ -530,11 +556,12 @@ def torus_knot(
     tangent = np.roll(c, -1, axis=0) - np.roll(c, 1, axis=0)
     tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
     # the tube must stay clear of itself: no two far-apart stations closer than 2 a
-    gap = np.linalg.norm(c[:, None] - c[None], axis=2)
-    idx = np.arange(n_u)
-    apart = np.abs(idx[:, None] - idx[None])
+    # pairs of stations within 2.2 a of each other (a k-d tree: memory grows with the
+    # pairs found, about n_u * n_v / 3 at most, not with n_u**2)
+    pairs = cKDTree(c).query_pairs(2.2 * a, output_type="ndarray")
+    apart = np.abs(pairs[:, 0] - pairs[:, 1])
     apart = np.minimum(apart, n_u - apart) * float(cum[-1]) / n_u > math.pi * a
-    if gap[apart].min() <= 2.2 * a:
+    if apart.any():
         raise MeshError(f"a tube of {a:g} mm would touch itself on this knot; make it thinner")
     frame = _rotation_minimising(c, tangent)
     # close the frame: spread the holonomy angle along the knot
@@ -617,7 +644,14 @@ def chess_head(height: float = 50.0, resolution: float = 0.55) -> trimesh.Trimes
     walk = pts[order]
     walk = walk[: int(np.flatnonzero(order == top)[0]) + 1]
     line = shapely.LineString(walk)
-    n = max(8, math.ceil(line.length / (0.85 * h)))
+
+    def stations(r: float) -> float:
+        """Points of the evenly resampled profile at resolution ``r``."""
+        with np.errstate(over="ignore"):
+            return max(8.0, float(np.ceil(line.length / (0.85 * r))))
+
+    _fits("chess_head", lambda r: _revolved_faces(walk, False, r, line.length / stations(r)), h)
+    n = int(stations(h))
     prof = np.array([line.interpolate(d).coords[0] for d in np.linspace(0, line.length, n + 1)])
     prof[0, 0] = prof[-1, 0] = 0.0
     vertices, faces = _revolve(prof, closed=False, spacing=h)
@@ -675,6 +709,110 @@ def get(name: str, **params: float) -> trimesh.Trimesh:
         return SAMPLES[name](**params)
     except TypeError as exc:
         raise MeshError(f"bad parameters for sample {name!r}: {exc}") from None
+
+
+# ---------------------------------------------------------------------- size checks
+def _fits(
+    sample: str,
+    estimate: Callable[[float], float],
+    h: float,
+    *,
+    limit: str = "max_faces",
+    counted: str = "triangles",
+) -> None:
+    """Refuse a sample before building it if it would be over ``limit``.
+
+    ``estimate(resolution)`` counts what the sample would make from its parameters,
+    without making it (``inf`` or ``nan`` when the count overflows); it falls as the
+    resolution grows, which gives the finest resolution that fits (the message says it).
+    """
+    cap = getattr(limits, limit)
+    count = estimate(h)
+    if count <= cap:
+        return
+    start = f"the {sample} sample at resolution {h:g} mm would have"
+    if math.isfinite(count):
+        what = f"{start} about {count:,.0f} {counted}"
+        hint = f"; make it smaller, or its resolution {_coarse_enough(estimate, h, cap)} or coarser"
+    else:
+        what = f"{start} more {counted} than can be counted"
+        hint = "; make it smaller or its resolution coarser"
+    try:
+        limits.check(limit, math.ceil(count) if math.isfinite(count) else 2**62, MeshError, what)
+    except MeshError as exc:
+        raise MeshError(f"{exc}{hint}") from None
+
+
+def _coarse_enough(estimate: Callable[[float], float], h: float, cap: float) -> str:
+    """The finest resolution (mm, three digits, rounded up) at which ``estimate <= cap``."""
+    lo, hi = h, 2.0 * h
+    for _ in range(200):  # bracket: estimates fall at least as fast as 1 / resolution
+        if estimate(hi) <= cap:
+            break
+        lo, hi = hi, 2.0 * hi
+    else:
+        return "much coarser"
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if estimate(mid) <= cap else (mid, hi)
+    digits = 10.0 ** (math.floor(math.log10(hi)) - 2)
+    shown = math.ceil(hi / digits) * digits
+    return f"{float(f'{shown:.3g}'):g} mm"
+
+
+def _cells(length: float, h: float) -> float:
+    """Grid cells :func:`_even` makes over ``length`` (a float: ``inf`` if it overflows)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return max(1.0, float(np.ceil(length / h - 1e-9)))
+
+
+def _box_faces(cells: list[float]) -> float:
+    """Triangles of :func:`_box_surface` on axes of ``cells`` cells each (two per cell)."""
+    nx, ny, nz = cells
+    with np.errstate(over="ignore", invalid="ignore"):
+        return float(4.0 * (np.float64(nx) * ny + np.float64(ny) * nz + np.float64(nz) * nx))
+
+
+def _banded_cells(half: float, corner: float, fillet: float, h: float) -> float:
+    """Cells of :func:`_banded`'s axis, without making it."""
+    corner = max(corner, fillet)
+    flat, span = half - corner, corner - fillet
+    positive = _cells(flat, h) if flat > 0 else 0.0
+    if span > 0:
+        positive += _cells(corner * math.atan(span / corner), h)
+    positive += _cells(fillet * math.pi / 4.0, h)
+    return 2.0 * positive
+
+
+def _revolved_faces(
+    profile: np.ndarray, closed: bool, spacing: float, step: float | None = None
+) -> float:
+    """About how many triangles :func:`_revolve` makes of ``profile (k, 2)``.
+
+    Each profile edge of length ``L`` at mean radius ``r`` becomes ``L / (0.866 s)``
+    bands (at least one) of ``2 * max(3, 2 pi r / s)`` triangles; with ``step``, the
+    profile is taken as resampled evenly at that step first (``L / step`` bands).
+    """
+    p = np.asarray(profile, dtype=np.float64)
+    q = np.roll(p, -1, axis=0) if closed else p[1:]
+    p = p if closed else p[:-1]
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        length = np.linalg.norm(q - p, axis=1)
+        if step is None:
+            bands = np.maximum(1.0, np.ceil(length / (0.866 * spacing)))
+        else:
+            bands = length / step
+        ring = np.maximum(3.0, 2.0 * math.pi * 0.5 * (p[:, 0] + q[:, 0]) / spacing)
+        return float((bands * 2.0 * ring).sum())
+
+
+def _ico_level(radius: float, h: float) -> int:
+    """Icosphere subdivision level whose edges are at most ``h`` (at most 7)."""
+    level = 0
+    # the longest icosphere edge is about 1.14 R / 2**level (1.05 R at level 0)
+    while level < 7 and 1.15 * radius / 2**level > h:
+        level += 1
+    return level
 
 
 # ---------------------------------------------------------------------- helpers
