@@ -1,8 +1,8 @@
 """Simplifying a mesh that is over the face limit, on request.
 
 ``tw.Surface.load(path, decimate=N)`` reads a file of up to
-:attr:`~tabby_widget.limits.max_faces_to_decimate` triangles, repairs it into a closed
-solid, and simplifies it here to at most ``N`` triangles with libigl's quadric edge
+:attr:`~tabby_widget.limits.max_faces_to_decimate` triangles, merges its vertices into a
+closed solid (:func:`closed_solid`), and simplifies it here to at most ``N`` triangles with libigl's quadric edge
 collapse (``igl.qslim``, Garland & Heckbert), which keeps the shape to a fraction of the
 edge length where shortest-edge collapse (``igl.decimate``) moves it by a whole edge.
 The result must still be a closed, consistently wound 2-manifold with the same number
@@ -36,7 +36,7 @@ from .limits import limits
 #: Fewest triangles a target may ask for (a tetrahedron).
 MIN_FACES = 4
 
-__all__ = ["MIN_FACES", "Decimation", "decimate", "target_faces"]
+__all__ = ["MIN_FACES", "Decimation", "closed_solid", "decimate", "target_faces"]
 
 
 @dataclass(frozen=True)
@@ -96,6 +96,57 @@ def target_faces(value: Any) -> int:
             f"raise the limit"
         )
     return int(n)
+
+
+def closed_solid(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh, list[str]]:
+    """The cheap clean-up a mesh gets before it is simplified, at any size.
+
+    Merges duplicate vertices, drops degenerate and duplicate triangles and turns an
+    inside-out solid the right way out; the result must then be a closed, oriented
+    2-manifold (manifold3d's check), because the edge collapse assumes one. The other
+    repairs of :func:`tabby_widget.io.prepare` (holes, touching bodies, winding of single
+    triangles) cost several times the memory at full size: they are made on the
+    simplified mesh instead.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+      As read from a file (a triangle soup); modified in place.
+    name : str
+      The file's name, for messages.
+
+    Returns
+    -------
+    mesh : trimesh.Trimesh
+      ``vertices (n, 3) float64``, ``faces (m, 3) int64``.
+    report : list of str
+    """
+    report: list[str] = []
+    v = np.asarray(mesh.vertices)
+    if v.size and not np.isfinite(v).all():
+        raise MeshError(f"{name} has vertices with NaN or infinite coordinates")
+    n = len(mesh.vertices)
+    mesh.merge_vertices()
+    if len(mesh.vertices) < n:
+        report.append(f"merged {n - len(mesh.vertices)} duplicate vertices")
+    n = len(mesh.faces)
+    mesh.update_faces(mesh.nondegenerate_faces(height=1e-12 * max(float(mesh.scale), 1e-300)))
+    mesh.update_faces(mesh.unique_faces())
+    mesh.remove_unreferenced_vertices()
+    if len(mesh.faces) < n:
+        report.append(f"dropped {n - len(mesh.faces)} degenerate or duplicate faces")
+    problem = _not_manifold(mesh) if len(mesh.faces) else "NoTriangles"
+    if problem is not None:
+        raise MeshError(
+            f"{name} can be simplified as it loads only if it is a closed solid once its "
+            f"duplicate vertices are merged, and it is not ({problem}): it has holes, "
+            f"touching bodies or inconsistently wound triangles. Repair it in a mesh tool, "
+            f"or load it whole (raise tabby_widget.limits.max_faces), which repairs it"
+        )
+    if mesh.volume < 0:
+        mesh.invert()
+        report.append("turned the solid the right way out (it was wound inside out)")
+    return mesh, report
 
 
 def decimate(
@@ -168,10 +219,8 @@ def _check_result(out: trimesh.Trimesh, target: int, euler: int, bodies: int, na
         parts = int(out.body_count)
         if parts != bodies:
             problem = f"it has {parts} bodies instead of {bodies}"
-        else:
-            status = to_manifold(out).status()
-            if status != m3d.Error.NoError:
-                problem = f"it is not a 2-manifold ({status.name})"
+        elif (status := _not_manifold(out)) is not None:
+            problem = f"it is not a 2-manifold ({status})"
     if problem is not None:
         raise MeshError(
             f"simplifying {name} to {target:,} triangles broke the solid: {problem}. "
@@ -187,3 +236,12 @@ def _max_deviation(v: np.ndarray, f: np.ndarray, u: np.ndarray, g: np.ndarray) -
     to_result = igl.point_mesh_squared_distance(v, u, g)[0]
     to_input = igl.point_mesh_squared_distance(u, v, f)[0]
     return float(math.sqrt(max(float(to_result.max()), float(to_input.max()))))
+
+
+def _not_manifold(mesh: trimesh.Trimesh) -> str | None:
+    """manifold3d's name for why ``mesh`` is not a closed oriented 2-manifold, or None."""
+    try:
+        status = to_manifold(mesh).status()
+    except m3d.ManifoldError as exc:  # manifold3d 4 raises where 3 returned a status
+        return str(exc) or "NotManifold"
+    return None if status == m3d.Error.NoError else status.name

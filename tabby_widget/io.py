@@ -42,8 +42,10 @@ def read_mesh(
     decimate : int, optional
       Simplify the part to at most this many triangles if it has more (see
       :mod:`tabby_widget.decimate`). The file may then have up to
-      ``limits.max_faces_to_decimate`` triangles instead of ``limits.max_faces``; it is
-      repaired (:func:`prepare`) before it is simplified.
+      ``limits.max_faces_to_decimate`` triangles instead of ``limits.max_faces``, and must
+      be a closed solid once its duplicate vertices are merged (the repairs of
+      :func:`prepare` would cost too much memory at that size: they are made on the
+      simplified mesh).
 
     Returns
     -------
@@ -53,8 +55,8 @@ def read_mesh(
     report : list of str
       What was noticed while reading (the repairs and the simplification, if any).
     """
+    from .decimate import closed_solid, target_faces
     from .decimate import decimate as simplify
-    from .decimate import target_faces
 
     p = Path(path)
     name = p.name or str(p)
@@ -68,9 +70,8 @@ def read_mesh(
     mesh = read_mesh_file(p, suffix, name, decimating=target is not None)
     if target is None or len(mesh.faces) <= target:
         return mesh, []
-    # repair at full size (the file was checked against max_faces_to_decimate), then simplify
-    with limits.override(max_faces=max(limits.max_faces, len(mesh.faces))):
-        solid, report = prepare(mesh, name=name)
+    # at full size only the cheap clean-up: the repairs follow on the simplified mesh
+    solid, report = closed_solid(mesh, name)
     del mesh
     small, done = simplify(solid, target, name)
     return small, [*report, done.describe()]

@@ -189,3 +189,23 @@ def test_open_and_the_cli_simplify_on_request(grip_stl: Path, tmp_path: Path, ca
         assert len(written.faces) <= 3_000 and written.is_watertight
         assert cli.main(["-q", "check", str(grip_stl)]) == 2
         assert "--decimate N" in capsys.readouterr().err
+
+
+def test_an_inside_out_part_is_turned_and_simplified(tmp_path: Path) -> None:
+    grip = tw.samples.cylinder_grip(resolution=2.0)
+    inverted = trimesh.Trimesh(grip.vertices, grip.faces[:, ::-1], process=False)
+    path = tmp_path / "inside-out.stl"
+    inverted.export(path)
+    surface = tw.Surface.load(path, decimate=2_000)
+    assert len(surface.faces) <= 2_000 and surface.mesh.is_volume
+    assert surface.mesh.volume == pytest.approx(grip.volume, rel=5e-3)
+    assert any("right way out" in r for r in surface.report)
+
+
+def test_an_open_part_is_refused_before_simplifying(tmp_path: Path) -> None:
+    grip = tw.samples.cylinder_grip(resolution=2.0)
+    path = tmp_path / "open.stl"
+    trimesh.Trimesh(grip.vertices, grip.faces[1:], process=False).export(path)
+    with pytest.raises(tw.MeshError, match="simplified as it loads only if it is a closed solid"):
+        tw.Surface.load(path, decimate=2_000)
+    assert len(tw.Surface.load(path).faces) == len(grip.faces)  # loaded whole, it is repaired
