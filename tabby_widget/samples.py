@@ -186,9 +186,7 @@ def cone(
     radius = number(radius, "radius", MeshError)
     height = number(height, "height", MeshError)
     h = number(resolution, "resolution", MeshError)
-    top = float(top_radius)
-    if not (math.isfinite(top) and top >= 0):
-        raise MeshError(f"top_radius must be a finite number >= 0, got {top_radius!r}")
+    top = number(top_radius, "top_radius", MeshError, allow_zero=True)
     z = height / 2.0
     points = [[0.0, -z], [radius, -z]]
     points += [[top, z], [0.0, z]] if top > 0 else [[0.0, z]]

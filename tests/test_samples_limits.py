@@ -133,3 +133,9 @@ def test_a_hostile_saved_design_is_refused_before_the_mesh_is_made() -> None:
     with pytest.raises(tw.LogError, match="plate sample at resolution 1e-06 mm would have"):
         log.read_document(doc)
     assert time.perf_counter() - start < 0.5
+
+
+@pytest.mark.parametrize("value", ["abc", "1", -1.0, math.inf, True])
+def test_a_cone_top_radius_that_is_not_a_size_is_refused(value: object) -> None:
+    with pytest.raises(tw.MeshError, match="top_radius must be a non-negative finite number"):
+        samples.get("cone", top_radius=value)  # type: ignore[arg-type]
