@@ -141,7 +141,8 @@ def closed_solid(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Tri
             f"{name} can be simplified as it loads only if it is a closed solid once its "
             f"duplicate vertices are merged, and it is not ({problem}): it has holes, "
             f"touching bodies or inconsistently wound triangles. Repair it in a mesh tool, "
-            f"or load it whole (raise tabby_widget.limits.max_faces), which repairs it"
+            f"or raise tabby_widget.limits.max_faces to {len(mesh.faces):,} to load it whole, "
+            f"which repairs it"
         )
     if mesh.volume < 0:
         mesh.invert()

@@ -42,10 +42,10 @@ def read_mesh(
     decimate : int, optional
       Simplify the part to at most this many triangles if it has more (see
       :mod:`tabby_widget.decimate`). The file may then have up to
-      ``limits.max_faces_to_decimate`` triangles instead of ``limits.max_faces``, and must
-      be a closed solid once its duplicate vertices are merged (the repairs of
-      :func:`prepare` would cost too much memory at that size: they are made on the
-      simplified mesh).
+      ``limits.max_faces_to_decimate`` triangles instead of ``limits.max_faces``. It is
+      repaired (:func:`prepare`) before it is simplified, except over ``max_faces``, where
+      those repairs would cost too much memory: it must then be a closed solid once its
+      duplicate vertices are merged (see :func:`tabby_widget.decimate.closed_solid`).
 
     Returns
     -------
@@ -70,8 +70,10 @@ def read_mesh(
     mesh = read_mesh_file(p, suffix, name, decimating=target is not None)
     if target is None or len(mesh.faces) <= target:
         return mesh, []
-    # at full size only the cheap clean-up: the repairs follow on the simplified mesh
-    solid, report = closed_solid(mesh, name)
+    if len(mesh.faces) <= limits.max_faces:  # what loading it whole would cost anyway
+        solid, report = prepare(mesh, name=name)
+    else:  # over the limit only the cheap clean-up: the repairs follow on the simplified mesh
+        solid, report = closed_solid(mesh, name)
     del mesh
     small, done = simplify(solid, target, name)
     return small, [*report, done.describe()]

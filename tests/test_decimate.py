@@ -196,16 +196,23 @@ def test_an_inside_out_part_is_turned_and_simplified(tmp_path: Path) -> None:
     inverted = trimesh.Trimesh(grip.vertices, grip.faces[:, ::-1], process=False)
     path = tmp_path / "inside-out.stl"
     inverted.export(path)
-    surface = tw.Surface.load(path, decimate=2_000)
+    with tw.limits.override(max_faces=2_000):  # over the limit: the cheap clean-up turns it
+        surface = tw.Surface.load(path, decimate=2_000)
     assert len(surface.faces) <= 2_000 and surface.mesh.is_volume
     assert surface.mesh.volume == pytest.approx(grip.volume, rel=5e-3)
     assert any("right way out" in r for r in surface.report)
 
 
-def test_an_open_part_is_refused_before_simplifying(tmp_path: Path) -> None:
+def test_an_open_part_over_the_limit_is_refused_before_simplifying(tmp_path: Path) -> None:
     grip = tw.samples.cylinder_grip(resolution=2.0)
     path = tmp_path / "open.stl"
     trimesh.Trimesh(grip.vertices, grip.faces[1:], process=False).export(path)
-    with pytest.raises(tw.MeshError, match="simplified as it loads only if it is a closed solid"):
+    with (
+        tw.limits.override(max_faces=len(grip.faces) - 10),
+        pytest.raises(tw.MeshError, match="simplified as it loads only if it is a closed solid"),
+    ):
         tw.Surface.load(path, decimate=2_000)
-    assert len(tw.Surface.load(path).faces) == len(grip.faces)  # loaded whole, it is repaired
+    # under the face limit it is repaired first (the hole closed), then simplified
+    surface = tw.Surface.load(path, decimate=2_000)
+    assert any("closed small holes" in r for r in surface.report)
+    assert len(surface.faces) <= 2_000 and surface.mesh.is_volume
