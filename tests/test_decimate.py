@@ -185,7 +185,7 @@ def test_open_and_the_cli_simplify_on_request(grip_stl: Path, tmp_path: Path, ca
         assert cli.main(["-q", "check", str(grip_stl), "--decimate", "3000", "-o", str(out)]) == 0
         printed = capsys.readouterr().out
         assert "simplified from 25,018 to" in printed
-        written = trimesh.load(out, force="mesh")
+        written = trimesh.load_mesh(out)
         assert len(written.faces) <= 3_000 and written.is_watertight
         assert cli.main(["-q", "check", str(grip_stl)]) == 2
         assert "--decimate N" in capsys.readouterr().err

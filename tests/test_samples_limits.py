@@ -57,7 +57,7 @@ def test_an_overflowing_estimate_is_refused(value: float) -> None:
 
 # the estimate is what is checked, so it must be close to the count actually built: within
 # 5% (the level-set animal, whose count is estimated from its area: 25%)
-CASES = [(name, {}) for name in samples.names()] + [
+CASES: list[tuple[str, dict[str, float]]] = [(name, {}) for name in samples.names()] + [
     ("plate", {"resolution": 0.7, "width": 30.0}),
     ("cylinder_grip", {"resolution": 0.7}),
     ("cone", {"top_radius": 8.0, "resolution": 2.0}),
