@@ -39,6 +39,8 @@ class Limits:
     max_faces_to_decimate : int
       Largest triangle count of a mesh file read in order to be simplified on loading
       (``Surface.load(path, decimate=N)``): the hard ceiling on what decimation may read.
+      Reading, merging and simplifying cost about 1.2 kB per triangle at the peak
+      (measured: 1.4 GB for 0.97M triangles, 5.0 GB for 3.96M).
     max_elements : int
       Most placements one design may hold (placements plus generated patterns).
     max_svg_segments : int
@@ -59,7 +61,7 @@ class Limits:
     max_file_bytes: int = 512 * 1024**2
     max_inflated_bytes: int = 1024**3
     max_faces: int = 3_000_000
-    max_faces_to_decimate: int = 6_000_000
+    max_faces_to_decimate: int = 4_000_000
     max_elements: int = 10_000
     max_svg_segments: int = 200_000
     max_element_vertices: int = 20_000
