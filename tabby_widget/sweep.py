@@ -9,20 +9,31 @@ exact and reproducible: the same variant gives the same file, byte for byte, on 
 worker. Variants run on a local process pool (spawn) by default, or on Dask with
 ``client=dask.distributed.Client(...)`` (``client.map`` + ``client.gather`` of the same
 pure worker function), so the same call scales to a cluster.
+
+The local pool is made on the first sweep that needs it and kept for the next ones (a
+spawned worker takes seconds to import the toolkit, and keeps the last surface it loaded),
+then shut down when the interpreter exits (or by :func:`shutdown_pool`). A forked child
+never uses its parent's pool, a pool a crashed worker broke is replaced, and the workers
+exit with the process that started them (a killed kernel leaves no orphans).
 """
 
 from __future__ import annotations
 
+import atexit
 import base64
 import html
 import itertools
 import json
 import math
 import multiprocessing
+import multiprocessing.connection
+import os
 import tempfile
+import threading
 import time
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -35,7 +46,7 @@ if TYPE_CHECKING:
     from .design import Design
     from .surface import Surface
 
-__all__ = ["AXES", "SweepTable", "run_variant", "sweep", "variant_documents"]
+__all__ = ["AXES", "SweepTable", "run_variant", "shutdown_pool", "sweep", "variant_documents"]
 
 #: Texture parameters a sweep may vary (with ``kind``).
 TEXTURE_AXES = ("kind", "height", "depth", "thickness")
@@ -51,6 +62,85 @@ THUMBNAIL_SIZE = (160, 120)
 
 #: Surfaces already loaded in this process, by their JSON record (a worker reuses them).
 _SURFACES: dict[str, Surface] = {}
+
+
+# ------------------------------------------------------------------ the local pool
+class _Pool:
+    """The process pool sweeps share: one per process, made lazily, kept between sweeps."""
+
+    lock = threading.Lock()
+    executor: ProcessPoolExecutor | None = None
+    workers = 0
+    #: The process that made ``executor`` (a forked child must not use its parent's).
+    owner = 0
+
+
+def _exit_with_parent() -> None:
+    """Worker initializer: exit as soon as the process that spawned this worker is gone.
+
+    A worker otherwise outlives a kernel that was killed (it holds both ends of the task
+    queue, so it never sees the pipe close).
+    """
+    parent = multiprocessing.parent_process()
+    if parent is None:
+        return
+    # Drop the cached surface before the worker's interpreter finalises: with the watch
+    # thread still running, its native objects would outlive nanobind's leak check (which
+    # then prints "leaked instances" at every exit).
+    atexit.register(_SURFACES.clear)
+
+    def watch() -> None:
+        multiprocessing.connection.wait([parent.sentinel])
+        os._exit(0)
+
+    threading.Thread(target=watch, name="tabby-sweep-parent-watch", daemon=True).start()
+
+
+def _forget_pool() -> None:
+    """After a fork, in the child: drop the parent's pool without touching it."""
+    _Pool.lock = threading.Lock()
+    _Pool.executor, _Pool.workers, _Pool.owner = None, 0, 0
+
+
+def _pool(workers: int) -> ProcessPoolExecutor:
+    """The shared pool of ``workers`` spawned processes (made, or remade at another size)."""
+    with _Pool.lock:
+        old = _Pool.executor
+        if old is not None and _Pool.owner == os.getpid() and _Pool.workers == workers:
+            return old
+        if old is not None and _Pool.owner == os.getpid():
+            old.shutdown(wait=True)  # another size was asked for: a sweep still using it ends first
+        _Pool.executor = ProcessPoolExecutor(
+            workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_exit_with_parent,
+        )
+        _Pool.workers, _Pool.owner = workers, os.getpid()
+        return _Pool.executor
+
+
+def shutdown_pool() -> None:
+    """Stop the local worker processes sweeps share (the next sweep starts new ones).
+
+    Registered with :mod:`atexit`; call it to free the workers' memory sooner.
+    """
+    with _Pool.lock:
+        executor, owner = _Pool.executor, _Pool.owner
+        _Pool.executor, _Pool.workers, _Pool.owner = None, 0, 0
+    if executor is not None and owner == os.getpid():
+        executor.shutdown(wait=True, cancel_futures=True)
+
+
+def _discard_pool(executor: ProcessPoolExecutor) -> None:
+    """Forget ``executor`` if it is still the shared pool (it broke: a worker died)."""
+    with _Pool.lock:
+        if _Pool.executor is executor:
+            _Pool.executor, _Pool.workers, _Pool.owner = None, 0, 0
+    executor.shutdown(wait=False, cancel_futures=True)
+
+
+atexit.register(shutdown_pool)
+os.register_at_fork(after_in_child=_forget_pool)
 
 
 class SweepTable(list[dict[str, Any]]):
@@ -297,6 +387,28 @@ def run_variant(document: str | None, path: str, thumbnail: bool = False) -> dic
     return row
 
 
+def _run_on_pool(
+    workers: int, documents: list[str | None], paths: list[str], flags: list[bool]
+) -> list[dict[str, Any]]:
+    """``run_variant`` over the shared pool, in order; once more on new workers if it broke.
+
+    A pool breaks when a worker dies (killed while idle, out of memory, a crash in native
+    code); a variant that crashes its worker every time breaks the second pool too.
+    """
+    for attempt in range(2):
+        pool = _pool(workers)
+        try:
+            return list(pool.map(run_variant, documents, paths, flags))
+        except BrokenProcessPool as exc:
+            _discard_pool(pool)
+            if attempt == 1:
+                raise TabbyError(
+                    "a worker process died while building a variant, twice (a crash in "
+                    "native code, or out of memory); run fewer or smaller variants"
+                ) from exc
+    raise AssertionError("unreachable")
+
+
 # ------------------------------------------------------------------ the sweep
 def sweep(
     design: Design,
@@ -322,7 +434,8 @@ def sweep(
         multi-machine Dask cluster give a directory every worker shares.
     processes : int, optional
         Local worker processes (default :data:`DEFAULT_PROCESSES`); ``0`` runs in this
-        process. Ignored with a ``client``.
+        process. The pool is kept for the next sweep with as many processes (see
+        :func:`shutdown_pool`). Ignored with a ``client``.
     thumbnails : bool
         Render a small PNG of every variant (``row["thumbnail"]``).
     suffix : str
@@ -365,9 +478,7 @@ def sweep(
         if workers == 0 or sum(d is not None for d in sent) <= 1:
             results = [run_variant(d, p, t) for d, p, t in zip(sent, paths, flags, strict=True)]
         else:
-            context = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(min(workers, len(documents)), mp_context=context) as pool:
-                results = list(pool.map(run_variant, sent, paths, flags))
+            results = _run_on_pool(workers, sent, paths, flags)
     names = list(changes[0]) if changes else []
     rows = [{**change, **result} for change, result in zip(changes, results, strict=True)]
     for row, problem in zip(rows, problems, strict=True):

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import importlib
 import json
+import os
+import signal
+import time
 from pathlib import Path
 from typing import Any
 
@@ -11,6 +15,8 @@ import pytest
 import tabby_widget as tw
 from tabby_widget.sweep import SweepTable, sweep, variant_documents
 
+# The module (``tw.sweep`` and ``tabby_widget.sweep`` are the function).
+sweep_module = importlib.import_module("tabby_widget.sweep")
 RESULTS = ("volume", "elements", "faces", "watertight", "error")
 
 
@@ -120,3 +126,58 @@ def test_process_pool_and_dask_give_equal_rows(design: tw.Design, tmp_path: Path
     for a, b in zip(pool, dask, strict=True):
         assert Path(a["file"]).read_bytes() == Path(b["file"]).read_bytes()
         assert a["thumbnail"][:8] == b"\x89PNG\r\n\x1a\n" and a["thumbnail"] == b["thumbnail"]
+
+
+def _worker_pids() -> set[int]:
+    executor = sweep_module._Pool.executor
+    assert executor is not None, "no shared pool after a pooled sweep"
+    return {p.pid for p in executor._processes.values()}
+
+
+@pytest.mark.slow
+def test_sweeps_in_a_row_share_one_pool_and_match_serial(design: tw.Design, tmp_path: Path) -> None:
+    """The second sweep runs on the first one's workers (no new spawn), with serial's rows;
+    a pool a dead worker broke is replaced on the next sweep, which still gives them."""
+    axes: dict[str, Any] = {"kind": ["bump"], "height": [0.3, 0.7]}
+    serial = sweep(design, out_dir=tmp_path / "serial", processes=0, **axes)
+    first = sweep(design, out_dir=tmp_path / "a", processes=2, **axes)
+    pids = _worker_pids()
+    second = sweep(design, out_dir=tmp_path / "b", processes=2, **axes)
+    assert _worker_pids() == pids and len(pids) == 2
+    assert [_facts(r) for r in first] == [_facts(r) for r in second] == [_facts(r) for r in serial]
+    for a, b in zip(second, serial, strict=True):
+        assert Path(a["file"]).read_bytes() == Path(b["file"]).read_bytes()
+
+    victim = min(pids)
+    os.kill(victim, signal.SIGKILL)
+    executor = sweep_module._Pool.executor
+    deadline = time.monotonic() + 10.0
+    while not executor._broken and time.monotonic() < deadline:  # the pool notices the death
+        time.sleep(0.02)
+    assert executor._broken, "the pool did not notice its worker was killed"
+    third = sweep(design, out_dir=tmp_path / "c", processes=2, **axes)
+    assert [_facts(r) for r in third] == [_facts(r) for r in serial]
+    survivors = _worker_pids()
+    assert victim not in survivors and survivors
+
+    sweep_module.shutdown_pool()  # what atexit runs: the workers are stopped and reaped
+    assert sweep_module._Pool.executor is None
+    for pid in survivors:
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
+
+
+def test_a_forked_child_does_not_use_its_parents_pool(design: tw.Design, tmp_path: Path) -> None:
+    sweep_module._pool(2)  # the shared pool (its workers spawn only when given work)
+    parent = sweep_module._Pool.executor
+    assert parent is not None and sweep_module._Pool.owner == os.getpid()
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: report what it sees, and leave without running pytest's exit
+        seen = sweep_module._Pool.executor is None and sweep_module._Pool.workers == 0
+        os.write(write, b"1" if seen else b"0")
+        os._exit(0)
+    os.close(write)
+    assert os.read(read, 1) == b"1"
+    os.waitpid(pid, 0)
+    assert sweep_module._Pool.executor is parent  # the parent's own pool is untouched
