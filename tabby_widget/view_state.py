@@ -137,3 +137,44 @@ def texture_summary(texture: Texture) -> dict[str, Any]:
         "amount_name": name,
         "amount": float(amount) if isinstance(amount, (int, float)) else None,
     }
+
+
+def texture_state(design: Design) -> dict[str, Any]:
+    """The panel's texture rows: the texture that applies to what is selected, and where it
+    comes from, so that the panel shows and edits that one (the ``texture`` trait).
+
+    ``target`` is what an edit in the panel applies to (its "Applies to"): ``"selection"``
+    when the selected placement has a texture of its own (a layer on it, or on an older
+    pattern it belongs to), ``"pattern"`` when it gets its texture from a layer on the
+    accepted pattern (the one the panel adjusts; with nothing selected, when that pattern
+    has a layer), else ``"all"``. ``kind``, ``amount_name`` and ``amount`` are that
+    target's texture (:func:`texture_summary`); ``targets`` holds each target's texture,
+    for the panel to show when "Applies to" is changed by hand: ``all`` the texture of
+    every placement no layer covers, ``selection`` the selected placement's (None with
+    nothing selected), ``pattern`` the accepted pattern's layer, or the texture of all
+    when it has none (None with no accepted pattern).
+    """
+    state = design.state
+    layers = design.texture_layers
+    last = len(state.patterns) - 1
+    pattern_layer = None
+    if last >= 0:
+        pattern_layer = next((x for x in reversed(layers) if x.pattern == last), None)
+    selected = design.selected
+    target = "all"
+    if selected is not None:
+        covering = next((x for x in reversed(layers) if x.covers(selected, state)), None)
+        if covering is not None:
+            target = "pattern" if covering is pattern_layer else "selection"
+    elif pattern_layer is not None:
+        target = "pattern"
+    targets: dict[str, dict[str, Any] | None] = {
+        "all": texture_summary(state.texture),
+        "selection": None if selected is None else texture_summary(design.texture_of(selected)),
+        "pattern": None
+        if last < 0
+        else texture_summary(state.texture if pattern_layer is None else pattern_layer.texture),
+    }
+    shown = targets[target]
+    assert shown is not None  # the target is one that exists
+    return {**shown, "target": target, "targets": targets}
