@@ -50,7 +50,7 @@ from .view_state import (
     pattern_summary,
     presets,
     suggestion_summary,
-    texture_summary,
+    texture_state,
     u8,
     u32,
 )
@@ -138,7 +138,9 @@ class TabbyWidget(anywidget.AnyWidget):
     pattern = traitlets.Dict(help="the accepted pattern the panel adjusts ({}: none)").tag(
         sync=True
     )
-    texture = traitlets.Dict(help="the texture: {kind, amount (mm), amount_name}").tag(sync=True)
+    texture = traitlets.Dict(
+        help="the texture of what is selected: {kind, amount (mm), amount_name, target, targets}"
+    ).tag(sync=True)
     busy = traitlets.Unicode("", help="what the kernel is working on in the background").tag(
         sync=True
     )
@@ -415,7 +417,7 @@ class TabbyWidget(anywidget.AnyWidget):
                 self.segment_labels = self._segment_labels()
             self.region_mask = self._region_mask()
             self.pattern = self._pattern_summary()
-            self.texture = texture_summary(self._design.texture_settings)
+            self.texture = texture_state(self._design)
             if self._built_state is not None and self._built_state is not design.state:
                 self.solid_info = "the solid shown is out of date: Build again"
             self.error = ""
