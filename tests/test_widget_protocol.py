@@ -867,7 +867,9 @@ def test_texture_from_the_panel(h: Harness) -> None:
     assert r["message"] == "texture: deboss, depth 0.8 mm"
     tex = h.design.texture_settings
     assert (tex.kind, tex.params["depth"]) == ("deboss", 0.8) and ops(h) == ["texture"]
-    assert h.widget.texture == {"kind": "deboss", "amount_name": "depth", "amount": 0.8}
+    deboss = {"kind": "deboss", "amount_name": "depth", "amount": 0.8}
+    targets = {"all": deboss, "selection": None, "pattern": None}
+    assert h.widget.texture == {**deboss, "target": "all", "targets": targets}
     assert (
         h.send({"type": "texture", "kind": "deboss", "amount": 0.8})["message"]
         == "texture unchanged"
@@ -1112,6 +1114,80 @@ def test_a_texture_for_the_accepted_pattern_covers_its_placements(h: Harness) ->
     handle = h.design.pattern
     assert handle is not None
     assert {h.design.texture_of(p).kind for p in handle.placements} == {"deboss"}
+
+
+BUMP = {"kind": "bump", "amount_name": "height", "amount": 0.6}
+
+
+def test_the_texture_trait_is_the_selections_own_texture(h: Harness) -> None:
+    """The panel shows (and edits) the texture that applies to what is selected."""
+    pick(h, (15.0, 0.0, 0.0))
+    pick(h, (15.0, 0.0, 10.0))  # a copy, #2, now selected
+    both = {"all": BUMP, "selection": BUMP, "pattern": None}
+    assert h.widget.texture == {**BUMP, "target": "all", "targets": both}
+    h.send({"type": "texture", "kind": "deboss", "amount": 0.4, "target": "selection"})
+    own = {"kind": "deboss", "amount_name": "depth", "amount": 0.4}
+    assert h.design.texture_of(2).params["depth"] == 0.4  # the layer the trait reports
+    assert h.widget.texture == {
+        **own,
+        "target": "selection",
+        "targets": {"all": BUMP, "selection": own, "pattern": None},
+    }
+    h.send({"type": "select", "target": 1})  # #1 has no layer: the texture of all
+    assert h.widget.texture == {**BUMP, "target": "all", "targets": both}
+    h.send({"type": "select", "target": 2})
+    assert (h.widget.texture["target"], h.widget.texture["kind"]) == ("selection", "deboss")
+    h.send({"type": "select", "target": None})
+    assert h.widget.texture == {**BUMP, "target": "all", "targets": {**both, "selection": None}}
+    # Undo walks back through the selections (#2, #1, #2) and then the layer itself.
+    for target in ("selection", "all", "selection"):
+        h.send({"type": "undo"})
+        assert h.widget.texture["target"] == target
+    h.send({"type": "undo"})
+    assert h.design.selected is not None and h.design.selected.id == 2
+    assert h.widget.texture == {**BUMP, "target": "all", "targets": both}
+
+
+def test_the_texture_trait_follows_the_accepted_patterns_layer(h: Harness) -> None:
+    for z in (0.0, 6.0, 12.0):
+        h.send({"type": "drop", "element": "circle", **hit(h, (15.0, 0.0, z))})
+    assert h.send({"type": "accept", "index": 0})["type"] == "ack"
+    handle = h.design.pattern
+    assert handle is not None and len(handle.placements) >= 3
+    member = handle.placements[0].id
+    h.send({"type": "select", "target": member})
+    assert h.widget.texture["target"] == "all" and h.widget.texture["targets"]["pattern"] == BUMP
+    h.send({"type": "texture", "kind": "hole", "amount": 2.0, "target": "pattern"})
+    hole = {"kind": "hole", "amount_name": "depth", "amount": 2.0}
+    assert {h.design.texture_of(p).kind for p in handle.placements} == {"hole"}
+    assert h.widget.texture == {
+        **hole,
+        "target": "pattern",
+        "targets": {"all": BUMP, "selection": hole, "pattern": hole},
+    }
+    h.send({"type": "select", "target": None})  # the pattern's layer is what the panel shows
+    assert h.widget.texture["target"] == "pattern" and h.widget.texture["kind"] == "hole"
+    # One member of the pattern gets its own: selected, it is "selection"; the pattern's
+    # layer is still the pattern's.
+    h.send({"type": "select", "target": member})
+    h.send({"type": "texture", "kind": "deboss", "amount": 0.3, "target": "selection"})
+    own = {"kind": "deboss", "amount_name": "depth", "amount": 0.3}
+    assert h.widget.texture == {
+        **own,
+        "target": "selection",
+        "targets": {"all": BUMP, "selection": own, "pattern": hole},
+    }
+    other = next(p.id for p in handle.placements if p.id != member)
+    h.send({"type": "select", "target": other})
+    assert (h.widget.texture["target"], h.widget.texture["kind"]) == ("pattern", "hole")
+    # "all" replaces every layer: the panel is back to one texture for everything.
+    h.send({"type": "texture", "kind": "bump", "amount": 0.6, "target": "all"})
+    assert h.design.texture_layers == []
+    assert h.widget.texture == {
+        **BUMP,
+        "target": "all",
+        "targets": {"all": BUMP, "selection": BUMP, "pattern": BUMP},
+    }
 
 
 def test_an_element_swap_keeps_the_place_and_is_one_move(h: Harness) -> None:
