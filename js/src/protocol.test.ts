@@ -10,6 +10,7 @@ import {
   parsePlacements,
   parseReply,
   parseSuggestions,
+  parseTexture,
   pasteIntent,
   pickIntent,
   redoIntent,
@@ -254,5 +255,54 @@ describe("strokeIntent", () => {
     expect(() => strokeIntent([{ point: [0, Number.NaN, 0], face: 0 }, ...hits(2)])).toThrow(
       RangeError,
     );
+  });
+});
+
+describe("parseTexture", () => {
+  const bump = { kind: "bump", amount_name: "height", amount: 0.6 };
+  const deboss = { kind: "deboss", amount_name: "depth", amount: 0.4 };
+
+  it("reads the selection's texture, its target and every target's texture", () => {
+    const t = parseTexture({
+      ...deboss,
+      target: "selection",
+      targets: { all: bump, selection: deboss, pattern: null },
+    });
+    expect(t).toEqual({
+      kind: "deboss",
+      amount: 0.4,
+      target: "selection",
+      targets: {
+        all: { kind: "bump", amount: 0.6 },
+        selection: { kind: "deboss", amount: 0.4 },
+        pattern: null,
+      },
+    });
+  });
+
+  it("falls back to all for a target that is unknown or has no texture", () => {
+    const targets = { all: bump, selection: null, pattern: null };
+    expect(parseTexture({ ...bump, target: "pattern", targets }).target).toBe("all");
+    expect(parseTexture({ ...bump, target: "everything", targets }).target).toBe("all");
+    const bad = {
+      all: bump,
+      selection: { kind: "emboss", amount: 1 },
+      pattern: { ...bump, amount: -1 },
+    };
+    expect(parseTexture({ ...bump, target: "selection", targets: bad }).targets).toEqual({
+      all: { kind: "bump", amount: 0.6 },
+      selection: null,
+      pattern: null,
+    });
+  });
+
+  it("reads a trait with no targets (widget state saved before them) as one texture for all", () => {
+    expect(parseTexture({ kind: "hollow", amount: 0.5 })).toEqual({
+      kind: "hollow",
+      amount: 0.5,
+      target: "all",
+      targets: { all: { kind: "hollow", amount: 0.5 }, selection: null, pattern: null },
+    });
+    expect(parseTexture(null).targets.all).toEqual({ kind: "bump", amount: 0.6 });
   });
 });

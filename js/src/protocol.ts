@@ -411,16 +411,50 @@ export function parsePattern(value: unknown): PatternSummary | null {
   };
 }
 
-/** The texture settings (the `texture` trait). */
-export interface TextureSummary {
+/** One texture: its kind and its one amount (mm). */
+export interface TextureSettings {
   readonly kind: TextureKind;
   readonly amount: number;
 }
 
+/**
+ * The `texture` trait: the texture that applies to what is selected (`kind`, `amount`),
+ * what an edit of it applies to (`target`: the selection's own layer, the accepted
+ * pattern's, or all), and each target's texture (null where there is no such target).
+ */
+export interface TextureSummary extends TextureSettings {
+  readonly target: TextureTarget;
+  readonly targets: {
+    readonly all: TextureSettings;
+    readonly selection: TextureSettings | null;
+    readonly pattern: TextureSettings | null;
+  };
+}
+
 const TEXTURE_KINDS: readonly TextureKind[] = ["bump", "deboss", "hole", "hollow"];
+const TEXTURE_TARGETS: readonly TextureTarget[] = ["all", "selection", "pattern"];
+
+function parseSettings(value: unknown): TextureSettings | null {
+  if (!isRecord(value)) return null;
+  const kind = TEXTURE_KINDS.find((k) => k === value.kind);
+  const amount = value.amount;
+  const positive = typeof amount === "number" && Number.isFinite(amount) && amount > 0;
+  return kind !== undefined && positive ? { kind, amount } : null;
+}
 
 export function parseTexture(value: unknown): TextureSummary {
-  if (!isRecord(value)) return { kind: "bump", amount: 0.6 };
-  const kind = TEXTURE_KINDS.find((k) => k === value.kind) ?? "bump";
-  return { kind, amount: finite(value.amount, 0.6) };
+  const record = isRecord(value) ? value : {};
+  const shown: TextureSettings = {
+    kind: TEXTURE_KINDS.find((k) => k === record.kind) ?? "bump",
+    amount: finite(record.amount, 0.6),
+  };
+  const given = isRecord(record.targets) ? record.targets : {};
+  const targets = {
+    all: parseSettings(given.all) ?? shown,
+    selection: parseSettings(given.selection),
+    pattern: parseSettings(given.pattern),
+  };
+  const named = TEXTURE_TARGETS.find((t) => t === record.target) ?? "all";
+  const target = targets[named] === null ? "all" : named;
+  return { ...shown, target, targets };
 }
