@@ -1,6 +1,7 @@
 // The property panel beside the canvas (below it when the column is narrow): the selected
 // placement (rotation, scale, element), the accepted pattern (spacing, count, rotation,
-// scale, fill, element), the region (grow, shrink) and the texture (kind and amount).
+// scale, fill, element), the region (grow, shrink) and the texture (kind and amount) of
+// what is selected, with what it applies to (the selection's own, the pattern's, or all).
 //
 // Sliders preview while they move (`input`) and send one operation when they settle
 // (`change`); number fields send on `change` (Enter or leaving the field), after the text
@@ -11,6 +12,7 @@ import type {
   PatternChanges,
   PatternSummary,
   TextureKind,
+  TextureSettings,
   TextureSummary,
   TextureTarget,
 } from "./protocol";
@@ -30,6 +32,36 @@ interface NumberField {
   readonly input: HTMLInputElement;
   readonly slider: HTMLInputElement | null;
   set(value: number | null): void;
+}
+
+/**
+ * Which texture the panel's texture rows show and edit: the one that applies to what is
+ * selected (the kernel's `target`), or the target picked by hand in "Applies to", kept
+ * until the selection or the kernel's target changes (then the kernel's again).
+ */
+export class TextureRows {
+  private picked: TextureTarget | null = null;
+  private context = "";
+
+  /** "Applies to" was set by hand: show (and edit) that target's texture. */
+  pick(target: TextureTarget): void {
+    this.picked = target;
+  }
+
+  /** The target to show for `state`, the selected placement being `selected` (-1: none). */
+  show(
+    state: TextureSummary,
+    selected: number,
+  ): { target: TextureTarget; texture: TextureSettings } {
+    const context = `${selected} ${state.target}`;
+    if (context !== this.context) {
+      this.context = context;
+      this.picked = null;
+    }
+    const picked = this.picked;
+    const target = picked !== null && state.targets[picked] !== null ? picked : state.target;
+    return { target, texture: state.targets[target] ?? state.targets.all };
+  }
 }
 
 export class Panel {
@@ -55,6 +87,9 @@ export class Panel {
   private readonly amount: NumberField;
   private readonly amountLabel: HTMLSpanElement;
   private current = { rotation: 0, scale: 1 };
+  private readonly textureRows = new TextureRows();
+  /** The last texture trait and selected id, to redraw the rows when "Applies to" changes. */
+  private shownTexture: { state: TextureSummary; selected: number } | null = null;
 
   constructor(
     private readonly actions: PanelActions,
@@ -152,6 +187,12 @@ export class Panel {
       sendTexture();
     });
     this.onChange(this.amount, () => sendTexture());
+    // Choosing what the texture applies to shows that target's texture; nothing is sent
+    // until the kind or amount changes.
+    this.listen(this.layer, "change", () => {
+      this.textureRows.pick(this.layer.value as TextureTarget);
+      if (this.shownTexture) this.showTexture(this.shownTexture.state, this.shownTexture.selected);
+    });
     this.root.append(this.message);
   }
 
@@ -264,7 +305,7 @@ export class Panel {
   }
 
   update(state: {
-    selected: { rotation: number; scale: number; element: string } | null;
+    selected: { id: number; rotation: number; scale: number; element: string } | null;
     pattern: PatternSummary | null;
     texture: TextureSummary;
     elements: string[];
@@ -295,9 +336,20 @@ export class Panel {
     this.spacingVRow.hidden = p?.spacingV === null || p === null;
     this.regionInfo.textContent =
       state.regionFaces > 0 ? `${state.regionFaces} faces` : "no region";
-    if (document.activeElement !== this.kind) this.kind.value = state.texture.kind;
-    this.amountLabel.textContent = `${cap(amountName(state.texture.kind))} mm`;
-    this.amount.set(state.texture.amount);
+    this.showTexture(state.texture, sel?.id ?? -1);
+  }
+
+  /** The texture rows: the texture of what is selected, or of the target picked by hand. */
+  private showTexture(state: TextureSummary, selected: number): void {
+    this.shownTexture = { state, selected };
+    const { target, texture } = this.textureRows.show(state, selected);
+    for (const option of Array.from(this.layer.options)) {
+      option.disabled = state.targets[option.value as TextureTarget] === null;
+    }
+    if (document.activeElement !== this.layer) this.layer.value = target;
+    if (document.activeElement !== this.kind) this.kind.value = texture.kind;
+    this.amountLabel.textContent = `${cap(amountName(texture.kind))} mm`;
+    this.amount.set(texture.amount);
   }
 }
 
