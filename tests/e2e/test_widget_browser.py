@@ -605,3 +605,55 @@ def test_a_line_stroke_gives_a_curve_pattern(lab: Lab, page: Page, tmp_path: Pat
 
     errors = [line for line in lab.console if line.startswith("[pageerror]")]
     assert not errors, "\n".join(errors)
+
+
+# Two dots (#2, the copy, selected) and a texture of #2's own, set from Python.
+LAYER_CODE = """import numpy as np
+a = np.radians([-62.0, -46.0])
+w.design.place(tw.Element.circle(radius=1.5), at=(15 * np.cos(a[0]), 15 * np.sin(a[0]), 0.0))
+w.design.paste(at=(15 * np.cos(a[1]), 15 * np.sin(a[1]), 0.0))
+w.design.texture(kind="deboss", depth=0.4, target="selection")
+print(f"selected={w.design.selected.id}")"""
+TEXTURES_CHECK = """d = w.design
+t = [d.texture_of(i) for i in (1, 2)] + [d.texture_settings]
+print(" ".join(f"{x.kind}:{x.params[{'bump': 'height', 'hole': 'depth'}.get(x.kind, 'depth')]}" for x in t))"""
+
+
+def test_the_panel_shows_and_edits_the_selections_own_texture(lab: Lab, page: Page) -> None:
+    """With a layer on the selection, the texture rows are that layer's, "Applies to"
+    says so, an edit there goes to that layer; another placement shows its own."""
+    open_notebook(lab, page, NOTEBOOK.name)
+    run_all_cells(page)
+    root = page.locator(ROOT)
+    expect(root).to_have_attribute("data-ready", "1", timeout=READY_TIMEOUT_MS)
+    kind = root.locator('[data-testid="tabby-texture-kind"]')
+    amount = root.locator('[data-testid="tabby-texture-amount"]')
+    target = root.locator('[data-testid="tabby-texture-target"]')
+    expect(target).to_have_value("all")
+    run_cell(page, 2, "selected=2", code=LAYER_CODE)
+    expect(root).to_have_attribute("data-selected", "2", timeout=STATE_TIMEOUT_MS)
+    expect(kind).to_have_value("deboss")
+    expect(amount).to_have_value("0.4")
+    expect(target).to_have_value("selection")
+
+    # An edit of the amount goes to #2's layer; the texture of all stays.
+    amount.fill("0.7")
+    amount.press("Enter")
+    expect(root).to_have_attribute("data-pending", "0", timeout=STATE_TIMEOUT_MS)
+    run_cell(page, 2, "bump:0.6 deboss:0.7 bump:0.6", code=TEXTURES_CHECK)
+
+    # #1 has no layer: the texture of all. Picked by hand, "selection" gives it its own.
+    run_cell(page, 2, "selected=1", code='print(f"selected={w.design.select(1).id}")')
+    expect(root).to_have_attribute("data-selected", "1", timeout=STATE_TIMEOUT_MS)
+    expect(kind).to_have_value("bump")
+    expect(amount).to_have_value("0.6")
+    expect(target).to_have_value("all")
+    target.select_option("selection")
+    kind.select_option("hole")
+    expect(root).to_have_attribute("data-pending", "0", timeout=STATE_TIMEOUT_MS)
+    expect(target).to_have_value("selection")
+    run_cell(page, 2, "hole:0.6 deboss:0.7 bump:0.6", code=TEXTURES_CHECK)
+    expect(root.locator('[data-testid="tabby-banner"]')).to_have_text("")
+
+    errors = [line for line in lab.console if line.startswith("[pageerror]")]
+    assert not errors, "\n".join(errors)
