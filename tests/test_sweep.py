@@ -181,3 +181,63 @@ def test_a_forked_child_does_not_use_its_parents_pool(design: tw.Design, tmp_pat
     assert os.read(read, 1) == b"1"
     os.waitpid(pid, 0)
     assert sweep_module._Pool.executor is parent  # the parent's own pool is untouched
+
+
+ORPHAN_SCRIPT = """
+import os, signal, sys
+import tabby_widget as tw
+from tabby_widget.sweep import sweep, _Pool
+
+if __name__ == "__main__":
+    d = tw.Design(tw.Surface(tw.samples.plate(width=24.0, depth=16.0, resolution=2.0)))
+    d.place(tw.Element.circle(radius=1.0, segments=16), at=(0.0, 0.0, 1.5))
+    sweep(d, height=[0.3, 0.7], processes=2)
+    pids = [p.pid for p in _Pool.executor._processes.values()]
+    with open(sys.argv[1], "w") as f:
+        f.write(" ".join(map(str, pids)))
+    os.kill(os.getpid(), signal.SIGKILL)  # a kernel killed: no atexit, no shutdown
+"""
+
+
+def _alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie waiting for an init that does not reap is not)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    stat = Path(f"/proc/{pid}/stat")
+    try:
+        return stat.read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
+
+
+@pytest.mark.slow
+def test_workers_exit_when_their_process_is_killed(tmp_path: Path) -> None:
+    """A killed kernel leaves no workers behind (they would hold the pool's queues forever)."""
+    import subprocess
+    import sys
+
+    script, out = tmp_path / "orphan.py", tmp_path / "pids.txt"
+    script.write_text(ORPHAN_SCRIPT)
+    env = {**os.environ, "PYTHONPATH": str(Path(tw.__file__).parent.parent)}
+    # No pipes: a surviving worker would keep them open, and the test would hang on them.
+    done = subprocess.run(
+        [sys.executable, str(script), str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=env,
+        timeout=120,
+    )
+    assert done.returncode == -signal.SIGKILL and out.is_file()
+    pids = [int(p) for p in out.read_text().split()]
+    assert len(pids) == 2
+    deadline = time.monotonic() + 10.0
+    try:
+        while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not any(_alive(p) for p in pids), "workers outlived the killed process"
+    finally:
+        for p in pids:
+            if _alive(p):
+                os.kill(p, signal.SIGKILL)
