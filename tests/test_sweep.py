@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import importlib
 import json
+import os
+import signal
+import time
 from pathlib import Path
 from typing import Any
 
@@ -11,6 +15,8 @@ import pytest
 import tabby_widget as tw
 from tabby_widget.sweep import SweepTable, sweep, variant_documents
 
+# The module (``tw.sweep`` and ``tabby_widget.sweep`` are the function).
+sweep_module = importlib.import_module("tabby_widget.sweep")
 RESULTS = ("volume", "elements", "faces", "watertight", "error")
 
 
@@ -120,3 +126,118 @@ def test_process_pool_and_dask_give_equal_rows(design: tw.Design, tmp_path: Path
     for a, b in zip(pool, dask, strict=True):
         assert Path(a["file"]).read_bytes() == Path(b["file"]).read_bytes()
         assert a["thumbnail"][:8] == b"\x89PNG\r\n\x1a\n" and a["thumbnail"] == b["thumbnail"]
+
+
+def _worker_pids() -> set[int]:
+    executor = sweep_module._Pool.executor
+    assert executor is not None, "no shared pool after a pooled sweep"
+    return {p.pid for p in executor._processes.values()}
+
+
+@pytest.mark.slow
+def test_sweeps_in_a_row_share_one_pool_and_match_serial(design: tw.Design, tmp_path: Path) -> None:
+    """The second sweep runs on the first one's workers (no new spawn), with serial's rows;
+    a pool a dead worker broke is replaced on the next sweep, which still gives them."""
+    axes: dict[str, Any] = {"kind": ["bump"], "height": [0.3, 0.7]}
+    serial = sweep(design, out_dir=tmp_path / "serial", processes=0, **axes)
+    first = sweep(design, out_dir=tmp_path / "a", processes=2, **axes)
+    pids = _worker_pids()
+    second = sweep(design, out_dir=tmp_path / "b", processes=2, **axes)
+    assert _worker_pids() == pids and len(pids) == 2
+    assert [_facts(r) for r in first] == [_facts(r) for r in second] == [_facts(r) for r in serial]
+    for a, b in zip(second, serial, strict=True):
+        assert Path(a["file"]).read_bytes() == Path(b["file"]).read_bytes()
+
+    victim = min(pids)
+    os.kill(victim, signal.SIGKILL)
+    executor = sweep_module._Pool.executor
+    deadline = time.monotonic() + 10.0
+    while not executor._broken and time.monotonic() < deadline:  # the pool notices the death
+        time.sleep(0.02)
+    assert executor._broken, "the pool did not notice its worker was killed"
+    third = sweep(design, out_dir=tmp_path / "c", processes=2, **axes)
+    assert [_facts(r) for r in third] == [_facts(r) for r in serial]
+    survivors = _worker_pids()
+    assert victim not in survivors and survivors
+
+    sweep_module.shutdown_pool()  # what atexit runs: the workers are stopped and reaped
+    assert sweep_module._Pool.executor is None
+    for pid in survivors:
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
+
+
+def test_a_forked_child_does_not_use_its_parents_pool(design: tw.Design, tmp_path: Path) -> None:
+    sweep_module._pool(2)  # the shared pool (its workers spawn only when given work)
+    parent = sweep_module._Pool.executor
+    assert parent is not None and sweep_module._Pool.owner == os.getpid()
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: report what it sees, and leave without running pytest's exit
+        seen = sweep_module._Pool.executor is None and sweep_module._Pool.workers == 0
+        os.write(write, b"1" if seen else b"0")
+        os._exit(0)
+    os.close(write)
+    assert os.read(read, 1) == b"1"
+    os.waitpid(pid, 0)
+    assert sweep_module._Pool.executor is parent  # the parent's own pool is untouched
+
+
+ORPHAN_SCRIPT = """
+import os, signal, sys
+import tabby_widget as tw
+from tabby_widget.sweep import sweep, _Pool
+
+if __name__ == "__main__":
+    d = tw.Design(tw.Surface(tw.samples.plate(width=24.0, depth=16.0, resolution=2.0)))
+    d.place(tw.Element.circle(radius=1.0, segments=16), at=(0.0, 0.0, 1.5))
+    sweep(d, height=[0.3, 0.7], processes=2)
+    pids = [p.pid for p in _Pool.executor._processes.values()]
+    with open(sys.argv[1], "w") as f:
+        f.write(" ".join(map(str, pids)))
+    os.kill(os.getpid(), signal.SIGKILL)  # a kernel killed: no atexit, no shutdown
+"""
+
+
+def _alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie waiting for an init that does not reap is not)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    stat = Path(f"/proc/{pid}/stat")
+    try:
+        return stat.read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
+
+
+@pytest.mark.slow
+def test_workers_exit_when_their_process_is_killed(tmp_path: Path) -> None:
+    """A killed kernel leaves no workers behind (they would hold the pool's queues forever)."""
+    import subprocess
+    import sys
+
+    script, out = tmp_path / "orphan.py", tmp_path / "pids.txt"
+    script.write_text(ORPHAN_SCRIPT)
+    env = {**os.environ, "PYTHONPATH": str(Path(tw.__file__).parent.parent)}
+    # No pipes: a surviving worker would keep them open, and the test would hang on them.
+    done = subprocess.run(
+        [sys.executable, str(script), str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=env,
+        timeout=120,
+    )
+    assert done.returncode == -signal.SIGKILL and out.is_file()
+    pids = [int(p) for p in out.read_text().split()]
+    assert len(pids) == 2
+    deadline = time.monotonic() + 10.0
+    try:
+        while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not any(_alive(p) for p in pids), "workers outlived the killed process"
+    finally:
+        for p in pids:
+            if _alive(p):
+                os.kill(p, signal.SIGKILL)
