@@ -5,17 +5,22 @@ The rule behind ``row`` and ``grid`` patterns. Lattice index ``(i, j)`` is the p
 grows in rounds, a wavefront out from the anchor: every node laid in one round proposes
 those of its four neighbours (two for a row) not proposed before, each reached by one
 geodesic step from it (potpourri3d), its frame carried along the step. One convention,
-because geodesic steps do not commute on curved surfaces (DESIGN.md section 3): a node
-off the anchor's row is reached along its column when a column neighbour was laid, else
-along its row; so where nothing stops it, this is exactly the spine-then-columns walk of
-a geodesic grid.
+because geodesic steps do not commute on curved surfaces (DESIGN.md section 3): the
+anchor's row and the anchor's column are single geodesics; a node off both is reached
+up its column from its column neighbour AND one row step from its row neighbour toward
+the anchor's column (:func:`_compass`: the crossing of the two geodesic circles, a
+Chebyshev net). Plain geodesic columns converge on positively curved regions (by
+``cos(d / r)`` at ``d`` from the anchor's row on a body curved at radius ``r``: 8% one
+row off the animal's haunch) and diverge on saddles; the compass keeps both spacings
+exact along the surface and lets the lattice shear instead. On developable regions
+(:func:`developable`) plain column steps are already exact and are used as they are.
+Where a column neighbour is missing, the node is reached along its row.
 
 A proposed node is not laid, and never proposed again, when its step ends outside the
 region, or when it comes closer than ``reach`` to a node already laid: the lattice has
-met itself (it wrapped round a closed body, or columns converged). The wavefronts stop
-there, so the pattern ends in a clean seam instead of continuing over what is already
-laid, and every two nodes are at least ``reach`` apart. Where columns diverge (negative
-curvature, or a dead column), row steps from the live neighbours fill the gap.
+met itself (it wrapped round a closed body, or sheared so far that a diagonal closed
+up). The wavefronts stop there, so the pattern ends in a clean seam instead of
+continuing over what is already laid, and every two nodes are at least ``reach`` apart.
 """
 
 from __future__ import annotations
@@ -24,15 +29,27 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import igl
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .fill import cache, digest
 from .surface import Surface
 from .walks import both_ways
 
-__all__ = ["Grown", "grow"]
+__all__ = ["Grown", "developable", "grow"]
 
 _NO_LIMIT = 2**63 - 1
+#: Largest angle deficit (radians) at a vertex of a region still called developable.
+_FLAT_DEFICIT = 1e-9
+#: The compass's two steps must meet within this fraction of the shorter spacing.
+_COMPASS_TOL = 1e-3
+#: Most rounds of the compass's quasi-Newton method; a node keeps its best step if that
+#: misses the row neighbour's by at most _COMPASS_ACCEPT tolerances, else its plain one.
+_COMPASS_STEPS, _COMPASS_ACCEPT = 8, 10.0
+#: Largest turn (radians) of one Newton round, and of a step in all (beyond it the node
+#: keeps its plain column step).
+_COMPASS_TURN, _COMPASS_MAX = 0.25, 0.8
 
 
 @dataclass(frozen=True)
@@ -127,6 +144,8 @@ def grow(
     )
     near = _Near(reach)
     near.add(nodes.points[:1])
+    laid = _Index(np.zeros((1, 2), dtype=np.int64), np.zeros(1, dtype=np.int64))
+    curved = not developable(surface, mask)  # else plain column steps are already exact
     moves = np.array([[1, 0], [-1, 0], [0, 1], [0, -1]])
     frontier = np.zeros(1, dtype=np.int64)
     width = j_hi - j_lo + 1
@@ -162,11 +181,20 @@ def grow(
             step[:, :1] * pdir * s_u,
             step[:, 1:] * _turn(pdir, normals[nodes.faces[par]], phi) * s_v,
         )
-        tail = np.empty((3, len(tij), 3))  # the last three points of every trace
-        pf, pb = nodes.faces[par].tolist(), nodes.bary[par]
-        for k in range(len(tij)):
-            poly = trace(pf[k], pb[k], vec[k], _NO_LIMIT)
-            tail[:, k] = poly[-3:] if len(poly) > 2 else poly[[0, 0, -1]]
+        tail = _tails(trace, nodes.faces[par], nodes.bary[par], vec)
+        # off the anchor's row and column: the compass meets the row neighbour too
+        row_nb = laid.find(tij - np.c_[np.sign(tij[:, 0]), np.zeros(len(tij), np.int64)])
+        meet = np.flatnonzero(~along_u & (tij[:, 0] != 0) & (row_nb >= 0) & curved)
+        if len(meet):
+            tail[:, meet], vec[meet] = _compass(
+                surface,
+                trace,
+                (nodes.faces[par[meet]], nodes.bary[par[meet]], vec[meet]),
+                (nodes.faces[row_nb[meet]], nodes.bary[row_nb[meet]], nodes.points[row_nb[meet]]),
+                tail[:, meet],
+                s_u,
+                _COMPASS_TOL * min(s_u, s_v),
+            )
         at, faces, bcs = surface.closest(tail[2])
         live = np.flatnonzero(mask[faces])
         live = live[near.free(at[live])]  # a seam: the lattice has met itself here
@@ -178,6 +206,7 @@ def grow(
         du, dv = step[live, :1], step[live, 1:]
         new_u = np.where(along_u[live, None], du * travel, _turn(dv * travel, nf, -phi))
         frontier = nodes.extend(at[live], faces[live], bcs[live], new_u, tij[live])
+        laid.add(tij[live], frontier)
         near.add(at[live])
         if nodes.count > max_nodes:
             refuse(nodes.count)
@@ -337,6 +366,163 @@ class _Near:
                         drop[b] = True
                 ok[live[drop]] = False
         return ok
+
+
+def developable(surface: Surface, mask: np.ndarray) -> bool:
+    """Whether the region is developable: no angle deficit (``igl.gaussian_curvature``)
+    at a vertex inside it, so geodesic quadrilaterals close and columns stay apart.
+    Cached per (surface, mask)."""
+    store = cache(surface)
+    key = ("developable", digest(mask))
+    if key not in store:
+        inner = np.ones(len(surface.vertices), dtype=bool)
+        inner[surface.faces[~mask].ravel()] = False
+        inner[np.setdiff1d(np.arange(len(inner)), surface.faces[mask].ravel())] = False
+        deficit = igl.gaussian_curvature(surface.vertices, surface.faces)[inner]
+        store[key] = bool(np.abs(deficit).max(initial=0.0) <= _FLAT_DEFICIT)
+    return store[key]
+
+
+def _tails(
+    trace: Callable[..., np.ndarray], faces: np.ndarray, bary: np.ndarray, vecs: np.ndarray
+) -> np.ndarray:
+    """(3, k, 3): the last three points of the geodesics ``vecs (k, 3)`` traced from
+    ``(faces[k], bary[k])`` (the start repeated where a trace has fewer points)."""
+    tail = np.empty((3, len(vecs), 3))
+    fl = np.asarray(faces).tolist()
+    for k in range(len(vecs)):
+        poly = trace(fl[k], bary[k], vecs[k], _NO_LIMIT)
+        tail[:, k] = poly[-3:] if len(poly) > 2 else poly[[0, 0, -1]]
+    return tail
+
+
+def _compass(
+    surface: Surface,
+    trace: Callable[..., np.ndarray],
+    column: tuple[np.ndarray, np.ndarray, np.ndarray],
+    row: tuple[np.ndarray, np.ndarray, np.ndarray],
+    tail: np.ndarray,
+    s_row: float,
+    tol: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes one geodesic step from their column parent AND from their row neighbour.
+
+    The point ``P = exp_B(s_col * dir_B) = exp_A(s_row * dir_A)`` (where the two geodesic
+    circles cross, on the side the plain column step lands on), found by a quasi-Newton
+    method (Broyden) in the two directions' angles: each round traces both steps and
+    turns them to close the gap ``P_A - P_B`` by a 2x2 least-squares solve with the
+    Jacobian ``[s_row (n x t_A), -s_col (n x t_B)]`` (an end moves sideways by the step
+    length per radian turned), updated from the steps taken.
+
+    Parameters
+    ----------
+    surface : Surface
+    trace : callable
+      potpourri3d's ``trace_geodesic_from_face``.
+    column : (faces (k,), bary (k, 3), vec (k, 3))
+      The column parents ``B`` and the plain column steps from them (as long as the
+      column spacing).
+    row : (faces (k,), bary (k, 3), points (k, 3))
+      The row neighbours ``A``.
+    tail : (3, k, 3)
+      The last points of the plain column steps' traces.
+    s_row : float
+      The row spacing.
+    tol : float
+      The two steps' ends have met when they are this close (mm).
+
+    Returns
+    -------
+    tail : (3, k, 3), vec : (k, 3)
+      The column steps whose ends meet the row neighbour's step best in
+      :data:`_COMPASS_STEPS` rounds; the plain steps where those miss by more than
+      :data:`_COMPASS_ACCEPT` times ``tol`` (or the plain step already met).
+    """
+    b_f, b_b, b_vec = column
+    a_f, a_b, a_p = row
+    normals = surface.face_normals
+    k = len(b_f)
+    s_col = np.linalg.norm(b_vec, axis=1)
+    d_b = b_vec / s_col[:, None]
+    perp_b = np.cross(normals[b_f], d_b)
+    d_a = _tangents(tail[2] - a_p, normals[a_f])
+    perp_a = np.cross(normals[a_f], d_a)
+    theta = np.zeros((k, 2))  # turns of the row step (A) and of the column step (B)
+    cur_tail, cur_vec = tail.copy(), b_vec.copy()
+    out_tail, out_vec = tail.copy(), b_vec.copy()
+    best = np.full(k, np.inf)  # the gap of the best step so far (round 0: the plain one)
+    jac = np.zeros((k, 3, 2))
+    last_r, last_theta = np.zeros((k, 3)), np.zeros((k, 2))
+    todo = np.arange(k)
+    for round_ in range(_COMPASS_STEPS):
+        ta = theta[todo, 0, None]
+        va = (np.cos(ta) * d_a[todo] + np.sin(ta) * perp_a[todo]) * s_row
+        a_tail = _tails(trace, a_f[todo], a_b[todo], va)
+        r = a_tail[2] - cur_tail[2, todo]
+        gap = np.sqrt(np.einsum("ij,ij->i", r, r))
+        better = gap < best[todo]
+        won = todo[better]
+        out_tail[:, won], out_vec[won], best[won] = cur_tail[:, won], cur_vec[won], gap[better]
+        if round_ == 0:  # the Jacobian from the directions the two steps arrive in
+            _, f_p, _ = surface.closest(cur_tail[2, todo])
+            n_p = normals[f_p]
+            t_a = _tangents(_last_move(a_tail, va), n_p)
+            t_b = _tangents(_last_move(cur_tail[:, todo], cur_vec[todo]), n_p)
+            jac[todo, :, 0] = s_row * np.cross(n_p, t_a)
+            jac[todo, :, 1] = -s_col[todo, None] * np.cross(n_p, t_b)
+        else:  # Broyden: the Jacobian corrected by the step just taken
+            dt = theta[todo] - last_theta[todo]
+            miss = r - last_r[todo] - np.einsum("kij,kj->ki", jac[todo], dt)
+            dd = np.maximum(np.einsum("ij,ij->i", dt, dt), 1e-300)
+            jac[todo] += miss[:, :, None] * (dt / dd[:, None])[:, None, :]
+        last_r[todo], last_theta[todo] = r, theta[todo]
+        going = gap > tol
+        todo, r = todo[going], r[going]
+        if len(todo) == 0 or round_ == _COMPASS_STEPS - 1:
+            break
+        j = jac[todo]
+        a11 = np.einsum("ki,ki->k", j[:, :, 0], j[:, :, 0])
+        a12 = np.einsum("ki,ki->k", j[:, :, 0], j[:, :, 1])
+        a22 = np.einsum("ki,ki->k", j[:, :, 1], j[:, :, 1])
+        g1 = -np.einsum("ki,ki->k", j[:, :, 0], r)
+        g2 = -np.einsum("ki,ki->k", j[:, :, 1], r)
+        det = a11 * a22 - a12 * a12
+        solvable = det > 1e-6 * a11 * a22  # the two steps do not arrive parallel
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.stack([(a22 * g1 - a12 * g2) / det, (a11 * g2 - a12 * g1) / det], 1)
+        step = np.clip(np.where(solvable[:, None], step, 0.0), -_COMPASS_TURN, _COMPASS_TURN)
+        theta[todo] += step
+        todo = todo[solvable & (np.abs(theta[todo]) <= _COMPASS_MAX).all(axis=1)]
+        tb = theta[todo, 1, None]
+        vb = (np.cos(tb) * d_b[todo] + np.sin(tb) * perp_b[todo]) * s_col[todo, None]
+        cur_tail[:, todo], cur_vec[todo] = _tails(trace, b_f[todo], b_b[todo], vb), vb
+    plain = best > _COMPASS_ACCEPT * tol
+    out_tail[:, plain], out_vec[plain] = tail[:, plain], b_vec[plain]
+    return out_tail, out_vec
+
+
+class _Index:
+    """Lattice index ``(i, j)`` -> laid node, for batches of lookups."""
+
+    def __init__(self, ij: np.ndarray, nodes: np.ndarray) -> None:
+        self.keys = np.zeros(0, dtype=np.int64)
+        self.nodes = np.zeros(0, dtype=np.int64)
+        self.add(ij, nodes)
+
+    @staticmethod
+    def _key(ij: np.ndarray) -> np.ndarray:
+        return ij[:, 0].astype(np.int64) * (1 << 32) + ij[:, 1]
+
+    def add(self, ij: np.ndarray, nodes: np.ndarray) -> None:
+        keys = np.r_[self.keys, self._key(ij)]
+        order = np.argsort(keys, kind="stable")
+        self.keys, self.nodes = keys[order], np.r_[self.nodes, nodes][order]
+
+    def find(self, ij: np.ndarray) -> np.ndarray:
+        """(k,) node of each index ``ij (k, 2)``, -1 where none was laid."""
+        key = self._key(ij)
+        at = np.minimum(np.searchsorted(self.keys, key), len(self.keys) - 1)
+        return np.where(self.keys[at] == key, self.nodes[at], -1)
 
 
 def _last_move(tail: np.ndarray, fallback: np.ndarray) -> np.ndarray:

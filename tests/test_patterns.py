@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import tabby_widget as tw
+from tabby_widget.lattice import grow
 from tabby_widget.patterns import (
     SEAM,
     Pattern,
@@ -240,7 +241,9 @@ def test_grown_grid_on_plate_is_the_exact_lattice(plate: tw.Surface) -> None:
 
 def test_grown_lattice_follows_one_convention() -> None:
     """On a sphere the anchor's row and column are single geodesics from the anchor, and
-    the other nodes are reached up their columns (steps do not commute there)."""
+    every other node is one geodesic step from its column neighbour and one from its row
+    neighbour toward the anchor's column (the compass: a Chebyshev net), so the lattice
+    keeps its spacing along the surface where plain columns converge."""
     s = tw.Surface(tw.samples.sphere())
     sp = s.snap((20.0, 0.0, 0.0))
     x, y, _ = s.tangent_frame(sp)
@@ -250,15 +253,39 @@ def test_grown_lattice_follows_one_convention() -> None:
         for uv in ([3.0 * k, 0.0], [0.0, 3.0 * k]):
             want = s.exp_map(sp, x, y, np.array([uv]))[0][0]
             assert np.linalg.norm(p - want, axis=1).min() < 1e-6
-    # (1, 2) is up the column through (1, 0): the meridian at longitude 3 / R (the row
-    # runs along the equator), 6 mm up; the chart's exp map of (3, 6) is 0.08 mm away
-    r = 20.0
-    up_the_column = r * np.array([np.cos(0.3) * np.cos(0.15), np.cos(0.3) * np.sin(0.15), 0.0])
-    up_the_column[2] = r * np.sin(0.3)
+    g = grow(
+        s,
+        np.ones(len(s.faces), bool),
+        sp.face,
+        np.array(sp.bary),
+        x,
+        3.0,
+        np.pi / 2,
+        3.0,
+        0.9 * 3.0,
+        (-4, 4, -4, 4),
+        10_000,
+        lambda n: None,
+    )
+    at = {tuple(ij): q for ij, q in zip(g.ij.tolist(), g.points, strict=True)}
+    assert len(at) == 9 * 9  # nothing stops it within 4 steps of the anchor
+
+    def along(a: np.ndarray, b: np.ndarray) -> float:  # great-circle distance, r = 20
+        return 20.0 * float(
+            np.arccos(np.clip(a @ b / np.linalg.norm(a) / np.linalg.norm(b), -1, 1))
+        )
+
+    row = [along(q, at[(i - np.sign(i), j)]) for (i, j), q in at.items() if i and j]
+    col = [along(q, at[(i, j - np.sign(j))]) for (i, j), q in at.items() if j]
+    assert np.abs(np.array(row) / 3.0 - 1).max() < 3e-3
+    assert np.abs(np.array(col) / 3.0 - 1).max() < 3e-3
+    # the plain column through (1, 0) -- the meridian at longitude 3 / R, 6 mm up --
+    # would put (1, 2) 3 cos(0.3) = 2.87 mm from (0, 2): 4.5% short
+    meridian = 20.0 * np.array([np.cos(0.3) * np.cos(0.15), np.cos(0.3) * np.sin(0.15), 0.0])
+    meridian[2] = 20.0 * np.sin(0.3)
     assert abs(x @ [0.0, 1.0, 0.0]) > 0.99  # u along the equator, v up the meridian
-    assert np.linalg.norm(p - up_the_column, axis=1).min() < 0.02
-    chart = s.exp_map(sp, x, y, np.array([[3.0, 6.0]]))[0][0]
-    assert np.linalg.norm(chart - up_the_column) > 0.05
+    assert along(meridian, at[(0, 2)]) == pytest.approx(3 * np.cos(0.3), rel=3e-3)
+    assert np.linalg.norm(at[(1, 2)] - meridian) > 0.1
 
 
 def _nearest(p: np.ndarray) -> np.ndarray:
