@@ -445,18 +445,46 @@ class Pattern:
             prog += f", turning {self.rotation_step:+.0f}°"
         if self.scale_step:
             prog += f", scaling {self.scale_step:+.2f}"
+        short = self._shortfall(n)
         if self.kind == "curve":
             head = "curve" if n is None else f"curve of {n}"
-            return f"{head}, {s[0]:.1f} mm{prog}"
+            return f"{head}, {s[0]:.1f} mm{prog}{short}"
         if self.kind == "row":
             around = " around" if info.get("closed") else ""
             head = "row" if n is None else f"row of {n}{around}"
-            return f"{head}, {s[0]:.1f} mm{prog}"
+            return f"{head}, {s[0]:.1f} mm{prog}{short}"
         dims = info.get("dims")
         sp = f"{s[0]:.1f} mm" if abs(s[0] - s[1]) < 0.05 else f"{s[0]:.1f} x {s[1]:.1f} mm"
         head = "grid" if dims is None else f"grid {dims[0]} x {dims[1]}"
         around = " around" if info.get("closed") else ""
-        return f"{head}{around}, {sp}{prog}"
+        return f"{head}{around}, {sp}{prog}{short}"
+
+    def _shortfall(self, n: int | None) -> str:
+        """ ": 8 of 9 (1 crosses the region's edge)" when counts ask for more elements than
+        the last :meth:`generate` made; "" otherwise (a region fill has no asked number)."""
+        if n is None or self._extra.get("closed"):
+            return ""
+        if self.kind == "grid":
+            if self.count_u is None or self.count_v is None:
+                return ""
+            asked = self.count_u * self.count_v
+        elif self.count_u is None:
+            return ""
+        else:
+            asked = self.count_u
+        if n >= asked:
+            return ""
+        dropped = dict(self._extra.get("dropped", {}))
+        # what was never laid at all: its step ended outside the region (or in a seam)
+        dropped["outside the region"] = (
+            asked - n - sum(k for reason, k in dropped.items() if reason != "outside the region")
+        )
+        why = [
+            f"{k} {reason.replace('crosses', 'cross') if k > 1 else reason}"
+            for reason, k in dropped.items()
+            if k > 0
+        ]
+        return f": {n} of {asked} ({', '.join(why)})"
 
     # ------------------------------------------------------------------ generation
     def generate(
@@ -722,15 +750,20 @@ class Pattern:
         rots = _rotation_of(surface, faces, x_dir) + self.rotation_step * i
         radius = self.element.radius * scales
         keep = mask[faces] & (scales > 1e-3)
+        dropped = {"outside the region": int((~mask[faces]).sum())}
+        dropped["too small"] = int((mask[faces] & ~keep).sum())
         # unique lattice indices (a walk can reach one index twice only at the anchor)
         if self.fill == "drop":
             reach = float(radius.max(initial=0.0))
             clear = boundary_clearance(surface, mask, pts[keep], reach, faces[keep])
+            dropped["crosses the region's edge"] = int((clear < radius[keep]).sum())
             keep[keep] &= clear >= radius[keep]
         # priority: steps from the anchor
         order = np.lexsort((np.abs(ij[:, 1]), np.abs(ij[:, 0]) + np.abs(ij[:, 1])))
         order = order[keep[order]]
         kept = no_overlap(pts[order], radius[order], self.min_gap, self._overlap_limit())
+        dropped["would overlap another"] = int((~kept).sum())
+        self._extra["dropped"] = dropped
         sel = order[kept]
         sel = sel[np.lexsort((np.abs(ij[sel, 1]), np.abs(ij[sel, 0]) + np.abs(ij[sel, 1])))]
         self._extra["count"] = len(sel)

@@ -13,6 +13,7 @@ from scipy.spatial import cKDTree
 
 import tabby_widget as tw
 from tabby_widget.geodesic import log_coords
+from tabby_widget.patterns import Pattern
 
 DOT = tw.Element.circle(radius=1.2)
 
@@ -59,3 +60,31 @@ def test_a_grid_on_the_haunch_keeps_its_spacing_along_the_surface() -> None:
     assert len(g) == 12  # the 3 x 3 lattice's 6 row and 6 column neighbours
     assert np.abs(g / 4.0 - 1).max() < 0.005
     d.undo()
+
+
+def test_a_counted_grid_says_what_it_made_and_why() -> None:
+    """``count=3, count_v=3`` where one corner's footprint would cross the region's edge:
+    8 placements, and the label says so instead of a bare "grid 3 x 3"."""
+    d = haunch()
+    made = d.pattern.update(count=3, count_v=3)
+    assert len(made) == 8
+    assert d.pattern.label() == "grid 3 x 3, 4.0 mm: 8 of 9 (1 crosses the region's edge)"
+    d.undo()
+    made = d.pattern.update(count=3, count_v=3, fill="clip")
+    assert len(made) == 9 and d.pattern.label() == "grid 3 x 3, 4.0 mm"
+    d.undo()
+
+
+def test_counted_rows_and_grids_name_what_is_missing() -> None:
+    plate = tw.Surface(tw.samples.plate())
+    top = plate.face_normals[:, 2] > 0.99
+    sp = plate.snap((25.0, 0.0, 1.5))  # 5 mm from the top's edge at x = 30
+    el = tw.Element.circle(radius=1.0)
+    row = Pattern("row", el, sp, step_u=(4.0, 0.0), count_u=4)
+    assert len(row.generate(plate, top)) == 2
+    assert row.label() == "row of 2, 4.0 mm: 2 of 4 (2 outside the region)"
+    grid = Pattern("grid", el, sp, step_u=(4.0, 0.0), step_v=(0.0, 4.0), count_u=4, count_v=2)
+    assert len(grid.generate(plate, top)) == 4
+    assert grid.label() == "grid 2 x 2, 4.0 mm: 4 of 8 (4 outside the region)"
+    whole = grid.update(step_u=(-4.0, 0.0))  # the other way there is room for all 8
+    assert len(whole.generate(plate, top)) == 8 and whole.label() == "grid 4 x 2, 4.0 mm"
