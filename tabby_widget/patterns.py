@@ -62,8 +62,10 @@ __all__ = [
 
 #: A row within this many degrees of a parallel of a surface of revolution closes as a loop.
 LOOP_ANGLE = 15.0
-#: Rows of a loop grid away from the anchor's row are kept if their snapped spacing is
-#: within this fraction of the demonstrated one.
+#: Rows of a loop grid away from the anchor's row keep its count of elements (columns
+#: line up) while their spacing is within this fraction of the anchor row's; a row
+#: re-snapped to its own count is kept if that is within this fraction of the asked
+#: spacing, or no farther from it than the anchor's row is.
 LOOP_ROW_TOLERANCE = 0.03
 #: A lattice node is not laid where it would come closer than this fraction of the
 #: shortest lattice step to a node already laid (the lattice has met itself: a seam).
@@ -654,21 +656,25 @@ class Pattern:
         R = np.linalg.norm(rp - c - h[:, None] * a, axis=1)
         live = 1e-6 * surface.scale <= R
         rp, rx, rj, R = rp[live], rx[live], rj[live], R[live]
-        # rows off the anchor's: neighbour chords within tolerance, else re-snap the row
-        # (columns then no longer line up) or drop it (too close to a pole or an apex)
+        # rows off the anchor's keep its count (columns line up) while their neighbour
+        # chords stay within LOOP_ROW_TOLERANCE of the anchor row's; else the row is
+        # re-snapped to its own best count, kept if that is as close to the asked spacing
+        # as the anchor's row is (or within the tolerance), and dropped if not (too close
+        # to a pole or an apex, where no whole number of elements comes close)
         nj = np.full(len(R), n_ring, dtype=np.int64)
 
-        def dev(n: np.ndarray) -> np.ndarray:
-            return np.where(
-                n >= 3, np.abs(2 * R * np.sin(math.pi / np.maximum(n, 1)) - s_u) / s_u, 9.0
-            )
+        def chord(n: np.ndarray, r: np.ndarray | float) -> np.ndarray:
+            return np.where(n >= 3, 2 * r * np.sin(math.pi / np.maximum(n, 1)), np.inf)
 
-        snap = (rj != 0) & (dev(nj) > LOOP_ROW_TOLERANCE)
+        anchor_chord = float(chord(np.array(n_ring), R0))
+        tolerance = max(LOOP_ROW_TOLERANCE, abs(anchor_chord - s_u) / s_u)
+        snap = (rj != 0) & (np.abs(chord(nj, R) - anchor_chord) > LOOP_ROW_TOLERANCE * anchor_chord)
         n0 = np.maximum(np.round(2 * math.pi * R / s_u), 3).astype(np.int64)
         options = np.stack([n0 - 1, n0, n0 + 1], axis=1)
-        devs = np.stack([dev(options[:, q]) for q in range(3)], axis=1)
-        nj = np.where(snap, options[np.arange(len(R)), np.argmin(devs, axis=1)], nj)
-        ok = ~snap | (dev(nj) <= LOOP_ROW_TOLERANCE)
+        devs = np.abs(chord(options, R[:, None]) - s_u) / s_u
+        best = np.argmin(devs, axis=1)
+        nj = np.where(snap, options[np.arange(len(R)), best], nj)
+        ok = ~snap | (devs[np.arange(len(R)), best] <= tolerance * (1 + 1e-9))
         rp, rx, rj, R, nj = rp[ok], rx[ok], rj[ok], R[ok], nj[ok]
         if len(R) == 0:
             return None

@@ -9,6 +9,7 @@ from __future__ import annotations
 from functools import cache
 
 import numpy as np
+import pytest
 from scipy.spatial import cKDTree
 
 import tabby_widget as tw
@@ -88,3 +89,35 @@ def test_counted_rows_and_grids_name_what_is_missing() -> None:
     assert grid.label() == "grid 2 x 2, 4.0 mm: 4 of 8 (4 outside the region)"
     whole = grid.update(step_u=(-4.0, 0.0))  # the other way there is room for all 8
     assert len(whole.generate(plate, top)) == 8 and whole.label() == "grid 4 x 2, 4.0 mm"
+
+
+@cache
+def grip_grid() -> tw.Design:
+    """The grip with "grid 16 x 7 around, 5.9 x 7.8 mm" accepted (place, two pastes)."""
+    s = tw.Surface(tw.samples.cylinder_grip())
+    d = tw.Design(s)
+    a = d.place(tw.Element.circle(radius=2.0), at=(15, 0, 5))
+    x, y, _ = s.tangent_frame(a.at)
+    right, below = s.exp_map(a.at, x, y, np.array([[5.94, 0.0], [0.3, -7.8]]))[0]
+    d.paste(at=right)
+    d.paste(at=below)
+    d.accept()
+    return d
+
+
+@pytest.mark.parametrize("factor", [1.1, 1.25, 1.5, 2.0])
+def test_rows_of_a_loop_grid_stay_when_its_spacing_grows(factor: float) -> None:
+    """At 1.25x (7.43 mm) the 13 elements a ring takes are 7.25 mm apart, 3.4% off the
+    asked spacing: the anchor's row took that, every other row was dropped for missing
+    3% ("grid 13 x 1"). Each row is now as good as the anchor's."""
+    d = grip_grid()
+    assert d.pattern.label() == "grid 16 x 7 around, 5.9 x 7.8 mm"
+    d.update_pattern(spacing=5.94 * factor)
+    try:
+        n = round(2 * np.pi * 15 / (5.94 * factor))
+        row = np.round(np.array([p.point[2] for p in d.placements]) / 7.8).astype(int)
+        assert len(np.unique(row)) == 7  # every row is still there, and full
+        assert np.array_equal(np.bincount(row - row.min()), [n] * 7)
+        assert d.pattern.label().startswith(f"grid {n} x 7 around, ")
+    finally:
+        d.undo()
