@@ -442,6 +442,8 @@ class Pattern:
         info = self._extra
         n = count if count is not None else info.get("count")
         s = self.spacings
+        if "spacing" in info:  # a closed pattern's spacing, snapped to close
+            s = (info["spacing"], *s[1:])
         prog = ""
         if self.rotation_step:
             prog += f", turning {self.rotation_step:+.0f}°"
@@ -689,6 +691,8 @@ class Pattern:
         pts = c + _rotate_about(rp[row] - c, a, theta)
         pts, faces, bary = surface.closest(pts)
         self._extra["closed"] = closed
+        if closed:  # the spacing it closes with: the anchor's parallel in equal arcs
+            self._extra["spacing"] = 2 * math.pi * R0 / n_ring
         x_dir = _rotate_about(rx[row], a, theta)
         # progressions count steps along the row, both ways from the anchor
         kk = np.where(k > nj[row] // 2, k - nj[row], k)
@@ -715,6 +719,7 @@ class Pattern:
         if closed:
             n = max(round(total / s), 1)
             s = total / n
+            self._extra["spacing"] = s
             t = (t0 + s * np.arange(n)) % total
             k = np.arange(n)
             k = np.where(k > n // 2, k - n, k)

@@ -121,3 +121,32 @@ def test_rows_of_a_loop_grid_stay_when_its_spacing_grows(factor: float) -> None:
         assert d.pattern.label().startswith(f"grid {n} x 7 around, ")
     finally:
         d.undo()
+
+
+def test_a_loop_label_shows_the_spacing_it_closes_with() -> None:
+    """A 4.0 mm row round the grip (r = 15) closes with 24 elements 3.927 mm apart along
+    the circle; the label said "4.0 mm"."""
+    s = grip_grid().surface
+    sp = s.snap((15.0, 0.0, 0.0))
+    side = np.abs(s.face_normals[:, 2]) < 0.01
+    row = Pattern("row", DOT, sp, step_u=(4.0, 0.0), loop=True)
+    specs = row.generate(s, side)
+    c = s.points(np.array([q.at.face for q in specs]), np.array([q.at.bary for q in specs]))
+    angle = np.sort(np.arctan2(c[:, 1], c[:, 0]))
+    arcs = np.diff(np.r_[angle, angle[0] + 2 * np.pi]) * np.hypot(c[:, 0], c[:, 1]).mean()
+    assert len(specs) == 24 and np.allclose(arcs, 2 * np.pi * 15 / 24, rtol=2e-3)
+    assert row.label() == "row of 24 around, 3.9 mm"
+    assert row.spacings == (4.0,)  # the asked spacing stays the pattern's parameter
+
+
+def test_a_closed_curve_label_shows_the_spacing_it_closes_with() -> None:
+    plate = tw.Surface(tw.samples.plate())
+    t = np.linspace(0, 2 * np.pi, 25)  # the last point is the first: the curve closes
+    ring = tuple(plate.snap((10 * np.cos(a), 10 * np.sin(a), 1.5)) for a in t)
+    curve = Pattern("curve", DOT, ring[0], points=ring, spacing=3.4)
+    specs = curve.generate(plate)
+    c = plate.points(np.array([q.at.face for q in specs]), np.array([q.at.bary for q in specs]))
+    c = c[np.argsort(np.arctan2(c[:, 1], c[:, 0]))]
+    gaps = np.linalg.norm(c - np.roll(c, 1, axis=0), axis=1)
+    assert len(c) == 18 and np.ptp(gaps) < 0.01  # 62.8 mm in 18 equal steps of 3.49
+    assert curve.label() == f"curve of 18, {gaps.mean():.1f} mm" == "curve of 18, 3.5 mm"
