@@ -7,9 +7,11 @@ returns the placements (:class:`Spec`) it stands for:
 ``row`` / ``grid``
     A lattice grown from the anchor by geodesic steps (:func:`tabby_widget.lattice.grow`),
     one convention (geodesic steps do not commute on curved surfaces): the anchor's row
-    along ``step_u``, columns along the direction ``step_v`` makes with it, transported;
-    row steps fill in where a column cannot continue. Elements are oriented by the
-    transported frame. Where the lattice meets itself (it wrapped round a closed body,
+    along ``step_u`` and its column along the direction ``step_v`` makes with it are
+    geodesics; every other node is one step from its column neighbour and one from its
+    row neighbour (a Chebyshev net: both spacings exact along the surface, the lattice
+    shears where the surface is curved); row steps fill in where a column cannot
+    continue. Elements are oriented by the transported frame. Where the lattice meets itself (it wrapped round a closed body,
     or columns converged) it stops in a seam: no two elements are closer than
     :data:`SEAM` times the shortest lattice step. Where the surface (or the region) is a
     surface of revolution and the row runs within :data:`LOOP_ANGLE` of a parallel,

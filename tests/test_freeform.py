@@ -16,6 +16,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 import tabby_widget as tw
+from tabby_widget.geodesic import log_coords
 from tabby_widget.patterns import SEAM
 
 S, R = 5.0, 1.2
@@ -67,9 +68,8 @@ def test_the_papers_task_gives_a_grid_with_the_demonstrated_spacing(name: str) -
     assert len(centres) * S * S / area >= 0.60
     assert all(region.mask[p.at.face] for p in design.placements)
     # around the demonstration (its 5 x 5 neighbourhood) no exception at all: every
-    # nearest neighbour within 10% (geodesic columns converge by cos(d / r) on a body
-    # curved at radius r, 6% one row off the haunch; chords across the torus knot's
-    # tube are 6% short)
+    # nearest neighbour within 10% (chords across the torus knot's tube are 6% short of
+    # the steps along it)
     near = np.linalg.norm(centres - first.point, axis=1) < 2.9 * S
     assert near.sum() >= 9
     assert error[near].max() < 0.10
@@ -84,3 +84,22 @@ def test_the_grid_ends_in_a_seam_instead_of_wrapping(name: str) -> None:
     assert nearest.min() >= SEAM * S - 1e-6
     # each element was laid one step from another: nobody is left alone
     assert nearest.max() <= S * (1 + 1e-6)
+
+
+@pytest.mark.parametrize("name", ["blob", "animal"])
+def test_around_the_demonstration_the_spacing_is_exact_along_the_surface(name: str) -> None:
+    """Every two elements near the demonstration closer than 1.1 spacings (its lattice
+    neighbours) are one spacing apart along the surface, to 0.5%. Plain geodesic
+    columns converged (by cos(d / r) on a body curved at radius r): 3.6% short on the
+    blob, 6.9% on the animal's haunch."""
+    design, first = task(name)
+    ps = design.placements
+    c = np.array([p.point for p in ps])
+    near = np.flatnonzero(np.linalg.norm(c - first.point, axis=1) < 2.9 * S)
+    pairs = cKDTree(c[near]).query_pairs(1.1 * S, output_type="ndarray")
+    assert len(pairs) >= 20
+    for i, j in near[pairs]:
+        x, y, _ = design.surface.tangent_frame(ps[i].at)
+        uv, _ = log_coords(design.surface, ps[i].at, x, y, c[j])
+        assert np.linalg.norm(design.surface.exp_map(ps[i].at, x, y, uv[None])[0][0] - c[j]) < 1e-6
+        assert abs(np.hypot(*uv) / S - 1) < 0.005
