@@ -43,10 +43,10 @@ _NO_LIMIT = 2**63 - 1
 #: Largest angle deficit (radians) at a vertex of a region still called developable.
 _FLAT_DEFICIT = 1e-9
 #: The compass's two steps must meet within this fraction of the shorter spacing.
-_COMPASS_TOL = 1e-3
+_COMPASS_TOL = 2e-3
 #: Most rounds of the compass's quasi-Newton method; a node keeps its best step if that
 #: misses the row neighbour's by at most _COMPASS_ACCEPT tolerances, else its plain one.
-_COMPASS_STEPS, _COMPASS_ACCEPT = 8, 10.0
+_COMPASS_STEPS, _COMPASS_ACCEPT = 8, 5.0
 #: Largest turn (radians) of one Newton round, and of a step in all (beyond it the node
 #: keeps its plain column step).
 _COMPASS_TURN, _COMPASS_MAX = 0.25, 0.8
@@ -144,8 +144,9 @@ def grow(
     )
     near = _Near(reach)
     near.add(nodes.points[:1])
-    laid = _Index(np.zeros((1, 2), dtype=np.int64), np.zeros(1, dtype=np.int64))
-    curved = not developable(surface, mask)  # else plain column steps are already exact
+    laid = None  # on a developable region plain column steps are already exact
+    if not developable(surface, mask):
+        laid = _Index(np.zeros((1, 2), dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1))
     moves = np.array([[1, 0], [-1, 0], [0, 1], [0, -1]])
     frontier = np.zeros(1, dtype=np.int64)
     width = j_hi - j_lo + 1
@@ -183,10 +184,16 @@ def grow(
         )
         tail = _tails(trace, nodes.faces[par], nodes.bary[par], vec)
         # off the anchor's row and column: the compass meets the row neighbour too
-        row_nb = laid.find(tij - np.c_[np.sign(tij[:, 0]), np.zeros(len(tij), np.int64)])
-        meet = np.flatnonzero(~along_u & (tij[:, 0] != 0) & (row_nb >= 0) & curved)
+        meet = np.zeros(0, dtype=np.int64)
+        turn = np.zeros(len(tij))
+        if laid is not None:
+            toward = tij.copy()
+            toward[:, 0] -= np.sign(tij[:, 0])
+            row_nb = laid.find(toward)
+            meet = np.flatnonzero(~along_u & (tij[:, 0] != 0) & (row_nb >= 0))
         if len(meet):
-            tail[:, meet], vec[meet] = _compass(
+            assert laid is not None
+            tail[:, meet], vec[meet], turn[meet] = _compass(
                 surface,
                 trace,
                 (nodes.faces[par[meet]], nodes.bary[par[meet]], vec[meet]),
@@ -194,6 +201,7 @@ def grow(
                 tail[:, meet],
                 s_u,
                 _COMPASS_TOL * min(s_u, s_v),
+                laid.turn[row_nb[meet]],  # the row neighbour's turn: the net shears smoothly
             )
         at, faces, bcs = surface.closest(tail[2])
         live = np.flatnonzero(mask[faces])
@@ -206,7 +214,8 @@ def grow(
         du, dv = step[live, :1], step[live, 1:]
         new_u = np.where(along_u[live, None], du * travel, _turn(dv * travel, nf, -phi))
         frontier = nodes.extend(at[live], faces[live], bcs[live], new_u, tij[live])
-        laid.add(tij[live], frontier)
+        if laid is not None:
+            laid.add(tij[live], frontier, turn[live])
         near.add(at[live])
         if nodes.count > max_nodes:
             refuse(nodes.count)
@@ -404,7 +413,8 @@ def _compass(
     tail: np.ndarray,
     s_row: float,
     tol: float,
-) -> tuple[np.ndarray, np.ndarray]:
+    turn: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Nodes one geodesic step from their column parent AND from their row neighbour.
 
     The point ``P = exp_B(s_col * dir_B) = exp_A(s_row * dir_A)`` (where the two geodesic
@@ -430,13 +440,15 @@ def _compass(
       The row spacing.
     tol : float
       The two steps' ends have met when they are this close (mm).
+    turn : (k,) float
+      First guess of each column step's turn (radians CCW from the plain step).
 
     Returns
     -------
-    tail : (3, k, 3), vec : (k, 3)
+    tail : (3, k, 3), vec : (k, 3), turn : (k,)
       The column steps whose ends meet the row neighbour's step best in
-      :data:`_COMPASS_STEPS` rounds; the plain steps where those miss by more than
-      :data:`_COMPASS_ACCEPT` times ``tol`` (or the plain step already met).
+      :data:`_COMPASS_STEPS` rounds, and their turns; the plain steps (turn 0) where
+      those miss by more than :data:`_COMPASS_ACCEPT` times ``tol``.
     """
     b_f, b_b, b_vec = column
     a_f, a_b, a_p = row
@@ -445,12 +457,18 @@ def _compass(
     s_col = np.linalg.norm(b_vec, axis=1)
     d_b = b_vec / s_col[:, None]
     perp_b = np.cross(normals[b_f], d_b)
-    d_a = _tangents(tail[2] - a_p, normals[a_f])
-    perp_a = np.cross(normals[a_f], d_a)
     theta = np.zeros((k, 2))  # turns of the row step (A) and of the column step (B)
+    theta[:, 1] = turn
     cur_tail, cur_vec = tail.copy(), b_vec.copy()
-    out_tail, out_vec = tail.copy(), b_vec.copy()
-    best = np.full(k, np.inf)  # the gap of the best step so far (round 0: the plain one)
+    guess = np.flatnonzero(turn != 0.0)
+    if len(guess):
+        tb = turn[guess, None]
+        vb = (np.cos(tb) * d_b[guess] + np.sin(tb) * perp_b[guess]) * s_col[guess, None]
+        cur_tail[:, guess], cur_vec[guess] = _tails(trace, b_f[guess], b_b[guess], vb), vb
+    d_a = _tangents(cur_tail[2] - a_p, normals[a_f])  # aimed at the first guess
+    perp_a = np.cross(normals[a_f], d_a)
+    out_tail, out_vec, out_turn = tail.copy(), b_vec.copy(), np.zeros(k)
+    best = np.full(k, np.inf)  # the gap of the best step so far
     jac = np.zeros((k, 3, 2))
     last_r, last_theta = np.zeros((k, 3)), np.zeros((k, 2))
     todo = np.arange(k)
@@ -463,6 +481,7 @@ def _compass(
         better = gap < best[todo]
         won = todo[better]
         out_tail[:, won], out_vec[won], best[won] = cur_tail[:, won], cur_vec[won], gap[better]
+        out_turn[won] = theta[won, 1]
         if round_ == 0:  # the Jacobian from the directions the two steps arrive in
             _, f_p, _ = surface.closest(cur_tail[2, todo])
             n_p = normals[f_p]
@@ -497,26 +516,29 @@ def _compass(
         vb = (np.cos(tb) * d_b[todo] + np.sin(tb) * perp_b[todo]) * s_col[todo, None]
         cur_tail[:, todo], cur_vec[todo] = _tails(trace, b_f[todo], b_b[todo], vb), vb
     plain = best > _COMPASS_ACCEPT * tol
-    out_tail[:, plain], out_vec[plain] = tail[:, plain], b_vec[plain]
-    return out_tail, out_vec
+    out_tail[:, plain], out_vec[plain], out_turn[plain] = tail[:, plain], b_vec[plain], 0.0
+    return out_tail, out_vec, out_turn
 
 
 class _Index:
-    """Lattice index ``(i, j)`` -> laid node, for batches of lookups."""
+    """Lattice index ``(i, j)`` -> laid node, for batches of lookups; and each node's
+    compass turn (``turn[node]``, nodes added in order)."""
 
-    def __init__(self, ij: np.ndarray, nodes: np.ndarray) -> None:
+    def __init__(self, ij: np.ndarray, nodes: np.ndarray, turn: np.ndarray) -> None:
         self.keys = np.zeros(0, dtype=np.int64)
         self.nodes = np.zeros(0, dtype=np.int64)
-        self.add(ij, nodes)
+        self.turn = np.zeros(0)
+        self.add(ij, nodes, turn)
 
     @staticmethod
     def _key(ij: np.ndarray) -> np.ndarray:
         return ij[:, 0].astype(np.int64) * (1 << 32) + ij[:, 1]
 
-    def add(self, ij: np.ndarray, nodes: np.ndarray) -> None:
-        keys = np.r_[self.keys, self._key(ij)]
+    def add(self, ij: np.ndarray, nodes: np.ndarray, turn: np.ndarray) -> None:
+        self.turn = np.concatenate([self.turn, turn])
+        keys = np.concatenate([self.keys, self._key(ij)])
         order = np.argsort(keys, kind="stable")
-        self.keys, self.nodes = keys[order], np.r_[self.nodes, nodes][order]
+        self.keys, self.nodes = keys[order], np.concatenate([self.nodes, nodes])[order]
 
     def find(self, ij: np.ndarray) -> np.ndarray:
         """(k,) node of each index ``ij (k, 2)``, -1 where none was laid."""
