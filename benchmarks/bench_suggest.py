@@ -4,7 +4,8 @@ paper's task on the free-form closed bodies.
 On a ~100k-face ``cylinder_grip`` (side faces as the region); then on the ``blob``,
 ``animal`` and ``torus_knot`` samples (the region the first placement infers), infer
 with and without fill and the fill alone for three demonstrations 5 mm apart, with the
-figures the issue asks of the result (count, nearest-neighbour spacing, coverage). Times are the median of
+figures the issue asks of the result (count, nearest-neighbour spacing, coverage, and the
+spacing along the surface of neighbours closer than 1.1 spacings). Times are the median of
 repeats, warm (the tracer, the region's boundary and axis fit are built once first; the
 cold cost of the first inference on a (surface, mask) is printed too), with ratios
 against a baseline measured in the same run: one 3 mm geodesic trace (potpourri3d) from
@@ -31,6 +32,7 @@ import trimesh
 from scipy.spatial import cKDTree
 
 import tabby_widget as tw
+from tabby_widget.geodesic import log_coords
 from tabby_widget.patterns import Pattern
 from tabby_widget.suggest import infer
 
@@ -159,6 +161,20 @@ def haunch(v: np.ndarray) -> np.ndarray:
     return v[np.flatnonzero(sel)[np.argmax(v[sel, 1])]]
 
 
+def along_surface(s: tw.Surface, specs: list, centres: np.ndarray, reach: float) -> np.ndarray:
+    """Geodesic distances (mm) of every two elements closer than ``reach`` (3D): the
+    length of the log map (:func:`tabby_widget.geodesic.log_coords`) from one centre to
+    the other, where it converges (it checks its own exp map)."""
+    out = []
+    for i, j in cKDTree(centres).query_pairs(reach, output_type="ndarray"):
+        at = specs[i].at
+        x, y, _ = s.tangent_frame(at)
+        uv, _ = log_coords(s, at, x, y, centres[j])
+        if np.linalg.norm(s.exp_map(at, x, y, uv[None])[0][0] - centres[j]) < 1e-6:
+            out.append(float(np.hypot(*uv)))
+    return np.array(out)
+
+
 def freeform(repeat: int, meshes: str | None = None) -> list[tuple[str, float, str]]:
     """Rows (case, ms, figures) for the paper's task on the free-form bodies."""
     return [row for name in FREEFORM for row in body_rows(name, repeat, meshes)]
@@ -192,10 +208,12 @@ def body_rows(name: str, repeat: int, meshes: str | None) -> list[tuple[str, flo
     nn = cKDTree(c).query(c, k=2)[0][:, 1] / 5.0 - 1.0
     overlaps = len(cKDTree(c).query_pairs(2 * 1.2))
     cover = len(c) * 25.0 / float(s.face_areas[mask].sum())
+    g = along_surface(s, specs, c, 1.1 * 5.0) / 5.0 - 1.0
     figures = (
         f"{best.label}: {len(c)} elements, median |nn - s| {100 * np.median(np.abs(nn)):.1f}%,"
         f" {100 * np.mean(np.abs(nn) <= 0.1):.0f}% within 10%, {overlaps} overlaps,"
-        f" cells cover {100 * cover:.0f}%"
+        f" cells cover {100 * cover:.0f}%; along the surface, pairs < 1.1 s: {len(g)},"
+        f" {100 * np.mean(np.abs(g) <= 0.01):.0f}% within 1%, shortest {100 * g.min():+.1f}%"
     )
     return [
         (
