@@ -437,9 +437,12 @@ class Pattern:
 
     # ------------------------------------------------------------------ label
     def label(self, count: int | None = None) -> str:
-        """A short description, e.g. "grid 7 x 5, 4.0 mm", "row of 16 around".
+        """A short description, e.g. "grid 7 x 5, 4.0 mm", "row of 16 around, 3.9 mm".
 
-        Counts come from the last :meth:`generate` of this object (or ``count``).
+        Counts come from the last :meth:`generate` of this object (or ``count``); so do
+        the spacing a closed loop or curve snapped to and, for a counted pattern that
+        made fewer elements than asked, how many and why ("grid 3 x 3, 4.0 mm: 8 of 9
+        (1 crosses the region's edge)").
         """
         info = self._extra
         n = count if count is not None else info.get("count")
