@@ -7,9 +7,11 @@ returns the placements (:class:`Spec`) it stands for:
 ``row`` / ``grid``
     A lattice grown from the anchor by geodesic steps (:func:`tabby_widget.lattice.grow`),
     one convention (geodesic steps do not commute on curved surfaces): the anchor's row
-    along ``step_u``, columns along the direction ``step_v`` makes with it, transported;
-    row steps fill in where a column cannot continue. Elements are oriented by the
-    transported frame. Where the lattice meets itself (it wrapped round a closed body,
+    along ``step_u`` and its column along the direction ``step_v`` makes with it are
+    geodesics; every other node is one step from its column neighbour and one from its
+    row neighbour (a Chebyshev net: both spacings exact along the surface, the lattice
+    shears where the surface is curved); row steps fill in where a column cannot
+    continue. Elements are oriented by the transported frame. Where the lattice meets itself (it wrapped round a closed body,
     or columns converged) it stops in a seam: no two elements are closer than
     :data:`SEAM` times the shortest lattice step. Where the surface (or the region) is a
     surface of revolution and the row runs within :data:`LOOP_ANGLE` of a parallel,
@@ -62,8 +64,10 @@ __all__ = [
 
 #: A row within this many degrees of a parallel of a surface of revolution closes as a loop.
 LOOP_ANGLE = 15.0
-#: Rows of a loop grid away from the anchor's row are kept if their snapped spacing is
-#: within this fraction of the demonstrated one.
+#: Rows of a loop grid away from the anchor's row keep its count of elements (columns
+#: line up) while their spacing is within this fraction of the anchor row's; a row
+#: re-snapped to its own count is kept if that is within this fraction of the asked
+#: spacing, or no farther from it than the anchor's row is.
 LOOP_ROW_TOLERANCE = 0.03
 #: A lattice node is not laid where it would come closer than this fraction of the
 #: shortest lattice step to a node already laid (the lattice has met itself: a seam).
@@ -433,30 +437,63 @@ class Pattern:
 
     # ------------------------------------------------------------------ label
     def label(self, count: int | None = None) -> str:
-        """A short description, e.g. "grid 7 x 5, 4.0 mm", "row of 16 around".
+        """A short description, e.g. "grid 7 x 5, 4.0 mm", "row of 16 around, 3.9 mm".
 
-        Counts come from the last :meth:`generate` of this object (or ``count``).
+        Counts come from the last :meth:`generate` of this object (or ``count``); so do
+        the spacing a closed loop or curve snapped to and, for a counted pattern that
+        made fewer elements than asked, how many and why ("grid 3 x 3, 4.0 mm: 8 of 9
+        (1 crosses the region's edge)").
         """
         info = self._extra
         n = count if count is not None else info.get("count")
         s = self.spacings
+        if "spacing" in info:  # a closed pattern's spacing, snapped to close
+            s = (info["spacing"], *s[1:])
         prog = ""
         if self.rotation_step:
             prog += f", turning {self.rotation_step:+.0f}°"
         if self.scale_step:
             prog += f", scaling {self.scale_step:+.2f}"
+        short = self._shortfall(n)
         if self.kind == "curve":
             head = "curve" if n is None else f"curve of {n}"
-            return f"{head}, {s[0]:.1f} mm{prog}"
+            return f"{head}, {s[0]:.1f} mm{prog}{short}"
         if self.kind == "row":
             around = " around" if info.get("closed") else ""
             head = "row" if n is None else f"row of {n}{around}"
-            return f"{head}, {s[0]:.1f} mm{prog}"
+            return f"{head}, {s[0]:.1f} mm{prog}{short}"
         dims = info.get("dims")
         sp = f"{s[0]:.1f} mm" if abs(s[0] - s[1]) < 0.05 else f"{s[0]:.1f} x {s[1]:.1f} mm"
         head = "grid" if dims is None else f"grid {dims[0]} x {dims[1]}"
         around = " around" if info.get("closed") else ""
-        return f"{head}{around}, {sp}{prog}"
+        return f"{head}{around}, {sp}{prog}{short}"
+
+    def _shortfall(self, n: int | None) -> str:
+        """ ": 8 of 9 (1 crosses the region's edge)" when counts ask for more elements than
+        the last :meth:`generate` made; "" otherwise (a region fill has no asked number)."""
+        if n is None or self._extra.get("closed"):
+            return ""
+        if self.kind == "grid":
+            if self.count_u is None or self.count_v is None:
+                return ""
+            asked = self.count_u * self.count_v
+        elif self.count_u is None:
+            return ""
+        else:
+            asked = self.count_u
+        if n >= asked:
+            return ""
+        dropped = dict(self._extra.get("dropped", {}))
+        # what was never laid at all: its step ended outside the region (or in a seam)
+        dropped["outside the region"] = (
+            asked - n - sum(k for reason, k in dropped.items() if reason != "outside the region")
+        )
+        why = [
+            f"{k} {reason.replace('crosses', 'cross') if k > 1 else reason}"
+            for reason, k in dropped.items()
+            if k > 0
+        ]
+        return f": {n} of {asked} ({', '.join(why)})"
 
     # ------------------------------------------------------------------ generation
     def generate(
@@ -626,21 +663,25 @@ class Pattern:
         R = np.linalg.norm(rp - c - h[:, None] * a, axis=1)
         live = 1e-6 * surface.scale <= R
         rp, rx, rj, R = rp[live], rx[live], rj[live], R[live]
-        # rows off the anchor's: neighbour chords within tolerance, else re-snap the row
-        # (columns then no longer line up) or drop it (too close to a pole or an apex)
+        # rows off the anchor's keep its count (columns line up) while their neighbour
+        # chords stay within LOOP_ROW_TOLERANCE of the anchor row's; else the row is
+        # re-snapped to its own best count, kept if that is as close to the asked spacing
+        # as the anchor's row is (or within the tolerance), and dropped if not (too close
+        # to a pole or an apex, where no whole number of elements comes close)
         nj = np.full(len(R), n_ring, dtype=np.int64)
 
-        def dev(n: np.ndarray) -> np.ndarray:
-            return np.where(
-                n >= 3, np.abs(2 * R * np.sin(math.pi / np.maximum(n, 1)) - s_u) / s_u, 9.0
-            )
+        def chord(n: np.ndarray, r: np.ndarray | float) -> np.ndarray:
+            return np.where(n >= 3, 2 * r * np.sin(math.pi / np.maximum(n, 1)), np.inf)
 
-        snap = (rj != 0) & (dev(nj) > LOOP_ROW_TOLERANCE)
+        anchor_chord = float(chord(np.array(n_ring), R0))
+        tolerance = max(LOOP_ROW_TOLERANCE, abs(anchor_chord - s_u) / s_u)
+        snap = (rj != 0) & (np.abs(chord(nj, R) - anchor_chord) > LOOP_ROW_TOLERANCE * anchor_chord)
         n0 = np.maximum(np.round(2 * math.pi * R / s_u), 3).astype(np.int64)
         options = np.stack([n0 - 1, n0, n0 + 1], axis=1)
-        devs = np.stack([dev(options[:, q]) for q in range(3)], axis=1)
-        nj = np.where(snap, options[np.arange(len(R)), np.argmin(devs, axis=1)], nj)
-        ok = ~snap | (dev(nj) <= LOOP_ROW_TOLERANCE)
+        devs = np.abs(chord(options, R[:, None]) - s_u) / s_u
+        best = np.argmin(devs, axis=1)
+        nj = np.where(snap, options[np.arange(len(R)), best], nj)
+        ok = ~snap | (devs[np.arange(len(R)), best] <= tolerance * (1 + 1e-9))
         rp, rx, rj, R, nj = rp[ok], rx[ok], rj[ok], R[ok], nj[ok]
         if len(R) == 0:
             return None
@@ -655,6 +696,8 @@ class Pattern:
         pts = c + _rotate_about(rp[row] - c, a, theta)
         pts, faces, bary = surface.closest(pts)
         self._extra["closed"] = closed
+        if closed:  # the spacing it closes with: the anchor's parallel in equal arcs
+            self._extra["spacing"] = 2 * math.pi * R0 / n_ring
         x_dir = _rotate_about(rx[row], a, theta)
         # progressions count steps along the row, both ways from the anchor
         kk = np.where(k > nj[row] // 2, k - nj[row], k)
@@ -681,6 +724,7 @@ class Pattern:
         if closed:
             n = max(round(total / s), 1)
             s = total / n
+            self._extra["spacing"] = s
             t = (t0 + s * np.arange(n)) % total
             k = np.arange(n)
             k = np.where(k > n // 2, k - n, k)
@@ -722,15 +766,20 @@ class Pattern:
         rots = _rotation_of(surface, faces, x_dir) + self.rotation_step * i
         radius = self.element.radius * scales
         keep = mask[faces] & (scales > 1e-3)
+        dropped = {"outside the region": int((~mask[faces]).sum())}
+        dropped["too small"] = int((mask[faces] & ~keep).sum())
         # unique lattice indices (a walk can reach one index twice only at the anchor)
         if self.fill == "drop":
             reach = float(radius.max(initial=0.0))
             clear = boundary_clearance(surface, mask, pts[keep], reach, faces[keep])
+            dropped["crosses the region's edge"] = int((clear < radius[keep]).sum())
             keep[keep] &= clear >= radius[keep]
         # priority: steps from the anchor
         order = np.lexsort((np.abs(ij[:, 1]), np.abs(ij[:, 0]) + np.abs(ij[:, 1])))
         order = order[keep[order]]
         kept = no_overlap(pts[order], radius[order], self.min_gap, self._overlap_limit())
+        dropped["would overlap another"] = int((~kept).sum())
+        self._extra["dropped"] = dropped
         sel = order[kept]
         sel = sel[np.lexsort((np.abs(ij[sel, 1]), np.abs(ij[sel, 0]) + np.abs(ij[sel, 1])))]
         self._extra["count"] = len(sel)
