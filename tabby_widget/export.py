@@ -17,11 +17,14 @@ from __future__ import annotations
 
 import io
 import os
+import queue
 import tempfile
 import threading
 import warnings
 import zipfile
+from collections.abc import Iterable, Iterator
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import trimesh
@@ -41,10 +44,6 @@ _STL_RECORD = np.dtype(
 )
 _STL_HEADER = b"binary STL written by tabby_widget".ljust(80, b" ")
 
-# 9 significant digits hold any float32 exactly; 'E' exponents keep the letters of the
-# markup (lower case) apart from the numbers, so decoding is one byte translation.
-_VERTEX = '<vertex x="%.9G" y="%.9G" z="%.9G"/>'
-_TRIANGLE = '<triangle v1="%d" v2="%d" v3="%d"/>'
 _MODEL_HEAD = (
     '<?xml version="1.0" encoding="UTF-8"?>\n'
     '<model unit="millimeter" xml:lang="en-US" '
@@ -73,63 +72,256 @@ _MODEL_PART = "3D/3dmodel.model"
 
 # ---------------------------------------------------------------------- encoding
 def encode(mesh: trimesh.Trimesh, suffix: str) -> bytes:
-    """Deterministic file bytes of a mesh for ``suffix`` (.stl, .3mf, .obj)."""
-    v = np.asarray(mesh.vertices, dtype=np.float64)
-    f = np.asarray(mesh.faces, dtype=np.int64)
+    """Deterministic file bytes of a mesh for ``suffix`` (.stl, .3mf, .obj).
+
+    Coordinates are written as float32 values in every format (9 significant digits in
+    the text formats, which give every float32 value back exactly).
+    """
     suffix = suffix.lower()
+    if suffix not in EXPORT_SUFFIXES:
+        raise ExportError(f"cannot export {suffix!r}; use one of {', '.join(EXPORT_SUFFIXES)}")
+    v = np.asarray(mesh.vertices, dtype=np.float32)
+    f = np.asarray(mesh.faces, dtype=np.int64)
     if suffix == ".stl":
         return _encode_stl(v, f)
+    pieces = (text for text, _ in _text_pieces(v, f, suffix))
     if suffix == ".obj":
-        return _encode_obj(v, f)
-    if suffix == ".3mf":
-        return _encode_3mf(v, f)
-    raise ExportError(f"cannot export {suffix!r}; use one of {', '.join(EXPORT_SUFFIXES)}")
+        return b"".join(pieces)
+    return _package(pieces, _model_may_exceed_zip32(v, f))
 
 
 def _encode_stl(v: np.ndarray, f: np.ndarray) -> bytes:
-    """Binary STL: float32 corners and unit normals, one 50-byte record per face."""
-    corners = v[f]
-    n = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    length = np.linalg.norm(n, axis=1, keepdims=True)
+    """Binary STL: float32 corners and unit normals, one 50-byte record per face.
+
+    Parameters
+    ----------
+    v : (n, 3) float32
+    f : (m, 3) int
+    """
     records = np.zeros(len(f), dtype=_STL_RECORD)
+    corners = records["corners"]
+    np.take(v, f, axis=0, out=corners)
+    c = corners.astype(np.float64)  # normals in double precision, rounded once
+    n = np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0])
+    length = np.linalg.norm(n, axis=1, keepdims=True)
     records["normal"] = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
-    records["corners"] = corners
     return _STL_HEADER + np.uint32(len(f)).tobytes() + records.tobytes()
 
 
-def _values(fmt: str, a: np.ndarray) -> str:
-    """``fmt`` applied to every row of ``a`` (one C-level ``%`` over all the values)."""
-    return (fmt * len(a)) % tuple(a.ravel().tolist())
+# The text formats are written with numpy, not a formatter per value: each record (a
+# vertex, a triangle) is a row of little-endian 4-byte words, constant markup and the
+# digits of its numbers, with NUL bytes wherever a character is not written (leading
+# zeros, trailing zeros, a point or sign that is not there); ``bytes.translate`` then
+# drops the NULs. Rows are made a chunk at a time, so the temporaries stay small and
+# cache-resident and each chunk can be deflated and checked while the next is made.
+_WORD = np.dtype("<u4")
+
+#: Records per chunk of text.
+_CHUNK = 16384
 
 
-def _encode_obj(v: np.ndarray, f: np.ndarray) -> bytes:
-    text = _values("v %.9G %.9G %.9G\n", v) + _values("f %d %d %d\n", f + 1)
-    return text.encode("ascii")
+def _words(text: bytes) -> np.ndarray:
+    """(k,) words of ``text``, NUL-padded to whole words."""
+    return np.frombuffer(text.ljust(-(-len(text) // 4) * 4, b"\0"), dtype=_WORD)
 
 
-def _encode_3mf(v: np.ndarray, f: np.ndarray) -> bytes:
-    """A minimal 3MF package with fixed timestamps, so equal meshes give equal bytes."""
-    return _package(_model(v, f))
+#: The 4-digit text of 0..9999 ("0042"), one word each.
+_QUADS = np.frombuffer(b"".join(b"%04d" % i for i in range(10_000)), dtype=_WORD)
+#: How many zeros end those texts ("0420": 1, "0000": 4).
+_QUAD_ZEROS = np.array([4 - len((b"%04d" % i).rstrip(b"0")) for i in range(10_000)], np.int64)
+#: Row k: 8 words that keep the first k characters and blank the rest.
+_KEEP = np.frombuffer(
+    b"".join((b"\xff" * k).ljust(32, b"\0") for k in range(33)), dtype=_WORD
+).reshape(33, 8)
+_KEEP_FRACTION = np.ascontiguousarray(_KEEP[:, :3])
+_BLANK_INTEGER = np.ascontiguousarray(~_KEEP[:, :2])
+_DOT, _MINUS = _words(b".")[0], _words(b"-")[0]
+#: Values written with a point: decimal exponents LOW..HIGH (1e-4 <= |x| < 1e7); others
+#: (zero, tiny, huge, non-finite) with ``%.9G``, a few at most in a real part.
+_LOW, _HIGH = -4, 6
+_POW10 = 10.0 ** np.arange(13)  # exact in float64
+_POW10_INT = 10 ** np.arange(20, dtype=np.uint64)
+_LOG10_2 = float(np.log10(2.0))
 
 
-def _model(v: np.ndarray, f: np.ndarray) -> bytes:
-    """The 3MF model part (XML) of a mesh."""
-    text = _MODEL_HEAD + _values(_VERTEX, v) + _MODEL_MID + _values(_TRIANGLE, f) + _MODEL_TAIL
-    return text.encode("ascii")
+def _decimal_words(x: np.ndarray) -> np.ndarray:
+    """Each float32 value with 9 significant digits (exact for float32), as words.
+
+    The text is what ``'%.9G' % value`` gives (bar ``-0``, written ``0``): trailing
+    zeros and a bare point dropped, exponents only outside 1e-4 <= |x| < 1e7.
+
+    Parameters
+    ----------
+    x : (k,) float32
+
+    Returns
+    -------
+    (k, 7) words
+        Sign, 8 integer digits, point, 12 fraction digits, NUL where nothing is written.
+    """
+    x = np.asarray(x, dtype=np.float32).reshape(-1) + np.float32(0.0)  # -0.0 -> 0.0
+    a = x.astype(np.float64)
+    np.abs(a, out=a)
+    # floor(log10 a) is the binary exponent's estimate or one more
+    e = np.floor((np.frexp(a)[1] - 1) * _LOG10_2).astype(np.int64)
+    np.clip(e, _LOW, _HIGH, out=e)
+    # the 9 significant digits: a float32 times 10**p (p <= 12) is exact in float64, so
+    # rint rounds the true value (half to even)
+    m = np.rint(a * _POW10[8 - e])
+    up = m >= 1e9
+    if up.any():
+        e[up] += 1
+        m[up] = np.rint(a[up] * _POW10[8 - e[up]])
+    ok = (m >= 1e8) & (m < 1e9) & (e <= _HIGH)
+    e[~ok], m[~ok] = 0, 1e8
+    digits = m.astype(np.uint64)
+    # the value on a fixed grid of 20 digits, 10**7 .. 10**-12 (< 1e19: fits 64 bits)
+    grid = digits * _POW10_INT[4 + e]
+    out = np.empty((len(x), 7), dtype=_WORD)
+    for col in (6, 5, 4, 2):
+        out[:, col] = _QUADS[grid % 10_000]
+        grid //= 10_000
+    out[:, 1] = _QUADS[grid]
+    # blank the integer part's leading zeros (keep its last digit) and the fraction's
+    # trailing zeros
+    zeros = _QUAD_ZEROS[digits % 10_000]
+    zeros += (zeros == 4) * _QUAD_ZEROS[(digits // 10_000) % 10_000]
+    fraction = np.maximum(8 - e - zeros, 0)
+    out[:, 4:] &= _KEEP_FRACTION[fraction]
+    out[:, 1:3] &= _BLANK_INTEGER[7 - np.maximum(e, 0)]
+    out[:, 3] = _DOT * (fraction > 0)
+    out[:, 0] = _MINUS * (x < 0)
+    odd = np.flatnonzero(~ok)
+    if len(odd):
+        text = b"".join((b"%.9G" % value).ljust(28, b"\0") for value in x[odd].tolist())
+        out[odd] = np.frombuffer(text, dtype=_WORD).reshape(-1, 7)
+    return out
 
 
-def _package(model: bytes) -> bytes:
-    """The 3MF zip package around a model part (deflate releases the GIL)."""
+def _index_words(first: int, count: int) -> np.ndarray:
+    """The decimal text of ``first, first + 1, ..., first + count - 1`` as words.
+
+    Returns
+    -------
+    (count, w) words
+        Right-aligned digits, NUL where a leading zero would be.
+    """
+    values = np.arange(first, first + count, dtype=np.uint64)
+    width = max(1, -(-len(str(first + count - 1)) // 4))  # words
+    out = np.empty((count, width), dtype=_WORD)
+    rest = values.copy()
+    for col in range(width - 1, -1, -1):
+        out[:, col] = _QUADS[rest % 10_000]
+        rest //= 10_000
+    length = 1 + np.searchsorted(_POW10_INT[1:], values, side="right")
+    out &= ~_KEEP[4 * width - length, :width]
+    return out
+
+
+def _text(parts: list[bytes | np.ndarray], rows: int) -> bytes:
+    """Records side by side: constant markup (bytes) and (rows, k) word blocks."""
+    blocks = [_words(p) if isinstance(p, bytes) else p for p in parts]
+    out = np.empty((rows, sum(b.shape[-1] for b in blocks)), dtype=_WORD)
+    col = 0
+    for b in blocks:
+        out[:, col : col + b.shape[-1]] = b
+        col += b.shape[-1]
+    return out.tobytes().translate(None, b"\0")
+
+
+class _Layout(NamedTuple):
+    """How a text format writes its vertex and triangle records."""
+
+    head: bytes
+    vertex: tuple[bytes, bytes, bytes, bytes]  # before x, y, z and after
+    mid: bytes
+    triangle: tuple[bytes, bytes, bytes, bytes]  # before v1, v2, v3 and after
+    tail: bytes
+    base: int  # number of the first vertex
+    named: bool  # the triangle markup holds digits (3MF's v1, v2, v3)
+    blank_vertex: bytes  # byte tables that blank out the markup of a section
+    blank_triangle: bytes
+
+
+_LAYOUTS = {
+    ".3mf": _Layout(
+        _MODEL_HEAD.encode("ascii"),
+        (b'<vertex x="', b'" y="', b'" z="', b'"/>'),
+        _MODEL_MID.encode("ascii"),
+        (b'<triangle v1="', b'" v2="', b'" v3="', b'"/>'),
+        _MODEL_TAIL.encode("ascii"),
+        0,
+        True,
+        bytes.maketrans(b'<vertxyz="/>', b" " * 12),
+        bytes.maketrans(b'<trianglev="/>', b" " * 14),
+    ),
+    ".obj": _Layout(
+        b"",
+        (b"v ", b" ", b" ", b"\n"),
+        b"",
+        (b"f ", b" ", b" ", b"\n"),
+        b"",
+        1,
+        False,
+        bytes.maketrans(b"v\n", b"  "),
+        bytes.maketrans(b"f\n", b"  "),
+    ),
+}
+
+
+def _text_pieces(
+    v: np.ndarray, f: np.ndarray, suffix: str
+) -> Iterator[tuple[bytes, tuple[str, int, int] | None]]:
+    """The text of a 3MF model part or an OBJ file, a chunk of records at a time.
+
+    Parameters
+    ----------
+    v : (n, 3) float32
+    f : (m, 3) int
+
+    Yields
+    ------
+    text : bytes
+    rows : ("vertex" or "triangle", first, stop), or None for markup around the records
+    """
+    lay = _LAYOUTS[suffix]
+    yield lay.head, None
+    for lo in range(0, len(v), _CHUNK):
+        hi = min(lo + _CHUNK, len(v))
+        w = _decimal_words(v[lo:hi]).reshape(hi - lo, 3, 7)
+        b, s1, s2, a = lay.vertex
+        yield _text([b, w[:, 0], s1, w[:, 1], s2, w[:, 2], a], hi - lo), ("vertex", lo, hi)
+    yield lay.mid, None
+    names = _index_words(lay.base, len(v))
+    for lo in range(0, len(f), _CHUNK):
+        hi = min(lo + _CHUNK, len(f))
+        c = [np.take(names, f[lo:hi, k], axis=0) for k in range(3)]
+        b, s1, s2, a = lay.triangle
+        yield _text([b, c[0], s1, c[1], s2, c[2], a], hi - lo), ("triangle", lo, hi)
+    yield lay.tail, None
+
+
+def _model_may_exceed_zip32(v: np.ndarray, f: np.ndarray) -> bool:
+    """Whether the model part could pass the 2 GiB of a plain (not ZIP64) zip entry."""
+    return 100 * (len(v) + len(f)) > zipfile.ZIP64_LIMIT
+
+
+def _package(model: Iterable[bytes], zip64: bool = False) -> bytes:
+    """The 3MF zip package around a model part given in pieces (deflated as they come)."""
     buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w") as z:
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=ZIP_LEVEL) as z:
         for arcname, data in (
-            ("[Content_Types].xml", _CONTENT_TYPES.encode("ascii")),
-            ("_rels/.rels", _RELS.encode("ascii")),
-            (_MODEL_PART, model),
+            ("[Content_Types].xml", _CONTENT_TYPES),
+            ("_rels/.rels", _RELS),
         ):
             info = zipfile.ZipInfo(arcname, date_time=(1980, 1, 1, 0, 0, 0))
             info.compress_type = zipfile.ZIP_DEFLATED
-            z.writestr(info, data, compresslevel=ZIP_LEVEL)
+            z.writestr(info, data.encode("ascii"), compresslevel=ZIP_LEVEL)
+        # a name (not a ZipInfo) takes the archive's compression and level; its time
+        # is ZipInfo's default, 1980-01-01 00:00:00
+        with z.open(_MODEL_PART, "w", force_zip64=zip64) as part:
+            for piece in model:
+                part.write(piece)
     return buf.getvalue()
 
 
@@ -173,13 +365,6 @@ def _stl_corners(data: bytes) -> np.ndarray:
     return np.frombuffer(data, dtype=_STL_RECORD, offset=84)["corners"]
 
 
-#: Byte tables that blank out the markup around the numbers of each text section.
-_BLANK_VERTEX = bytes.maketrans(b'<vertxyz="/>', b" " * 12)
-_BLANK_TRIANGLE = bytes.maketrans(b'<trianglev="/>', b" " * 14)
-_BLANK_OBJ_V = bytes.maketrans(b"v\n", b"  ")
-_BLANK_OBJ_F = bytes.maketrans(b"f\n", b"  ")
-
-
 def _numbers(text: bytes, table: bytes, count: int, cols: int, dtype: type) -> np.ndarray:
     """(count, cols) numbers of ``text`` once ``table`` has blanked out its markup."""
     with warnings.catch_warnings():  # a parse stopping early warns; the count check says it
@@ -190,14 +375,30 @@ def _numbers(text: bytes, table: bytes, count: int, cols: int, dtype: type) -> n
     return out.reshape(count, cols)
 
 
+def _vertex_rows(text: bytes, lay: _Layout) -> np.ndarray:
+    """(k, 3) float64 coordinates of vertex records (a section or a chunk of one)."""
+    return _numbers(text, lay.blank_vertex, text.count(lay.vertex[0][:2]), 3, np.float64)
+
+
+def _triangle_rows(text: bytes, lay: _Layout) -> np.ndarray:
+    """(k, 3) int64 vertex numbers (from 0) of triangle records."""
+    count = text.count(lay.triangle[0][:2])
+    if lay.named:  # the attribute names' digits come along: 1 a 2 b 3 c per triangle
+        t = _numbers(text, lay.blank_triangle, count, 6, np.int64)
+        if not np.all(t[:, 0::2] == (1, 2, 3)):
+            raise ValueError("the triangles' attributes are not v1, v2, v3")
+        t = t[:, 1::2]
+    else:
+        t = _numbers(text, lay.blank_triangle, count, 3, np.int64)
+    return np.ascontiguousarray(t) - lay.base
+
+
 def _obj_arrays(data: bytes) -> tuple[np.ndarray, np.ndarray]:
     cut = data.find(b"\nf ") + 1
     if cut <= 0:
         raise ValueError("no faces")
-    head, tail = data[:cut], data[cut:]
-    v = _numbers(head, _BLANK_OBJ_V, head.count(b"v "), 3, np.float64)
-    f = _numbers(tail, _BLANK_OBJ_F, tail.count(b"f "), 3, np.int64) - 1
-    return v, f
+    lay = _LAYOUTS[".obj"]
+    return _vertex_rows(data[:cut], lay), _triangle_rows(data[cut:], lay)
 
 
 def _3mf_arrays(data: bytes) -> tuple[np.ndarray, np.ndarray]:
@@ -212,13 +413,27 @@ def _model_arrays(model: bytes) -> tuple[np.ndarray, np.ndarray]:
     b = model.index(b"</vertices>")
     c = model.index(b"<triangles>") + len(b"<triangles>")
     d = model.index(b"</triangles>")
-    vs, ts = model[a:b], model[c:d]
-    v = _numbers(vs, _BLANK_VERTEX, vs.count(b"<v"), 3, np.float64)
-    # the attribute names' digits come along: 1 a 2 b 3 c per triangle
-    t = _numbers(ts, _BLANK_TRIANGLE, ts.count(b"<t"), 6, np.int64)
-    if not np.all(t[:, 0::2] == (1, 2, 3)):
-        raise ValueError("the triangles' attributes are not v1, v2, v3")
-    return v, np.ascontiguousarray(t[:, 1::2])
+    lay = _LAYOUTS[".3mf"]
+    return _vertex_rows(model[a:b], lay), _triangle_rows(model[c:d], lay)
+
+
+def _piece_problem(
+    text: bytes, rows: tuple[str, int, int], v: np.ndarray, f: np.ndarray, lay: _Layout
+) -> str | None:
+    """Why a chunk of records does not read back as the rows it was made from, or None.
+
+    Exact: the coordinates must read back as the very float32 values, the triangles as
+    the very vertex numbers.
+    """
+    kind, lo, hi = rows
+    try:
+        if kind == "vertex":
+            same = np.array_equal(_vertex_rows(text, lay).astype(np.float32), v[lo:hi])
+        else:
+            same = np.array_equal(_triangle_rows(text, lay), f[lo:hi])
+    except ValueError as exc:
+        return f"the {kind} records {lo}..{hi - 1} do not parse back ({exc})"
+    return None if same else f"the {kind} records {lo}..{hi - 1} read back as other numbers"
 
 
 # ---------------------------------------------------------------------- checking
@@ -275,14 +490,23 @@ def checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str = "the file") ->
     ExportError
         If the file would not read back as a closed, outward-wound solid.
     """
-    if suffix == ".3mf":  # encode and check run together
-        progress.step("encode and check", 0, 1)
-        data, problem = _checked_3mf(mesh, True)
-    else:
+    suffix = suffix.lower()
+    if suffix not in EXPORT_SUFFIXES:
+        raise ExportError(f"cannot export {suffix!r}; use one of {', '.join(EXPORT_SUFFIXES)}")
+    v = np.asarray(mesh.vertices, dtype=np.float32)
+    f = np.asarray(mesh.faces, dtype=np.int64)
+    if suffix == ".stl":
         progress.step("encode", 0, 1)
-        data = encode(mesh, suffix)
+        data = _encode_stl(v, f)
         progress.step("check", 0, 1)
-        problem = solid_problem(*_written(mesh, data, suffix))
+        if not np.array_equal(_stl_corners(data), np.take(v, f, axis=0)):
+            raise ExportError("the STL bytes do not hold the mesh's corners (an encoder bug)")
+        # the corners are the float32 vertices' own: when those are distinct (checked
+        # below), merging corners by coordinates, as a reader does, gives (v, f) back
+        problem = solid_problem(v, f)
+    else:  # encode and check run together
+        progress.step("encode and check", 0, 1)
+        data, problem = _checked_text(v, f, suffix)
     progress.step("check", 1, 1)
     if problem is not None:
         raise ExportError(
@@ -290,6 +514,55 @@ def checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str = "the file") ->
             f"as a watertight solid ({problem})"
         )
     return data
+
+
+def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str | None]:
+    """The bytes of a 3MF or OBJ file, and what keeps them from holding a solid (or None).
+
+    Each chunk of text is decoded and compared with the rows it was made from (exactly)
+    while, for 3MF, another thread deflates the chunks before it (zlib releases the
+    interpreter lock; deflate is lossless and readers verify its CRC); then the indexed
+    mesh those rows form is checked with :func:`solid_problem`.
+
+    Parameters
+    ----------
+    v : (n, 3) float32
+    f : (m, 3) int64
+    """
+    lay = _LAYOUTS[suffix]
+    out: list[bytes] = []
+    pieces: queue.SimpleQueue[bytes | None] = queue.SimpleQueue()
+    failed: list[BaseException] = []
+
+    def pack() -> None:
+        try:
+            out.append(_package(iter(pieces.get, None), _model_may_exceed_zip32(v, f)))
+        except BaseException as exc:  # handed to the caller's thread
+            failed.append(exc)
+            for _ in iter(pieces.get, None):  # let the producer finish
+                pass
+
+    worker = threading.Thread(target=pack, name="3mf deflate") if suffix == ".3mf" else None
+    emit = out.append if worker is None else pieces.put
+    problem: str | None = None
+    if worker is not None:
+        worker.start()
+    try:
+        for text, rows in _text_pieces(v, f, suffix):
+            emit(text)
+            if rows is not None:
+                problem = _piece_problem(text, rows, v, f, lay)
+                if problem is not None:
+                    break
+    finally:
+        if worker is not None:
+            pieces.put(None)
+            worker.join()
+    if failed:
+        raise failed[0]
+    if problem is None:
+        problem = solid_problem(v, f)
+    return (out[0] if worker is not None else b"".join(out)), problem
 
 
 def write_solid(mesh: trimesh.Trimesh, path: str | os.PathLike[str], *, check: bool = True) -> Path:
@@ -337,42 +610,6 @@ def _write_solid(mesh: trimesh.Trimesh, path: str | os.PathLike[str], check: boo
             raise ExportError(f"cannot write {p}: {exc.strerror}") from exc
         raise
     return p
-
-
-def _checked_3mf(mesh: trimesh.Trimesh, check: bool) -> tuple[bytes, str | None]:
-    """3MF bytes and the check of their model part, the deflate running meanwhile.
-
-    The model part is decoded and checked from the very bytes that go into the zip
-    (deflate is lossless and readers verify its CRC), while another thread compresses it.
-    """
-    model = _model(np.asarray(mesh.vertices, np.float64), np.asarray(mesh.faces, np.int64))
-    packed: list[bytes] = []
-    worker = threading.Thread(target=lambda: packed.append(_package(model)))
-    worker.start()
-    try:
-        problem = solid_problem(*_model_arrays(model)) if check else None
-    except ValueError as exc:
-        problem = f"the model part does not parse back ({exc})"
-    finally:
-        worker.join()
-    return packed[0], problem
-
-
-def _written(mesh: trimesh.Trimesh, data: bytes, suffix: str) -> tuple[np.ndarray, np.ndarray]:
-    """The indexed mesh a reader gets from ``data``.
-
-    For STL the decoded corners are compared with the mesh's own float32 corners (one
-    memory comparison instead of merging a million corners): when they are equal and the
-    float32 vertices are distinct (:func:`solid_problem` checks it), merging the corners by
-    coordinates gives exactly ``(float32 vertices, faces)``.
-    """
-    if suffix != ".stl":
-        return decode(data, suffix)
-    v32 = np.asarray(mesh.vertices, dtype=np.float32)
-    f = np.asarray(mesh.faces, dtype=np.int64)
-    if not np.array_equal(_stl_corners(data), v32[f]):
-        raise ExportError("the STL bytes do not hold the mesh's corners (an encoder bug)")
-    return v32.astype(np.float64), f
 
 
 def _umask() -> int:
