@@ -440,7 +440,7 @@ def _piece_problem(
 def solid_problem(vertices: np.ndarray, faces: np.ndarray) -> str | None:
     """What keeps an indexed mesh from being a closed, outward-wound solid, or None.
 
-    Exact and cheap (three sorts): every vertex distinct (so merging by coordinates, as an
+    Exact and cheap (two sorts): every vertex distinct (so merging by coordinates, as an
     STL reader does, gives this very mesh), every directed edge used once and its
     reverse once (closed, manifold at edges, consistently wound), positive volume.
 
@@ -458,24 +458,69 @@ def solid_problem(vertices: np.ndarray, faces: np.ndarray) -> str | None:
     n = len(v)
     if f.min() < 0 or f.max() >= n:
         return "faces refer to missing vertices"
-    if np.any((f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 2] == f[:, 0])):
-        return "some triangles repeat a corner"
-    keys = (v + 0.0).view(np.dtype((np.void, 24))).ravel()  # + 0.0: -0.0 equals 0.0
-    if len(np.unique(keys)) != n:
-        return "two vertices have the same coordinates (their edges would merge)"
     a = f.reshape(-1)
     b = f[:, [1, 2, 0]].reshape(-1)
-    edges = np.sort(a * n + b)
-    if np.any(edges[1:] == edges[:-1]):
+    if np.any(a == b):
+        return "some triangles repeat a corner"
+    if not _distinct_rows(v + 0.0):  # + 0.0: -0.0 equals 0.0
+        return "two vertices have the same coordinates (their edges would merge)"
+    # each edge once per direction: as (low, high, direction) keys, sorted, they pair up
+    # as (edge, 0), (edge, 1); a key met twice is an edge used twice in one direction
+    keys = np.minimum(a, b) * n + np.maximum(a, b)
+    keys *= 2
+    keys += a > b
+    keys.sort()
+    if np.any(keys[1:] == keys[:-1]):
         return "some edges are used twice in the same direction (inconsistent winding or more than two triangles)"
-    # every directed edge once and its reverse once: the sets of both directions agree
-    if not np.array_equal(edges, np.sort(b * n + a)):
+    if len(keys) % 2 or np.any(keys[0::2] & 1) or np.any(keys[1::2] - keys[0::2] != 1):
         return "some edges are open (a triangle has no neighbour across them)"
-    c = v[f]
-    volume = float(np.einsum("ij,ij->i", c[:, 0], np.cross(c[:, 1], c[:, 2])).sum()) / 6.0
-    if not volume > 0:
+    if not _volume(v, f) > 0:
         return "it encloses no positive volume (inside out or flat)"
     return None
+
+
+def _distinct_rows(v: np.ndarray) -> bool:
+    """Whether the (n, 3) float64 rows are pairwise different (bitwise).
+
+    A 64-bit hash of each row settles it when all hashes differ (the usual case: one
+    sort of n integers); only equal hashes fall back to comparing whole rows.
+    """
+    bits = np.ascontiguousarray(v).view(np.uint64)
+    h = np.zeros(len(v), dtype=np.uint64)
+    for k in range(3):
+        h ^= bits[:, k]
+        _mix(h)
+    h.sort()
+    if not np.any(h[1:] == h[:-1]):
+        return True
+    keys = np.ascontiguousarray(v).view(np.dtype((np.void, 24))).ravel()
+    return len(np.unique(keys)) == len(v)
+
+
+def _mix(h: np.ndarray) -> None:
+    """Scramble 64-bit words in place (the finaliser of splitmix64: a bijection)."""
+    h ^= h >> np.uint64(30)
+    h *= np.uint64(0xBF58476D1CE4E5B9)
+    h ^= h >> np.uint64(27)
+    h *= np.uint64(0x94D049BB133111EB)
+    h ^= h >> np.uint64(31)
+
+
+def _volume(v: np.ndarray, f: np.ndarray) -> float:
+    """The signed volume enclosed by triangles ``f`` of ``v`` (positive when outward).
+
+    Summed a chunk of triangles at a time: small temporaries stay in cache.
+    """
+    columns = [np.ascontiguousarray(v[:, k]) for k in range(3)]
+    six = 0.0
+    for lo in range(0, len(f), _CHUNK):
+        corners = np.ascontiguousarray(f[lo : lo + _CHUNK].T)  # (3, k)
+        x, y, z = (np.take(c, corners) for c in columns)  # (3, k) each
+        part = x[0] * (y[1] * z[2] - z[1] * y[2])
+        part += y[0] * (z[1] * x[2] - x[1] * z[2])
+        part += z[0] * (x[1] * y[2] - y[1] * x[2])
+        six += float(part.sum())
+    return six / 6.0
 
 
 # ---------------------------------------------------------------------- writing
