@@ -22,9 +22,9 @@ import tempfile
 import threading
 import warnings
 import zipfile
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, Generic, NamedTuple, TypeVar
 
 import numpy as np
 import trimesh
@@ -125,22 +125,32 @@ def _words(text: bytes) -> np.ndarray:
     return np.frombuffer(text.ljust(-(-len(text) // 4) * 4, b"\0"), dtype=_WORD)
 
 
-#: The 4-digit text of 0..9999 ("0042"), one word each.
-_QUADS = np.frombuffer(b"".join(b"%04d" % i for i in range(10_000)), dtype=_WORD)
-#: How many zeros end those texts ("0420": 1, "0000": 4).
-_QUAD_ZEROS = np.array([4 - len((b"%04d" % i).rstrip(b"0")) for i in range(10_000)], np.int64)
-#: Row k: 8 words that keep the first k characters and blank the rest.
-_KEEP = np.frombuffer(
-    b"".join((b"\xff" * k).ljust(32, b"\0") for k in range(33)), dtype=_WORD
-).reshape(33, 8)
-_KEEP_FRACTION = np.ascontiguousarray(_KEEP[:, :3])
-_BLANK_INTEGER = np.ascontiguousarray(~_KEEP[:, :2])
+def _quad_table(strip: bytes, keep_one: bool = False) -> np.ndarray:
+    """The 4-digit text of 0..9999 ("0420"), one word each, with NUL for the characters
+    that ``strip`` names: ``b"lead"`` zeros ("\0420"), ``b"trail"`` zeros ("042\0"),
+    or none; ``keep_one`` keeps the last digit of 0 ("\0\0\00")."""
+    texts = []
+    for i in range(10_000):
+        t = b"%04d" % i
+        if strip == b"lead":
+            t = t.lstrip(b"0") or (b"0" if keep_one else b"")
+            t = t.rjust(4, b"\0")
+        elif strip == b"trail":
+            t = t.rstrip(b"0").ljust(4, b"\0")
+        texts.append(t)
+    return np.frombuffer(b"".join(texts), dtype=_WORD)
+
+
+_QUADS = _quad_table(b"")
+_QUADS_LEAD = _quad_table(b"lead")  # 0 -> nothing
+_QUADS_UNITS = _quad_table(b"lead", keep_one=True)  # 0 -> "0"
+_QUADS_TRAIL = _quad_table(b"trail")  # 0 -> nothing
 _DOT, _MINUS = _words(b".")[0], _words(b"-")[0]
-#: Values written with a point: decimal exponents LOW..HIGH (1e-4 <= |x| < 1e7); others
+#: Values written with a point: decimal exponents LOW..HIGH (1e-4 <= |x| < 1e6); others
 #: (zero, tiny, huge, non-finite) with ``%.9G``, a few at most in a real part.
-_LOW, _HIGH = -4, 6
+_LOW, _HIGH = -4, 5
 _POW10 = 10.0 ** np.arange(13)  # exact in float64
-_POW10_INT = 10 ** np.arange(20, dtype=np.uint64)
+_POW10_INT = 10 ** np.arange(19, dtype=np.int64)
 _LOG10_2 = float(np.log10(2.0))
 
 
@@ -148,7 +158,7 @@ def _decimal_words(x: np.ndarray) -> np.ndarray:
     """Each float32 value with 9 significant digits (exact for float32), as words.
 
     The text is what ``'%.9G' % value`` gives (bar ``-0``, written ``0``): trailing
-    zeros and a bare point dropped, exponents only outside 1e-4 <= |x| < 1e7.
+    zeros and a bare point dropped, exponents only outside 1e-4 <= |x| < 1e9.
 
     Parameters
     ----------
@@ -156,8 +166,9 @@ def _decimal_words(x: np.ndarray) -> np.ndarray:
 
     Returns
     -------
-    (k, 7) words
-        Sign, 8 integer digits, point, 12 fraction digits, NUL where nothing is written.
+    (k, 6) words
+        Sign and 8 integer digits, point, 12 fraction digits, NUL where nothing is
+        written.
     """
     x = np.asarray(x, dtype=np.float32).reshape(-1) + np.float32(0.0)  # -0.0 -> 0.0
     a = x.astype(np.float64)
@@ -168,33 +179,36 @@ def _decimal_words(x: np.ndarray) -> np.ndarray:
     # the 9 significant digits: a float32 times 10**p (p <= 12) is exact in float64, so
     # rint rounds the true value (half to even)
     m = np.rint(a * _POW10[8 - e])
-    up = m >= 1e9
-    if up.any():
-        e[up] += 1
-        m[up] = np.rint(a[up] * _POW10[8 - e[up]])
+    e += m >= 1e9
+    m = np.rint(a * _POW10[8 - e])
     ok = (m >= 1e8) & (m < 1e9) & (e <= _HIGH)
     e[~ok], m[~ok] = 0, 1e8
-    digits = m.astype(np.uint64)
-    # the value on a fixed grid of 20 digits, 10**7 .. 10**-12 (< 1e19: fits 64 bits)
-    grid = digits * _POW10_INT[4 + e]
-    out = np.empty((len(x), 7), dtype=_WORD)
-    for col in (6, 5, 4, 2):
-        out[:, col] = _QUADS[grid % 10_000]
-        grid //= 10_000
-    out[:, 1] = _QUADS[grid]
-    # blank the integer part's leading zeros (keep its last digit) and the fraction's
-    # trailing zeros
-    zeros = _QUAD_ZEROS[digits % 10_000]
-    zeros += (zeros == 4) * _QUAD_ZEROS[(digits // 10_000) % 10_000]
-    fraction = np.maximum(8 - e - zeros, 0)
-    out[:, 4:] &= _KEEP_FRACTION[fraction]
-    out[:, 1:3] &= _BLANK_INTEGER[7 - np.maximum(e, 0)]
-    out[:, 3] = _DOT * (fraction > 0)
-    out[:, 0] = _MINUS * (x < 0)
+    # the value on a fixed grid of 20 digits, 10**7 .. 10**-12 (< 1e18: fits int64)
+    grid = m.astype(np.int64) * _POW10_INT[4 + e]
+    quads = []  # 10**-9.., 10**-5.., 10**-1.., 10**3.., 10**7..
+    for _ in range(4):
+        rest = grid // 10_000
+        quads.append(grid - rest * 10_000)
+        grid = rest
+    quads.append(grid)
+    f2, f1, f0, i1, i0 = quads
+    out = np.empty((len(x), 6), dtype=_WORD)
+    # sign and integer digits without leading zeros (but "0" for 0: i0 < 100 leaves the
+    # first character for the sign); fraction digits without trailing zeros, and a
+    # point only before some
+    out[:, 0] = _QUADS_LEAD[i0] | _MINUS * (x < 0)
+    out[:, 1] = np.where(i0 > 0, _QUADS[i1], _QUADS_UNITS[i1])
+    out[:, 5] = _QUADS_TRAIL[f2]
+    later = f2 > 0
+    out[:, 4] = np.where(later, _QUADS[f1], _QUADS_TRAIL[f1])
+    later |= f1 > 0
+    out[:, 3] = np.where(later, _QUADS[f0], _QUADS_TRAIL[f0])
+    later |= f0 > 0
+    out[:, 2] = _DOT * later
     odd = np.flatnonzero(~ok)
     if len(odd):
-        text = b"".join((b"%.9G" % value).ljust(28, b"\0") for value in x[odd].tolist())
-        out[odd] = np.frombuffer(text, dtype=_WORD).reshape(-1, 7)
+        text = b"".join((b"%.9G" % value).ljust(24, b"\0") for value in x[odd].tolist())
+        out[odd] = np.frombuffer(text, dtype=_WORD).reshape(-1, 6)
     return out
 
 
@@ -206,15 +220,21 @@ def _index_words(first: int, count: int) -> np.ndarray:
     (count, w) words
         Right-aligned digits, NUL where a leading zero would be.
     """
-    values = np.arange(first, first + count, dtype=np.uint64)
     width = max(1, -(-len(str(first + count - 1)) // 4))  # words
-    out = np.empty((count, width), dtype=_WORD)
-    rest = values.copy()
-    for col in range(width - 1, -1, -1):
-        out[:, col] = _QUADS[rest % 10_000]
+    rest = np.arange(first, first + count, dtype=np.int64)
+    quads = []  # least significant first
+    for _ in range(width - 1):
+        quads.append(rest % 10_000)
         rest //= 10_000
-    length = 1 + np.searchsorted(_POW10_INT[1:], values, side="right")
-    out &= ~_KEEP[4 * width - length, :width]
+    quads.append(rest)
+    out = np.empty((count, width), dtype=_WORD)
+    earlier = np.zeros(count, dtype=bool)  # a digit is written before this word
+    for col, q in enumerate(reversed(quads)):
+        if col == width - 1:
+            out[:, col] = np.where(earlier, _QUADS[q], _QUADS_UNITS[q])
+        else:
+            out[:, col] = np.where(earlier, _QUADS[q], _QUADS_LEAD[q])
+            earlier |= q > 0
     return out
 
 
@@ -288,7 +308,7 @@ def _text_pieces(
     yield lay.head, None
     for lo in range(0, len(v), _CHUNK):
         hi = min(lo + _CHUNK, len(v))
-        w = _decimal_words(v[lo:hi]).reshape(hi - lo, 3, 7)
+        w = _decimal_words(v[lo:hi]).reshape(hi - lo, 3, 6)
         b, s1, s2, a = lay.vertex
         yield _text([b, w[:, 0], s1, w[:, 1], s2, w[:, 2], a], hi - lo), ("vertex", lo, hi)
     yield lay.mid, None
@@ -375,14 +395,19 @@ def _numbers(text: bytes, table: bytes, count: int, cols: int, dtype: type) -> n
     return out.reshape(count, cols)
 
 
+def _count(text: bytes, byte: int) -> int:
+    """How many times ``byte`` occurs in ``text`` (a record's first byte: its count)."""
+    return int(np.count_nonzero(np.frombuffer(text, dtype=np.uint8) == byte))
+
+
 def _vertex_rows(text: bytes, lay: _Layout) -> np.ndarray:
     """(k, 3) float64 coordinates of vertex records (a section or a chunk of one)."""
-    return _numbers(text, lay.blank_vertex, text.count(lay.vertex[0][:2]), 3, np.float64)
+    return _numbers(text, lay.blank_vertex, _count(text, lay.vertex[0][0]), 3, np.float64)
 
 
 def _triangle_rows(text: bytes, lay: _Layout) -> np.ndarray:
     """(k, 3) int64 vertex numbers (from 0) of triangle records."""
-    count = text.count(lay.triangle[0][:2])
+    count = _count(text, lay.triangle[0][0])
     if lay.named:  # the attribute names' digits come along: 1 a 2 b 3 c per triangle
         t = _numbers(text, lay.blank_triangle, count, 6, np.int64)
         if not np.all(t[:, 0::2] == (1, 2, 3)):
@@ -564,10 +589,11 @@ def checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str = "the file") ->
 def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str | None]:
     """The bytes of a 3MF or OBJ file, and what keeps them from holding a solid (or None).
 
-    Each chunk of text is decoded and compared with the rows it was made from (exactly)
-    while, for 3MF, another thread deflates the chunks before it (zlib releases the
-    interpreter lock; deflate is lossless and readers verify its CRC); then the indexed
-    mesh those rows form is checked with :func:`solid_problem`.
+    Three threads share the work (numpy, zlib and the parser release the interpreter
+    lock): this one writes the text a chunk at a time; a checker runs
+    :func:`solid_problem` on the indexed mesh and then decodes each chunk and compares
+    it exactly with the rows it was made from; for 3MF a packer deflates the chunks as
+    they come (deflate is lossless and readers verify its CRC).
 
     Parameters
     ----------
@@ -575,39 +601,82 @@ def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str
     f : (m, 3) int64
     """
     lay = _LAYOUTS[suffix]
-    out: list[bytes] = []
-    pieces: queue.SimpleQueue[bytes | None] = queue.SimpleQueue()
-    failed: list[BaseException] = []
+    found = threading.Event()  # the checker has a problem: writing on is no use
 
-    def pack() -> None:
-        try:
-            out.append(_package(iter(pieces.get, None), _model_may_exceed_zip32(v, f)))
-        except BaseException as exc:  # handed to the caller's thread
-            failed.append(exc)
-            for _ in iter(pieces.get, None):  # let the producer finish
-                pass
+    def check(chunks: Iterator[tuple[bytes, tuple[str, int, int]]]) -> str | None:
+        problem = solid_problem(v, f)
+        for text, rows in chunks:
+            if problem is not None:
+                break
+            problem = _piece_problem(text, rows, v, f, lay)
+        if problem is not None:
+            found.set()
+        return problem
 
-    worker = threading.Thread(target=pack, name="3mf deflate") if suffix == ".3mf" else None
-    emit = out.append if worker is None else pieces.put
-    problem: str | None = None
-    if worker is not None:
-        worker.start()
+    checker: _Worker[tuple[bytes, tuple[str, int, int]], str | None] = _Worker(check, "check")
+    packer: _Worker[bytes, bytes] | None = None
+    if suffix == ".3mf":
+        zip64 = _model_may_exceed_zip32(v, f)
+        packer = _Worker(lambda model: _package(model, zip64), "deflate")
+    text_parts: list[bytes] = []
     try:
         for text, rows in _text_pieces(v, f, suffix):
-            emit(text)
+            if found.is_set():
+                break
+            (text_parts.append if packer is None else packer.put)(text)
             if rows is not None:
-                problem = _piece_problem(text, rows, v, f, lay)
-                if problem is not None:
-                    break
-    finally:
-        if worker is not None:
-            pieces.put(None)
-            worker.join()
-    if failed:
-        raise failed[0]
-    if problem is None:
-        problem = solid_problem(v, f)
-    return (out[0] if worker is not None else b"".join(out)), problem
+                checker.put((text, rows))
+    except BaseException:
+        checker.abandon()
+        if packer is not None:
+            packer.abandon()
+        raise
+    problem = checker.close()
+    data = b"".join(text_parts) if packer is None else packer.close()
+    return data, problem
+
+
+_In = TypeVar("_In")
+_Out = TypeVar("_Out")
+
+
+class _Worker(Generic[_In, _Out]):
+    """A thread that hands what is put to it, in order, to ``consume(items)``.
+
+    :meth:`close` ends the items and returns what ``consume`` returned (or raises what
+    it raised); :meth:`abandon` ends them and drops the result.
+    """
+
+    _END = object()
+
+    def __init__(self, consume: Callable[[Iterator[_In]], _Out], name: str) -> None:
+        self._items: queue.SimpleQueue[Any] = queue.SimpleQueue()
+        self._result: list[_Out] = []
+        self._error: list[BaseException] = []
+        self._thread = threading.Thread(target=self._run, args=(consume,), name=name, daemon=True)
+        self._thread.start()
+
+    def _run(self, consume: Callable[[Iterator[_In]], _Out]) -> None:
+        items = iter(self._items.get, self._END)
+        try:
+            self._result.append(consume(items))
+        except BaseException as exc:  # raised again by close(), in the caller's thread
+            self._error.append(exc)
+        for _ in items:  # what consume left: the producer may still be putting
+            pass
+
+    def put(self, item: _In) -> None:
+        self._items.put(item)
+
+    def close(self) -> _Out:
+        self.abandon()
+        if self._error:
+            raise self._error[0]
+        return self._result[0]
+
+    def abandon(self) -> None:
+        self._items.put(self._END)
+        self._thread.join()
 
 
 def write_solid(mesh: trimesh.Trimesh, path: str | os.PathLike[str], *, check: bool = True) -> Path:
