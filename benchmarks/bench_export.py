@@ -5,9 +5,10 @@ The design is the quickstart's grip with a fine grid (issue 10): circles of radi
 ~356k faces). In one process it times ``Design.build`` (fresh, caches cleared) and then
 ``Design.export`` to each format (encode + check + atomic write), and prints each export
 as a ratio of the build time (the target of issue 10: under 0.3 for STL and 3MF).
-``--smoke`` (what the test suite runs, never as a pass/fail timing) uses 5 mm spacing.
+``--smoke`` (what the test suite runs, never as a pass/fail timing) uses 5 mm spacing;
+``--stages`` adds where a 3MF export's work goes, each stage run alone (CPU seconds).
 
-    python benchmarks/bench_export.py [--smoke]
+    python benchmarks/bench_export.py [--smoke] [--stages]
 """
 
 from __future__ import annotations
@@ -15,11 +16,14 @@ from __future__ import annotations
 import argparse
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import trimesh
 
 import tabby_widget as tw
+from tabby_widget import export
 
 
 def grip_design(spacing: float, radius: float) -> tw.Design:
@@ -41,7 +45,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--smoke", action="store_true", help="seconds-long run for CI (5 mm grid)")
     ap.add_argument("--repeat", type=int, default=3, help="exports per format (best is shown)")
+    ap.add_argument("--stages", action="store_true", help="CPU time of each 3MF stage alone")
     args = ap.parse_args()
+    tw.progress.disable()  # the table is the output; no progress bars between its rows
     spacing = 5.0 if args.smoke else 2.5
     repeat = 1 if args.smoke else args.repeat
     design = grip_design(spacing, 0.4)
@@ -65,6 +71,39 @@ def main() -> None:
                 best = min(best, time.perf_counter() - t0)
             size = path.stat().st_size / 1e6
             print(f"{suffix[1:]:>6} {best:>9.3f} {size:>7.2f} {best / t_build:>13.2f}")
+    if args.stages:
+        stages(solid)
+
+
+def cpu(fn: Callable[[], object], repeat: int = 3) -> float:
+    """The least CPU time (all threads of the process) of ``repeat`` calls of ``fn``."""
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.process_time()
+        fn()
+        best = min(best, time.process_time() - t0)
+    return best
+
+
+def stages(solid: trimesh.Trimesh) -> None:
+    """CPU seconds of each stage of a checked 3MF export, one after the other."""
+    v = np.asarray(solid.vertices, dtype=np.float32)
+    f = np.asarray(solid.faces, dtype=np.int64)
+    lay = export._LAYOUTS[".3mf"]
+    pieces = list(export._text_pieces(v, f, ".3mf"))
+    rows = [
+        ("text (numpy, chunks)", lambda: list(export._text_pieces(v, f, ".3mf"))),
+        (
+            "decode + compare",
+            lambda: [export._piece_problem(t, r, v, f, lay) for t, r in pieces if r],
+        ),
+        ("solid_problem", lambda: export.solid_problem(v, f)),
+        ("deflate (zip)", lambda: export._package(t for t, _ in pieces)),
+        ("all (3 threads)", lambda: export.checked_bytes(solid, ".3mf")),
+    ]
+    print(f"\n3MF stages, alone ({sum(len(t) for t, _ in pieces) / 1e6:.1f} MB of XML)")
+    for name, fn in rows:
+        print(f"{name:>22} {cpu(fn):>7.3f} s cpu")
 
 
 if __name__ == "__main__":

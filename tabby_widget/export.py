@@ -590,10 +590,10 @@ def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str
     """The bytes of a 3MF or OBJ file, and what keeps them from holding a solid (or None).
 
     Three threads share the work (numpy, zlib and the parser release the interpreter
-    lock): this one writes the text a chunk at a time; a checker runs
-    :func:`solid_problem` on the indexed mesh and then decodes each chunk and compares
-    it exactly with the rows it was made from; for 3MF a packer deflates the chunks as
-    they come (deflate is lossless and readers verify its CRC).
+    lock): this one writes the text a chunk at a time and then runs
+    :func:`solid_problem` on the indexed mesh; a checker decodes each chunk as it comes
+    and compares it exactly with the rows it was made from; for 3MF a packer deflates
+    the chunks as they come (deflate is lossless and readers verify its CRC).
 
     Parameters
     ----------
@@ -604,14 +604,12 @@ def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str
     found = threading.Event()  # the checker has a problem: writing on is no use
 
     def check(chunks: Iterator[tuple[bytes, tuple[str, int, int]]]) -> str | None:
-        problem = solid_problem(v, f)
         for text, rows in chunks:
-            if problem is not None:
-                break
             problem = _piece_problem(text, rows, v, f, lay)
-        if problem is not None:
-            found.set()
-        return problem
+            if problem is not None:
+                found.set()
+                return problem
+        return None
 
     checker: _Worker[tuple[bytes, tuple[str, int, int]], str | None] = _Worker(check, "check")
     packer: _Worker[bytes, bytes] | None = None
@@ -631,9 +629,12 @@ def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str
         if packer is not None:
             packer.abandon()
         raise
-    problem = checker.close()
-    data = b"".join(text_parts) if packer is None else packer.close()
-    return data, problem
+    try:  # while the others catch up
+        problem = None if found.is_set() else solid_problem(v, f)
+    finally:
+        text_problem = checker.close()
+        data = b"".join(text_parts) if packer is None else packer.close()
+    return data, text_problem or problem
 
 
 _In = TypeVar("_In")

@@ -1,0 +1,185 @@
+"""Export: the numpy text writer (digits, chunks, threads) and what its check catches."""
+
+from __future__ import annotations
+
+import io
+import threading
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from lxml import etree
+
+import tabby_widget as tw
+from tabby_widget import export
+from tabby_widget.export import decode, encode, solid_problem, write_solid
+
+
+def float32_sphere(subdivisions: int = 3) -> trimesh.Trimesh:
+    """An icosphere with float32 coordinates (as built solids have), off the origin."""
+    s = trimesh.creation.icosphere(subdivisions=subdivisions, radius=7.3)
+    s.apply_translation((11.1, -3.7, 0.0))
+    return trimesh.Trimesh(s.vertices.astype(np.float32).astype(np.float64), s.faces)
+
+
+def text_of(words: np.ndarray) -> list[bytes]:
+    """The text of each row of words, NULs dropped."""
+    return [row.tobytes().replace(b"\0", b"") for row in words]
+
+
+def awkward_floats() -> np.ndarray:
+    """float32 values over every decade, with the edges where the digits roll over."""
+    rng = np.random.default_rng(7)
+    spread = rng.standard_normal(20_000) * 10.0 ** rng.integers(-12, 12, 20_000)
+    edges = []
+    for p in range(-6, 11):  # 10**p and its float32 neighbours on both sides
+        x = np.float32(10.0**p)
+        edges += [x, np.nextafter(x, np.float32(0)), np.nextafter(x, np.float32(np.inf))]
+        edges += [np.float32(10.0**p * 0.99999999), np.float32(10.0**p * 9.9999999)]
+    special = [0.0, -0.0, 0.5, -0.5, 1.25, 0.1, 1e-45, 3.4e38, 999999.97, 99999.9961]
+    x = np.concatenate([spread, edges, special]).astype(np.float32)
+    return np.concatenate([x, -x])
+
+
+def test_decimal_words_write_what_percent_9g_writes() -> None:
+    x = awkward_floats()
+    got = text_of(export._decimal_words(x))
+    want = [b"%.9G" % v for v in (x + np.float32(0.0)).tolist()]  # -0.0 is written 0
+    assert got == want
+
+
+def test_decimal_words_give_every_float32_back() -> None:
+    x = awkward_floats()
+    back = np.array([float(t) for t in text_of(export._decimal_words(x))])
+    assert np.array_equal(back.astype(np.float32), x)
+
+
+@pytest.mark.parametrize(("first", "count"), [(0, 12_345), (1, 20), (99_999_990, 20)])
+def test_index_words_write_decimal_numbers(first: int, count: int) -> None:
+    got = text_of(export._index_words(first, count))
+    assert got == [b"%d" % i for i in range(first, first + count)]
+
+
+@pytest.mark.parametrize("suffix", [".3mf", ".obj"])
+def test_chunks_do_not_change_the_bytes(monkeypatch: pytest.MonkeyPatch, suffix: str) -> None:
+    mesh = float32_sphere()
+    whole = encode(mesh, suffix)
+    monkeypatch.setattr(export, "_CHUNK", 7)  # 642 vertices and 1280 faces in many chunks
+    assert encode(mesh, suffix) == whole
+    assert export.checked_bytes(mesh, suffix) == whole
+    v, f = decode(whole, suffix)
+    assert np.array_equal(v.astype(np.float32), mesh.vertices.astype(np.float32))
+    assert np.array_equal(f, mesh.faces)
+
+
+def test_the_3mf_model_is_the_3mf_core_spec_shape() -> None:
+    mesh = float32_sphere()
+    with zipfile.ZipFile(io.BytesIO(encode(mesh, ".3mf"))) as z:
+        assert z.testzip() is None  # every CRC matches
+        root = etree.fromstring(z.read("3D/3dmodel.model"))
+        rels = etree.fromstring(z.read("_rels/.rels"))
+    core = "{http://schemas.microsoft.com/3dmanufacturing/core/2015/02}"
+    assert root.tag == f"{core}model" and root.get("unit") == "millimeter"
+    assert len(root.findall(f"{core}resources/{core}object/{core}mesh/{core}vertices/*")) == len(
+        mesh.vertices
+    )
+    triangles = root.findall(f"{core}resources/{core}object/{core}mesh/{core}triangles/*")
+    assert [[int(t.get(k)) for k in ("v1", "v2", "v3")] for t in triangles] == mesh.faces.tolist()
+    assert root.find(f"{core}build/{core}item").get("objectid") == "1"
+    assert rels[0].get("Target") == "/3D/3dmodel.model"
+
+
+@pytest.mark.parametrize("suffix", [".3mf", ".obj"])
+def test_a_wrong_coordinate_in_the_text_is_caught(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path, suffix: str
+) -> None:
+    def wrong(x: np.ndarray) -> np.ndarray:
+        out = real(x).copy()
+        out[5] = real(np.asarray(x[5:6]) * np.float32(1.5))[0]  # one coordinate off
+        return out
+
+    real = export._decimal_words
+    monkeypatch.setattr(export, "_decimal_words", wrong)
+    with pytest.raises(tw.ExportError, match=r"vertex records 0\.\.[0-9]+ read back as other"):
+        write_solid(float32_sphere(), tmp_path / f"part{suffix}")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("suffix", [".3mf", ".obj"])
+def test_a_wrong_vertex_number_in_the_text_is_caught(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path, suffix: str
+) -> None:
+    def wrong(first: int, count: int) -> np.ndarray:
+        out = real(first, count).copy()
+        out[3] = out[4]  # vertex 3 is written as 4
+        return out
+
+    real = export._index_words
+    monkeypatch.setattr(export, "_index_words", wrong)
+    with pytest.raises(tw.ExportError, match=r"triangle records 0\.\.[0-9]+ read back as other"):
+        write_solid(float32_sphere(), tmp_path / f"part{suffix}")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_text_that_stops_parsing_is_caught(monkeypatch: pytest.MonkeyPatch) -> None:
+    real = export._text
+
+    def with_a_stray_byte(parts: list[bytes | np.ndarray], rows: int) -> bytes:
+        text = real(parts, rows)
+        return text[:40] + b"#" + text[40:]
+
+    monkeypatch.setattr(export, "_text", with_a_stray_byte)
+    with pytest.raises(tw.ExportError, match="do not parse back"):
+        export.checked_bytes(float32_sphere(), ".3mf")
+
+
+def test_an_interrupted_3mf_export_stops_its_threads(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    real = export._text
+    calls: list[int] = []
+
+    def interrupted(parts: list[bytes | np.ndarray], rows: int) -> bytes:
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(parts, rows)
+
+    monkeypatch.setattr(export, "_CHUNK", 100)
+    monkeypatch.setattr(export, "_text", interrupted)
+    before = threading.active_count()
+    target = tmp_path / "part.3mf"
+    target.write_bytes(b"old")
+    with pytest.raises(KeyboardInterrupt):
+        write_solid(float32_sphere(), target)
+    assert threading.active_count() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["part.3mf"] and target.read_bytes() == b"old"
+
+
+def test_a_failing_packer_thread_raises_in_the_caller(monkeypatch: pytest.MonkeyPatch) -> None:
+    def no_memory(model: object, zip64: bool = False) -> bytes:
+        raise MemoryError("no room for the package")
+
+    monkeypatch.setattr(export, "_package", no_memory)
+    before = threading.active_count()
+    with pytest.raises(MemoryError, match="no room"):
+        export.checked_bytes(float32_sphere(), ".3mf")
+    assert threading.active_count() == before
+
+
+def test_equal_hashes_fall_back_to_comparing_rows(monkeypatch: pytest.MonkeyPatch) -> None:
+    mesh = float32_sphere()
+    monkeypatch.setattr(export, "_mix", lambda h: h.fill(0))  # every row hashes alike
+    assert solid_problem(mesh.vertices, mesh.faces) is None
+    twin = np.vstack([mesh.vertices, mesh.vertices[:1]])
+    faces = mesh.faces.copy()
+    faces[faces == 0] = len(mesh.vertices)
+    faces[0] = mesh.faces[0]
+    assert "same coordinates" in str(solid_problem(twin, faces))
+
+
+def test_an_odd_number_of_edges_is_open() -> None:
+    mesh = float32_sphere()
+    assert "open" in str(solid_problem(mesh.vertices, mesh.faces[:-1]))
