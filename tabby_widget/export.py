@@ -241,12 +241,14 @@ def _index_words(first: int, count: int) -> np.ndarray:
 def _text(parts: list[bytes | np.ndarray], rows: int) -> bytes:
     """Records side by side: constant markup (bytes) and (rows, k) word blocks."""
     blocks = [_words(p) if isinstance(p, bytes) else p for p in parts]
-    out = np.empty((rows, sum(b.shape[-1] for b in blocks)), dtype=_WORD)
+    width = sum(b.shape[-1] for b in blocks)
+    buf = bytearray(rows * width * _WORD.itemsize)  # filled in place: no copy to bytes
+    out = np.frombuffer(buf, dtype=_WORD).reshape(rows, width)
     col = 0
     for b in blocks:
         out[:, col : col + b.shape[-1]] = b
         col += b.shape[-1]
-    return out.tobytes().translate(None, b"\0")
+    return bytes(buf.translate(None, b"\0"))
 
 
 class _Layout(NamedTuple):
