@@ -485,17 +485,13 @@ def solid_problem(vertices: np.ndarray, faces: np.ndarray) -> str | None:
     n = len(v)
     if f.min() < 0 or f.max() >= n:
         return "faces refer to missing vertices"
-    a = f.reshape(-1)
-    b = f[:, [1, 2, 0]].reshape(-1)
-    if np.any(a == b):
+    keys = _edge_keys(f, n)
+    if keys is None:
         return "some triangles repeat a corner"
     if not _distinct_rows(v + 0.0):  # + 0.0: -0.0 equals 0.0
         return "two vertices have the same coordinates (their edges would merge)"
-    # each edge once per direction: as (low, high, direction) keys, sorted, they pair up
-    # as (edge, 0), (edge, 1); a key met twice is an edge used twice in one direction
-    keys = np.minimum(a, b) * n + np.maximum(a, b)
-    keys *= 2
-    keys += a > b
+    # each edge once per direction: sorted, the keys pair up as (edge, 0), (edge, 1); a
+    # key met twice is an edge used twice in one direction
     keys.sort()
     if np.any(keys[1:] == keys[:-1]):
         return "some edges are used twice in the same direction (inconsistent winding or more than two triangles)"
@@ -504,6 +500,30 @@ def solid_problem(vertices: np.ndarray, faces: np.ndarray) -> str | None:
     if not _volume(v, f) > 0:
         return "it encloses no positive volume (inside out or flat)"
     return None
+
+
+def _edge_keys(f: np.ndarray, n: int) -> np.ndarray | None:
+    """A key for each directed edge of the triangles, or None if one repeats a corner.
+
+    Returns
+    -------
+    (3 m,) int64
+        ``(low * n + high) * 2 + direction`` of the edge from corner j to corner j + 1
+        (direction 1 when it runs from high to low), a chunk of triangles at a time.
+    """
+    keys = np.empty(3 * len(f), dtype=np.int64)
+    for lo in range(0, len(f), _CHUNK):
+        a = f[lo : lo + _CHUNK]
+        b = np.roll(a, -1, axis=1)
+        if np.any(a == b):
+            return None
+        k = np.minimum(a, b)
+        k *= n
+        k += np.maximum(a, b)
+        k *= 2
+        k += a > b
+        keys[3 * lo : 3 * lo + k.size] = k.reshape(-1)
+    return keys
 
 
 def _distinct_rows(v: np.ndarray) -> bool:
