@@ -1370,6 +1370,10 @@ class Design:
         BuildError
             If the texture cannot be made into a watertight solid with these settings.
         """
+        return self._solid().copy()
+
+    def _solid(self) -> trimesh.Trimesh:
+        """The cached solid itself (not a copy): for readers that do not change it."""
         s = self._state
         # placements of a fill='clip' pattern are clipped to its region at build time
         clipped = tuple((ap.region, ap.ids) for ap in s.patterns if ap.pattern.fill == "clip")
@@ -1400,7 +1404,7 @@ class Design:
                     ],
                 )
             self._built = (key, mesh)
-        return self._built[1].copy()
+        return self._built[1]
 
     def export(self, path: str | Path, *, check: bool = True) -> Path:
         """Build and write ``path`` (.stl, .3mf or .obj by suffix).
@@ -1426,7 +1430,7 @@ class Design:
             An unknown suffix, a file that cannot be written, or one that does not read back
             as a watertight solid.
         """
-        return write_solid(self.build(), path, check=check)
+        return write_solid(self._solid(), path, check=check)  # write_solid only reads it
 
     # ------------------------------------------------------------------ log, replay
     def apply(self, record: dict[str, Any]) -> Any:
