@@ -1,16 +1,19 @@
 """Writing solids as STL / 3MF / OBJ, and the exact check that a written file is a solid.
 
-Encoding is vectorised (numpy records for binary STL, one ``%``-format over all values
-for the text of 3MF and OBJ), deterministic (equal meshes give equal bytes; 3MF parts
-carry fixed timestamps) and exact for meshes whose coordinates are float32 values, as
-built solids are (:func:`tabby_widget.build.build_solid` snaps them): every format then
-stores the very same coordinates.
+Encoding is vectorised (numpy records for binary STL; for the text of 3MF and OBJ,
+rows of 4-byte words holding markup and digits, a chunk of records at a time, see
+:func:`_text`), deterministic (equal meshes give equal bytes; 3MF parts carry fixed
+timestamps) and exact: every format stores the float32 values of the coordinates (the
+text with 9 significant digits, as ``'%.9G'`` writes them), and built solids have
+float32 coordinates (:func:`tabby_widget.build.build_solid` snaps them).
 
 :func:`write_solid` does not trust the encoder: it decodes the bytes it is about to write
-back into arrays and checks them with :func:`solid_problem` (distinct vertices, every
-directed edge once and its reverse once, positive volume), which is what a slicer needs
-and is exact, instead of a second full mesh-processing pass. Files are written
-atomically, with the permissions the user's umask gives new files.
+back into arrays, compares them exactly with the mesh's, and checks the mesh with
+:func:`solid_problem` (distinct vertices, every directed edge once and its reverse once,
+positive volume), which is what a slicer needs and is exact, instead of a second full
+mesh-processing pass. For 3MF the text is deflated and decoded in two other threads while
+it is written. Files are written atomically, with the permissions the user's umask gives
+new files.
 """
 
 from __future__ import annotations
@@ -35,8 +38,8 @@ from .errors import ExportError
 #: File types :func:`write_solid` writes, by suffix.
 EXPORT_SUFFIXES = (".stl", ".3mf", ".obj")
 
-#: zlib level of the 3MF model part. Measured on the 874-bump grip (349k faces, 31 MB of
-#: XML): level 1 deflates in 0.19-0.28 s to 5.8 MB, the default 6 in 1.1 s to 4.7 MB.
+#: zlib level of the 3MF model part. Measured on the 874-bump grip (349k faces, 25 MB of
+#: XML): level 1 deflates in 0.15-0.18 s to 5.8 MB, the default 6 in 1.1 s to 4.7 MB.
 ZIP_LEVEL = 1
 
 _STL_RECORD = np.dtype(
