@@ -594,11 +594,11 @@ def checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str = "the file") ->
         progress.step("encode", 0, 1)
         data = _encode_stl(v, f)
         progress.step("check", 0, 1)
-        if not np.array_equal(_stl_corners(data), np.take(v, f, axis=0)):
-            raise ExportError("the STL bytes do not hold the mesh's corners (an encoder bug)")
         # the corners are the float32 vertices' own: when those are distinct (checked
-        # below), merging corners by coordinates, as a reader does, gives (v, f) back
+        # here), merging corners by coordinates, as a reader does, gives (v, f) back
         problem = solid_problem(v, f)
+        if problem is None and not np.array_equal(_stl_corners(data), np.take(v, f, axis=0)):
+            raise ExportError("the STL bytes do not hold the mesh's corners (an encoder bug)")
     else:  # encode and check run together
         progress.step("encode and check", 0, 1)
         data, problem = _checked_text(v, f, suffix)
@@ -655,11 +655,11 @@ def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str
             packer.abandon()
         raise
     try:  # while the others catch up
-        problem = None if found.is_set() else solid_problem(v, f)
+        problem = solid_problem(v, f)
     finally:
         text_problem = checker.close()
         data = b"".join(text_parts) if packer is None else packer.close()
-    return data, text_problem or problem
+    return data, problem or text_problem  # a fault of the mesh says more than the text's
 
 
 _In = TypeVar("_In")

@@ -183,3 +183,14 @@ def test_equal_hashes_fall_back_to_comparing_rows(monkeypatch: pytest.MonkeyPatc
 def test_an_odd_number_of_edges_is_open() -> None:
     mesh = float32_sphere()
     assert "open" in str(solid_problem(mesh.vertices, mesh.faces[:-1]))
+
+
+@pytest.mark.parametrize("suffix", [".stl", ".3mf", ".obj"])
+def test_a_non_finite_coordinate_is_named_as_such(tmp_path: Path, suffix: str) -> None:
+    mesh = float32_sphere()
+    v = mesh.vertices.copy()
+    v[4, 1] = np.nan
+    broken = trimesh.Trimesh(v, mesh.faces, process=False)
+    with pytest.raises(tw.ExportError, match="non-finite coordinates"):
+        write_solid(broken, tmp_path / f"part{suffix}")
+    assert list(tmp_path.iterdir()) == []
