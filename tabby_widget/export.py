@@ -27,7 +27,7 @@ import warnings
 import zipfile
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
-from typing import Any, Generic, NamedTuple, TypeVar
+from typing import Any, Generic, Literal, NamedTuple, TypeVar
 
 import numpy as np
 import trimesh
@@ -128,26 +128,25 @@ def _words(text: bytes) -> np.ndarray:
     return np.frombuffer(text.ljust(-(-len(text) // 4) * 4, b"\0"), dtype=_WORD)
 
 
-def _quad_table(strip: bytes, keep_one: bool = False) -> np.ndarray:
-    """The 4-digit text of 0..9999 ("0420"), one word each, with NUL for the characters
-    that ``strip`` names: ``b"lead"`` zeros ("\0420"), ``b"trail"`` zeros ("042\0"),
-    or none; ``keep_one`` keeps the last digit of 0 ("\0\0\00")."""
+def _quad_table(strip: Literal["", "lead", "trail"], keep_one: bool = False) -> np.ndarray:
+    """The 4-digit text of 0..9999 ("0420"), one word each, with NUL for its leading
+    zeros ("\\0420") or trailing zeros ("042\\0") as ``strip`` says; ``keep_one`` keeps
+    the last digit of 0 ("\\0\\0\\00")."""
     texts = []
     for i in range(10_000):
         t = b"%04d" % i
-        if strip == b"lead":
-            t = t.lstrip(b"0") or (b"0" if keep_one else b"")
-            t = t.rjust(4, b"\0")
-        elif strip == b"trail":
+        if strip == "lead":
+            t = (t.lstrip(b"0") or (b"0" if keep_one else b"")).rjust(4, b"\0")
+        elif strip == "trail":
             t = t.rstrip(b"0").ljust(4, b"\0")
         texts.append(t)
     return np.frombuffer(b"".join(texts), dtype=_WORD)
 
 
-_QUADS = _quad_table(b"")
-_QUADS_LEAD = _quad_table(b"lead")  # 0 -> nothing
-_QUADS_UNITS = _quad_table(b"lead", keep_one=True)  # 0 -> "0"
-_QUADS_TRAIL = _quad_table(b"trail")  # 0 -> nothing
+_QUADS = _quad_table("")
+_QUADS_LEAD = _quad_table("lead")  # 0 -> nothing
+_QUADS_UNITS = _quad_table("lead", keep_one=True)  # 0 -> "0"
+_QUADS_TRAIL = _quad_table("trail")  # 0 -> nothing
 _DOT, _MINUS = _words(b".")[0], _words(b"-")[0]
 #: Values written with a point: decimal exponents LOW..HIGH (1e-4 <= |x| < 1e6); others
 #: (zero, tiny, huge, non-finite) with ``%.9G``, a few at most in a real part.
