@@ -1,27 +1,33 @@
 """Writing solids as STL / 3MF / OBJ, and the exact check that a written file is a solid.
 
-Encoding is vectorised (numpy records for binary STL, one ``%``-format over all values
-for the text of 3MF and OBJ), deterministic (equal meshes give equal bytes; 3MF parts
-carry fixed timestamps) and exact for meshes whose coordinates are float32 values, as
-built solids are (:func:`tabby_widget.build.build_solid` snaps them): every format then
-stores the very same coordinates.
+Encoding is vectorised (numpy records for binary STL; for the text of 3MF and OBJ,
+rows of 4-byte words holding markup and digits, a chunk of records at a time, see
+:func:`_text`), deterministic (equal meshes give equal bytes; 3MF parts carry fixed
+timestamps) and exact: every format stores the float32 values of the coordinates (the
+text with 9 significant digits, as ``'%.9G'`` writes them), and built solids have
+float32 coordinates (:func:`tabby_widget.build.build_solid` snaps them).
 
 :func:`write_solid` does not trust the encoder: it decodes the bytes it is about to write
-back into arrays and checks them with :func:`solid_problem` (distinct vertices, every
-directed edge once and its reverse once, positive volume), which is what a slicer needs
-and is exact, instead of a second full mesh-processing pass. Files are written
-atomically, with the permissions the user's umask gives new files.
+back into arrays, compares them exactly with the mesh's, and checks the mesh with
+:func:`solid_problem` (distinct vertices, every directed edge once and its reverse once,
+positive volume), which is what a slicer needs and is exact, instead of a second full
+mesh-processing pass. For 3MF the text is deflated and decoded in two other threads while
+it is written. Files are written atomically, with the permissions the user's umask gives
+new files.
 """
 
 from __future__ import annotations
 
 import io
 import os
+import queue
 import tempfile
 import threading
 import warnings
 import zipfile
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
+from typing import Any, Generic, Literal, NamedTuple, TypeVar
 
 import numpy as np
 import trimesh
@@ -32,8 +38,8 @@ from .errors import ExportError
 #: File types :func:`write_solid` writes, by suffix.
 EXPORT_SUFFIXES = (".stl", ".3mf", ".obj")
 
-#: zlib level of the 3MF model part. Measured on the 874-bump grip (349k faces, 31 MB of
-#: XML): level 1 deflates in 0.19-0.28 s to 5.8 MB, the default 6 in 1.1 s to 4.7 MB.
+#: zlib level of the 3MF model part. Measured on the 874-bump grip (349k faces, 25 MB of
+#: XML): level 1 deflates in 0.15-0.18 s to 5.8 MB, the default 6 in 1.1 s to 4.7 MB.
 ZIP_LEVEL = 1
 
 _STL_RECORD = np.dtype(
@@ -41,10 +47,6 @@ _STL_RECORD = np.dtype(
 )
 _STL_HEADER = b"binary STL written by tabby_widget".ljust(80, b" ")
 
-# 9 significant digits hold any float32 exactly; 'E' exponents keep the letters of the
-# markup (lower case) apart from the numbers, so decoding is one byte translation.
-_VERTEX = '<vertex x="%.9G" y="%.9G" z="%.9G"/>'
-_TRIANGLE = '<triangle v1="%d" v2="%d" v3="%d"/>'
 _MODEL_HEAD = (
     '<?xml version="1.0" encoding="UTF-8"?>\n'
     '<model unit="millimeter" xml:lang="en-US" '
@@ -73,63 +75,277 @@ _MODEL_PART = "3D/3dmodel.model"
 
 # ---------------------------------------------------------------------- encoding
 def encode(mesh: trimesh.Trimesh, suffix: str) -> bytes:
-    """Deterministic file bytes of a mesh for ``suffix`` (.stl, .3mf, .obj)."""
-    v = np.asarray(mesh.vertices, dtype=np.float64)
-    f = np.asarray(mesh.faces, dtype=np.int64)
+    """Deterministic file bytes of a mesh for ``suffix`` (.stl, .3mf, .obj).
+
+    Coordinates are written as float32 values in every format (9 significant digits in
+    the text formats, which give every float32 value back exactly).
+    """
     suffix = suffix.lower()
+    if suffix not in EXPORT_SUFFIXES:
+        raise ExportError(f"cannot export {suffix!r}; use one of {', '.join(EXPORT_SUFFIXES)}")
+    v = np.asarray(mesh.vertices, dtype=np.float32)
+    f = np.asarray(mesh.faces, dtype=np.int64)
     if suffix == ".stl":
         return _encode_stl(v, f)
+    pieces = (text for text, _ in _text_pieces(v, f, suffix))
     if suffix == ".obj":
-        return _encode_obj(v, f)
-    if suffix == ".3mf":
-        return _encode_3mf(v, f)
-    raise ExportError(f"cannot export {suffix!r}; use one of {', '.join(EXPORT_SUFFIXES)}")
+        return b"".join(pieces)
+    return _package(pieces, _model_may_exceed_zip32(v, f))
 
 
 def _encode_stl(v: np.ndarray, f: np.ndarray) -> bytes:
-    """Binary STL: float32 corners and unit normals, one 50-byte record per face."""
-    corners = v[f]
-    n = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    length = np.linalg.norm(n, axis=1, keepdims=True)
+    """Binary STL: float32 corners and unit normals, one 50-byte record per face.
+
+    Parameters
+    ----------
+    v : (n, 3) float32
+    f : (m, 3) int
+    """
     records = np.zeros(len(f), dtype=_STL_RECORD)
+    corners = records["corners"]
+    np.take(v, f, axis=0, out=corners)
+    c = corners.astype(np.float64)  # normals in double precision, rounded once
+    n = np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0])
+    length = np.linalg.norm(n, axis=1, keepdims=True)
     records["normal"] = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
-    records["corners"] = corners
     return _STL_HEADER + np.uint32(len(f)).tobytes() + records.tobytes()
 
 
-def _values(fmt: str, a: np.ndarray) -> str:
-    """``fmt`` applied to every row of ``a`` (one C-level ``%`` over all the values)."""
-    return (fmt * len(a)) % tuple(a.ravel().tolist())
+# The text formats are written with numpy, not a formatter per value: each record (a
+# vertex, a triangle) is a row of little-endian 4-byte words, constant markup and the
+# digits of its numbers, with NUL bytes wherever a character is not written (leading
+# zeros, trailing zeros, a point or sign that is not there); ``bytes.translate`` then
+# drops the NULs. Rows are made a chunk at a time, so the temporaries stay small and
+# cache-resident and each chunk can be deflated and checked while the next is made.
+_WORD = np.dtype("<u4")
+
+#: Records per chunk of text.
+_CHUNK = 16384
 
 
-def _encode_obj(v: np.ndarray, f: np.ndarray) -> bytes:
-    text = _values("v %.9G %.9G %.9G\n", v) + _values("f %d %d %d\n", f + 1)
-    return text.encode("ascii")
+def _words(text: bytes) -> np.ndarray:
+    """(k,) words of ``text``, NUL-padded to whole words."""
+    return np.frombuffer(text.ljust(-(-len(text) // 4) * 4, b"\0"), dtype=_WORD)
 
 
-def _encode_3mf(v: np.ndarray, f: np.ndarray) -> bytes:
-    """A minimal 3MF package with fixed timestamps, so equal meshes give equal bytes."""
-    return _package(_model(v, f))
+def _quad_table(strip: Literal["", "lead", "trail"], keep_one: bool = False) -> np.ndarray:
+    """The 4-digit text of 0..9999 ("0420"), one word each, with NUL for its leading
+    zeros ("\\0420") or trailing zeros ("042\\0") as ``strip`` says; ``keep_one`` keeps
+    the last digit of 0 ("\\0\\0\\00")."""
+    texts = []
+    for i in range(10_000):
+        t = b"%04d" % i
+        if strip == "lead":
+            t = (t.lstrip(b"0") or (b"0" if keep_one else b"")).rjust(4, b"\0")
+        elif strip == "trail":
+            t = t.rstrip(b"0").ljust(4, b"\0")
+        texts.append(t)
+    return np.frombuffer(b"".join(texts), dtype=_WORD)
 
 
-def _model(v: np.ndarray, f: np.ndarray) -> bytes:
-    """The 3MF model part (XML) of a mesh."""
-    text = _MODEL_HEAD + _values(_VERTEX, v) + _MODEL_MID + _values(_TRIANGLE, f) + _MODEL_TAIL
-    return text.encode("ascii")
+_QUADS = _quad_table("")
+_QUADS_LEAD = _quad_table("lead")  # 0 -> nothing
+_QUADS_UNITS = _quad_table("lead", keep_one=True)  # 0 -> "0"
+_QUADS_TRAIL = _quad_table("trail")  # 0 -> nothing
+_DOT, _MINUS = _words(b".")[0], _words(b"-")[0]
+#: Values written with a point: decimal exponents LOW..HIGH (1e-4 <= |x| < 1e6); others
+#: (zero, tiny, huge, non-finite) with ``%.9G``, a few at most in a real part.
+_LOW, _HIGH = -4, 5
+_POW10 = 10.0 ** np.arange(13)  # exact in float64
+_POW10_INT = 10 ** np.arange(19, dtype=np.int64)
+_LOG10_2 = float(np.log10(2.0))
 
 
-def _package(model: bytes) -> bytes:
-    """The 3MF zip package around a model part (deflate releases the GIL)."""
+def _decimal_words(x: np.ndarray) -> np.ndarray:
+    """Each float32 value with 9 significant digits (exact for float32), as words.
+
+    The text is what ``'%.9G' % value`` gives (bar ``-0``, written ``0``): trailing
+    zeros and a bare point dropped, exponents only outside 1e-4 <= |x| < 1e9.
+
+    Parameters
+    ----------
+    x : (k,) float32
+
+    Returns
+    -------
+    (k, 6) words
+        Sign and 8 integer digits, point, 12 fraction digits, NUL where nothing is
+        written.
+    """
+    x = np.asarray(x, dtype=np.float32).reshape(-1) + np.float32(0.0)  # -0.0 -> 0.0
+    a = x.astype(np.float64)
+    np.abs(a, out=a)
+    # floor(log10 a) is the binary exponent's estimate or one more
+    e = np.floor((np.frexp(a)[1] - 1) * _LOG10_2).astype(np.int64)
+    np.clip(e, _LOW, _HIGH, out=e)
+    # the 9 significant digits: a float32 times 10**p (p <= 12) is exact in float64, so
+    # rint rounds the true value (half to even)
+    m = np.rint(a * _POW10[8 - e])
+    e += m >= 1e9
+    m = np.rint(a * _POW10[8 - e])
+    ok = (m >= 1e8) & (m < 1e9) & (e <= _HIGH)
+    e[~ok], m[~ok] = 0, 1e8
+    # the value on a fixed grid of 20 digits, 10**7 .. 10**-12 (< 1e18: fits int64)
+    grid = m.astype(np.int64) * _POW10_INT[4 + e]
+    quads = []  # 10**-9.., 10**-5.., 10**-1.., 10**3.., 10**7..
+    for _ in range(4):
+        rest = grid // 10_000
+        quads.append(grid - rest * 10_000)
+        grid = rest
+    quads.append(grid)
+    f2, f1, f0, i1, i0 = quads
+    out = np.empty((len(x), 6), dtype=_WORD)
+    # sign and integer digits without leading zeros (but "0" for 0: i0 < 100 leaves the
+    # first character for the sign); fraction digits without trailing zeros, and a
+    # point only before some
+    out[:, 0] = _QUADS_LEAD[i0] | _MINUS * (x < 0)
+    out[:, 1] = np.where(i0 > 0, _QUADS[i1], _QUADS_UNITS[i1])
+    out[:, 5] = _QUADS_TRAIL[f2]
+    later = f2 > 0
+    out[:, 4] = np.where(later, _QUADS[f1], _QUADS_TRAIL[f1])
+    later |= f1 > 0
+    out[:, 3] = np.where(later, _QUADS[f0], _QUADS_TRAIL[f0])
+    later |= f0 > 0
+    out[:, 2] = _DOT * later
+    odd = np.flatnonzero(~ok)
+    if len(odd):
+        text = b"".join((b"%.9G" % value).ljust(24, b"\0") for value in x[odd].tolist())
+        out[odd] = np.frombuffer(text, dtype=_WORD).reshape(-1, 6)
+    return out
+
+
+def _index_words(first: int, count: int) -> np.ndarray:
+    """The decimal text of ``first, first + 1, ..., first + count - 1`` as words.
+
+    Returns
+    -------
+    (count, w) words
+        Right-aligned digits, NUL where a leading zero would be.
+    """
+    width = max(1, -(-len(str(first + count - 1)) // 4))  # words
+    rest = np.arange(first, first + count, dtype=np.int64)
+    quads = []  # least significant first
+    for _ in range(width - 1):
+        quads.append(rest % 10_000)
+        rest //= 10_000
+    quads.append(rest)
+    out = np.empty((count, width), dtype=_WORD)
+    earlier = np.zeros(count, dtype=bool)  # a digit is written before this word
+    for col, q in enumerate(reversed(quads)):
+        if col == width - 1:
+            out[:, col] = np.where(earlier, _QUADS[q], _QUADS_UNITS[q])
+        else:
+            out[:, col] = np.where(earlier, _QUADS[q], _QUADS_LEAD[q])
+            earlier |= q > 0
+    return out
+
+
+def _text(parts: list[bytes | np.ndarray], rows: int) -> bytes:
+    """Records side by side: constant markup (bytes) and (rows, k) word blocks."""
+    blocks = [_words(p) if isinstance(p, bytes) else p for p in parts]
+    width = sum(b.shape[-1] for b in blocks)
+    buf = bytearray(rows * width * _WORD.itemsize)  # filled in place: no copy to bytes
+    out = np.frombuffer(buf, dtype=_WORD).reshape(rows, width)
+    col = 0
+    for b in blocks:
+        out[:, col : col + b.shape[-1]] = b
+        col += b.shape[-1]
+    return bytes(buf.translate(None, b"\0"))
+
+
+class _Layout(NamedTuple):
+    """How a text format writes its vertex and triangle records."""
+
+    head: bytes
+    vertex: tuple[bytes, bytes, bytes, bytes]  # before x, y, z and after
+    mid: bytes
+    triangle: tuple[bytes, bytes, bytes, bytes]  # before v1, v2, v3 and after
+    tail: bytes
+    base: int  # number of the first vertex
+    named: bool  # the triangle markup holds digits (3MF's v1, v2, v3)
+    blank_vertex: bytes  # byte tables that blank out the markup of a section
+    blank_triangle: bytes
+
+
+_LAYOUTS = {
+    ".3mf": _Layout(
+        _MODEL_HEAD.encode("ascii"),
+        (b'<vertex x="', b'" y="', b'" z="', b'"/>'),
+        _MODEL_MID.encode("ascii"),
+        (b'<triangle v1="', b'" v2="', b'" v3="', b'"/>'),
+        _MODEL_TAIL.encode("ascii"),
+        0,
+        True,
+        bytes.maketrans(b'<vertxyz="/>', b" " * 12),
+        bytes.maketrans(b'<trianglev="/>', b" " * 14),
+    ),
+    ".obj": _Layout(
+        b"",
+        (b"v ", b" ", b" ", b"\n"),
+        b"",
+        (b"f ", b" ", b" ", b"\n"),
+        b"",
+        1,
+        False,
+        bytes.maketrans(b"v\n", b"  "),
+        bytes.maketrans(b"f\n", b"  "),
+    ),
+}
+
+
+def _text_pieces(
+    v: np.ndarray, f: np.ndarray, suffix: str
+) -> Iterator[tuple[bytes, tuple[str, int, int] | None]]:
+    """The text of a 3MF model part or an OBJ file, a chunk of records at a time.
+
+    Parameters
+    ----------
+    v : (n, 3) float32
+    f : (m, 3) int
+
+    Yields
+    ------
+    text : bytes
+    rows : ("vertex" or "triangle", first, stop), or None for markup around the records
+    """
+    lay = _LAYOUTS[suffix]
+    yield lay.head, None
+    for lo in range(0, len(v), _CHUNK):
+        hi = min(lo + _CHUNK, len(v))
+        w = _decimal_words(v[lo:hi]).reshape(hi - lo, 3, 6)
+        b, s1, s2, a = lay.vertex
+        yield _text([b, w[:, 0], s1, w[:, 1], s2, w[:, 2], a], hi - lo), ("vertex", lo, hi)
+    yield lay.mid, None
+    names = _index_words(lay.base, len(v))
+    for lo in range(0, len(f), _CHUNK):
+        hi = min(lo + _CHUNK, len(f))
+        c = [np.take(names, f[lo:hi, k], axis=0) for k in range(3)]
+        b, s1, s2, a = lay.triangle
+        yield _text([b, c[0], s1, c[1], s2, c[2], a], hi - lo), ("triangle", lo, hi)
+    yield lay.tail, None
+
+
+def _model_may_exceed_zip32(v: np.ndarray, f: np.ndarray) -> bool:
+    """Whether the model part could pass the 2 GiB of a plain (not ZIP64) zip entry."""
+    return 100 * (len(v) + len(f)) > zipfile.ZIP64_LIMIT
+
+
+def _package(model: Iterable[bytes], zip64: bool = False) -> bytes:
+    """The 3MF zip package around a model part given in pieces (deflated as they come)."""
     buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w") as z:
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=ZIP_LEVEL) as z:
         for arcname, data in (
-            ("[Content_Types].xml", _CONTENT_TYPES.encode("ascii")),
-            ("_rels/.rels", _RELS.encode("ascii")),
-            (_MODEL_PART, model),
+            ("[Content_Types].xml", _CONTENT_TYPES),
+            ("_rels/.rels", _RELS),
         ):
             info = zipfile.ZipInfo(arcname, date_time=(1980, 1, 1, 0, 0, 0))
             info.compress_type = zipfile.ZIP_DEFLATED
-            z.writestr(info, data, compresslevel=ZIP_LEVEL)
+            z.writestr(info, data.encode("ascii"), compresslevel=ZIP_LEVEL)
+        # a name (not a ZipInfo) takes the archive's compression and level; its time
+        # is ZipInfo's default, 1980-01-01 00:00:00
+        with z.open(_MODEL_PART, "w", force_zip64=zip64) as part:
+            for piece in model:
+                part.write(piece)
     return buf.getvalue()
 
 
@@ -173,13 +389,6 @@ def _stl_corners(data: bytes) -> np.ndarray:
     return np.frombuffer(data, dtype=_STL_RECORD, offset=84)["corners"]
 
 
-#: Byte tables that blank out the markup around the numbers of each text section.
-_BLANK_VERTEX = bytes.maketrans(b'<vertxyz="/>', b" " * 12)
-_BLANK_TRIANGLE = bytes.maketrans(b'<trianglev="/>', b" " * 14)
-_BLANK_OBJ_V = bytes.maketrans(b"v\n", b"  ")
-_BLANK_OBJ_F = bytes.maketrans(b"f\n", b"  ")
-
-
 def _numbers(text: bytes, table: bytes, count: int, cols: int, dtype: type) -> np.ndarray:
     """(count, cols) numbers of ``text`` once ``table`` has blanked out its markup."""
     with warnings.catch_warnings():  # a parse stopping early warns; the count check says it
@@ -190,14 +399,35 @@ def _numbers(text: bytes, table: bytes, count: int, cols: int, dtype: type) -> n
     return out.reshape(count, cols)
 
 
+def _count(text: bytes, byte: int) -> int:
+    """How many times ``byte`` occurs in ``text`` (a record's first byte: its count)."""
+    return int(np.count_nonzero(np.frombuffer(text, dtype=np.uint8) == byte))
+
+
+def _vertex_rows(text: bytes, lay: _Layout) -> np.ndarray:
+    """(k, 3) float64 coordinates of vertex records (a section or a chunk of one)."""
+    return _numbers(text, lay.blank_vertex, _count(text, lay.vertex[0][0]), 3, np.float64)
+
+
+def _triangle_rows(text: bytes, lay: _Layout) -> np.ndarray:
+    """(k, 3) int64 vertex numbers (from 0) of triangle records."""
+    count = _count(text, lay.triangle[0][0])
+    if lay.named:  # the attribute names' digits come along: 1 a 2 b 3 c per triangle
+        t = _numbers(text, lay.blank_triangle, count, 6, np.int64)
+        if not np.all(t[:, 0::2] == (1, 2, 3)):
+            raise ValueError("the triangles' attributes are not v1, v2, v3")
+        t = t[:, 1::2]
+    else:
+        t = _numbers(text, lay.blank_triangle, count, 3, np.int64)
+    return np.ascontiguousarray(t) - lay.base
+
+
 def _obj_arrays(data: bytes) -> tuple[np.ndarray, np.ndarray]:
     cut = data.find(b"\nf ") + 1
     if cut <= 0:
         raise ValueError("no faces")
-    head, tail = data[:cut], data[cut:]
-    v = _numbers(head, _BLANK_OBJ_V, head.count(b"v "), 3, np.float64)
-    f = _numbers(tail, _BLANK_OBJ_F, tail.count(b"f "), 3, np.int64) - 1
-    return v, f
+    lay = _LAYOUTS[".obj"]
+    return _vertex_rows(data[:cut], lay), _triangle_rows(data[cut:], lay)
 
 
 def _3mf_arrays(data: bytes) -> tuple[np.ndarray, np.ndarray]:
@@ -212,20 +442,34 @@ def _model_arrays(model: bytes) -> tuple[np.ndarray, np.ndarray]:
     b = model.index(b"</vertices>")
     c = model.index(b"<triangles>") + len(b"<triangles>")
     d = model.index(b"</triangles>")
-    vs, ts = model[a:b], model[c:d]
-    v = _numbers(vs, _BLANK_VERTEX, vs.count(b"<v"), 3, np.float64)
-    # the attribute names' digits come along: 1 a 2 b 3 c per triangle
-    t = _numbers(ts, _BLANK_TRIANGLE, ts.count(b"<t"), 6, np.int64)
-    if not np.all(t[:, 0::2] == (1, 2, 3)):
-        raise ValueError("the triangles' attributes are not v1, v2, v3")
-    return v, np.ascontiguousarray(t[:, 1::2])
+    lay = _LAYOUTS[".3mf"]
+    return _vertex_rows(model[a:b], lay), _triangle_rows(model[c:d], lay)
+
+
+def _piece_problem(
+    text: bytes, rows: tuple[str, int, int], v: np.ndarray, f: np.ndarray, lay: _Layout
+) -> str | None:
+    """Why a chunk of records does not read back as the rows it was made from, or None.
+
+    Exact: the coordinates must read back as the very float32 values, the triangles as
+    the very vertex numbers.
+    """
+    kind, lo, hi = rows
+    try:
+        if kind == "vertex":
+            same = np.array_equal(_vertex_rows(text, lay).astype(np.float32), v[lo:hi])
+        else:
+            same = np.array_equal(_triangle_rows(text, lay), f[lo:hi])
+    except ValueError as exc:
+        return f"the {kind} records {lo}..{hi - 1} do not parse back ({exc})"
+    return None if same else f"the {kind} records {lo}..{hi - 1} read back as other numbers"
 
 
 # ---------------------------------------------------------------------- checking
 def solid_problem(vertices: np.ndarray, faces: np.ndarray) -> str | None:
     """What keeps an indexed mesh from being a closed, outward-wound solid, or None.
 
-    Exact and cheap (three sorts): every vertex distinct (so merging by coordinates, as an
+    Exact and cheap (two sorts): every vertex distinct (so merging by coordinates, as an
     STL reader does, gives this very mesh), every directed edge used once and its
     reverse once (closed, manifold at edges, consistently wound), positive volume.
 
@@ -243,24 +487,89 @@ def solid_problem(vertices: np.ndarray, faces: np.ndarray) -> str | None:
     n = len(v)
     if f.min() < 0 or f.max() >= n:
         return "faces refer to missing vertices"
-    if np.any((f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 2] == f[:, 0])):
+    keys = _edge_keys(f, n)
+    if keys is None:
         return "some triangles repeat a corner"
-    keys = (v + 0.0).view(np.dtype((np.void, 24))).ravel()  # + 0.0: -0.0 equals 0.0
-    if len(np.unique(keys)) != n:
+    if not _distinct_rows(v + 0.0):  # + 0.0: -0.0 equals 0.0
         return "two vertices have the same coordinates (their edges would merge)"
-    a = f.reshape(-1)
-    b = f[:, [1, 2, 0]].reshape(-1)
-    edges = np.sort(a * n + b)
-    if np.any(edges[1:] == edges[:-1]):
+    # each edge once per direction: sorted, the keys pair up as (edge, 0), (edge, 1); a
+    # key met twice is an edge used twice in one direction
+    keys.sort()
+    if np.any(keys[1:] == keys[:-1]):
         return "some edges are used twice in the same direction (inconsistent winding or more than two triangles)"
-    # every directed edge once and its reverse once: the sets of both directions agree
-    if not np.array_equal(edges, np.sort(b * n + a)):
+    if len(keys) % 2 or np.any(keys[0::2] & 1) or np.any(keys[1::2] - keys[0::2] != 1):
         return "some edges are open (a triangle has no neighbour across them)"
-    c = v[f]
-    volume = float(np.einsum("ij,ij->i", c[:, 0], np.cross(c[:, 1], c[:, 2])).sum()) / 6.0
-    if not volume > 0:
+    if not _volume(v, f) > 0:
         return "it encloses no positive volume (inside out or flat)"
     return None
+
+
+def _edge_keys(f: np.ndarray, n: int) -> np.ndarray | None:
+    """A key for each directed edge of the triangles, or None if one repeats a corner.
+
+    Returns
+    -------
+    (3 m,) int64
+        ``(low * n + high) * 2 + direction`` of the edge from corner j to corner j + 1
+        (direction 1 when it runs from high to low), a chunk of triangles at a time.
+    """
+    keys = np.empty(3 * len(f), dtype=np.int64)
+    for lo in range(0, len(f), _CHUNK):
+        a = f[lo : lo + _CHUNK]
+        b = np.roll(a, -1, axis=1)
+        if np.any(a == b):
+            return None
+        k = np.minimum(a, b)
+        k *= n
+        k += np.maximum(a, b)
+        k *= 2
+        k += a > b
+        keys[3 * lo : 3 * lo + k.size] = k.reshape(-1)
+    return keys
+
+
+def _distinct_rows(v: np.ndarray) -> bool:
+    """Whether the (n, 3) float64 rows are pairwise different (bitwise).
+
+    A 64-bit hash of each row settles it when all hashes differ (the usual case: one
+    sort of n integers); only equal hashes fall back to comparing whole rows.
+    """
+    bits = np.ascontiguousarray(v).view(np.uint64)
+    h = np.zeros(len(v), dtype=np.uint64)
+    for k in range(3):
+        h ^= bits[:, k]
+        _mix(h)
+    h.sort()
+    if not np.any(h[1:] == h[:-1]):
+        return True
+    keys = np.ascontiguousarray(v).view(np.dtype((np.void, 24))).ravel()
+    return len(np.unique(keys)) == len(v)
+
+
+def _mix(h: np.ndarray) -> None:
+    """Scramble 64-bit words in place (the finaliser of splitmix64: a bijection)."""
+    h ^= h >> np.uint64(30)
+    h *= np.uint64(0xBF58476D1CE4E5B9)
+    h ^= h >> np.uint64(27)
+    h *= np.uint64(0x94D049BB133111EB)
+    h ^= h >> np.uint64(31)
+
+
+def _volume(v: np.ndarray, f: np.ndarray) -> float:
+    """The signed volume enclosed by triangles ``f`` of ``v`` (positive when outward).
+
+    Summed a chunk of triangles at a time: small temporaries stay in cache.
+    """
+    columns = [np.ascontiguousarray(v[:, k]) for k in range(3)]
+    six = 0.0
+    for lo in range(0, len(f), _CHUNK):
+        corners = np.ascontiguousarray(f[lo : lo + _CHUNK].T)  # (3, k)
+        x, y, z = (np.take(c, corners) for c in columns)  # (3, k) each
+        part = x[0] * (y[1] * z[2] - z[1] * y[2])
+        part += y[0] * (z[1] * x[2] - x[1] * z[2])
+        part += z[0] * (x[1] * y[2] - y[1] * x[2])
+        six += float(part.sum())
+    return six / 6.0
 
 
 # ---------------------------------------------------------------------- writing
@@ -275,14 +584,23 @@ def checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str = "the file") ->
     ExportError
         If the file would not read back as a closed, outward-wound solid.
     """
-    if suffix == ".3mf":  # encode and check run together
-        progress.step("encode and check", 0, 1)
-        data, problem = _checked_3mf(mesh, True)
-    else:
+    suffix = suffix.lower()
+    if suffix not in EXPORT_SUFFIXES:
+        raise ExportError(f"cannot export {suffix!r}; use one of {', '.join(EXPORT_SUFFIXES)}")
+    v = np.asarray(mesh.vertices, dtype=np.float32)
+    f = np.asarray(mesh.faces, dtype=np.int64)
+    if suffix == ".stl":
         progress.step("encode", 0, 1)
-        data = encode(mesh, suffix)
+        data = _encode_stl(v, f)
         progress.step("check", 0, 1)
-        problem = solid_problem(*_written(mesh, data, suffix))
+        # the corners are the float32 vertices' own: when those are distinct (checked
+        # here), merging corners by coordinates, as a reader does, gives (v, f) back
+        problem = solid_problem(v, f)
+        if problem is None and not np.array_equal(_stl_corners(data), np.take(v, f, axis=0)):
+            raise ExportError("the STL bytes do not hold the mesh's corners (an encoder bug)")
+    else:  # encode and check run together
+        progress.step("encode and check", 0, 1)
+        data, problem = _checked_text(v, f, suffix)
     progress.step("check", 1, 1)
     if problem is not None:
         raise ExportError(
@@ -290,6 +608,100 @@ def checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str = "the file") ->
             f"as a watertight solid ({problem})"
         )
     return data
+
+
+def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str | None]:
+    """The bytes of a 3MF or OBJ file, and what keeps them from holding a solid (or None).
+
+    Three threads share the work (numpy, zlib and the parser release the interpreter
+    lock): this one writes the text a chunk at a time and then runs
+    :func:`solid_problem` on the indexed mesh; a checker decodes each chunk as it comes
+    and compares it exactly with the rows it was made from; for 3MF a packer deflates
+    the chunks as they come (deflate is lossless and readers verify its CRC).
+
+    Parameters
+    ----------
+    v : (n, 3) float32
+    f : (m, 3) int64
+    """
+    lay = _LAYOUTS[suffix]
+    found = threading.Event()  # the checker has a problem: writing on is no use
+
+    def check(chunks: Iterator[tuple[bytes, tuple[str, int, int]]]) -> str | None:
+        for text, rows in chunks:
+            problem = _piece_problem(text, rows, v, f, lay)
+            if problem is not None:
+                found.set()
+                return problem
+        return None
+
+    checker: _Worker[tuple[bytes, tuple[str, int, int]], str | None] = _Worker(check, "check")
+    packer: _Worker[bytes, bytes] | None = None
+    if suffix == ".3mf":
+        zip64 = _model_may_exceed_zip32(v, f)
+        packer = _Worker(lambda model: _package(model, zip64), "deflate")
+    text_parts: list[bytes] = []
+    try:
+        for text, rows in _text_pieces(v, f, suffix):
+            if found.is_set():
+                break
+            (text_parts.append if packer is None else packer.put)(text)
+            if rows is not None:
+                checker.put((text, rows))
+    except BaseException:
+        checker.abandon()
+        if packer is not None:
+            packer.abandon()
+        raise
+    try:  # while the others catch up
+        problem = solid_problem(v, f)
+    finally:
+        text_problem = checker.close()
+        data = b"".join(text_parts) if packer is None else packer.close()
+    return data, problem or text_problem  # a fault of the mesh says more than the text's
+
+
+_In = TypeVar("_In")
+_Out = TypeVar("_Out")
+
+
+class _Worker(Generic[_In, _Out]):
+    """A thread that hands what is put to it, in order, to ``consume(items)``.
+
+    :meth:`close` ends the items and returns what ``consume`` returned (or raises what
+    it raised); :meth:`abandon` ends them and drops the result.
+    """
+
+    _END = object()
+
+    def __init__(self, consume: Callable[[Iterator[_In]], _Out], name: str) -> None:
+        self._items: queue.SimpleQueue[Any] = queue.SimpleQueue()
+        self._result: list[_Out] = []
+        self._error: list[BaseException] = []
+        self._thread = threading.Thread(target=self._run, args=(consume,), name=name, daemon=True)
+        self._thread.start()
+
+    def _run(self, consume: Callable[[Iterator[_In]], _Out]) -> None:
+        items = iter(self._items.get, self._END)
+        try:
+            self._result.append(consume(items))
+        except BaseException as exc:  # raised again by close(), in the caller's thread
+            self._error.append(exc)
+        for _ in items:  # what consume left: the producer may still be putting
+            pass
+
+    def put(self, item: _In) -> None:
+        self._items.put(item)
+
+    def close(self) -> _Out:
+        self.abandon()
+        if self._error:
+            raise self._error[0]
+        return self._result[0]
+
+    def abandon(self) -> None:
+        self._items.put(self._END)
+        self._thread.join()
 
 
 def write_solid(mesh: trimesh.Trimesh, path: str | os.PathLike[str], *, check: bool = True) -> Path:
@@ -337,42 +749,6 @@ def _write_solid(mesh: trimesh.Trimesh, path: str | os.PathLike[str], check: boo
             raise ExportError(f"cannot write {p}: {exc.strerror}") from exc
         raise
     return p
-
-
-def _checked_3mf(mesh: trimesh.Trimesh, check: bool) -> tuple[bytes, str | None]:
-    """3MF bytes and the check of their model part, the deflate running meanwhile.
-
-    The model part is decoded and checked from the very bytes that go into the zip
-    (deflate is lossless and readers verify its CRC), while another thread compresses it.
-    """
-    model = _model(np.asarray(mesh.vertices, np.float64), np.asarray(mesh.faces, np.int64))
-    packed: list[bytes] = []
-    worker = threading.Thread(target=lambda: packed.append(_package(model)))
-    worker.start()
-    try:
-        problem = solid_problem(*_model_arrays(model)) if check else None
-    except ValueError as exc:
-        problem = f"the model part does not parse back ({exc})"
-    finally:
-        worker.join()
-    return packed[0], problem
-
-
-def _written(mesh: trimesh.Trimesh, data: bytes, suffix: str) -> tuple[np.ndarray, np.ndarray]:
-    """The indexed mesh a reader gets from ``data``.
-
-    For STL the decoded corners are compared with the mesh's own float32 corners (one
-    memory comparison instead of merging a million corners): when they are equal and the
-    float32 vertices are distinct (:func:`solid_problem` checks it), merging the corners by
-    coordinates gives exactly ``(float32 vertices, faces)``.
-    """
-    if suffix != ".stl":
-        return decode(data, suffix)
-    v32 = np.asarray(mesh.vertices, dtype=np.float32)
-    f = np.asarray(mesh.faces, dtype=np.int64)
-    if not np.array_equal(_stl_corners(data), v32[f]):
-        raise ExportError("the STL bytes do not hold the mesh's corners (an encoder bug)")
-    return v32.astype(np.float64), f
 
 
 def _umask() -> int:
