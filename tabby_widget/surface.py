@@ -240,48 +240,70 @@ class Surface:
         return out
 
     @cached_property
-    def _walk(self) -> tuple[np.ndarray, ...]:
-        """Per-face data for :meth:`_trace_many`, computed once.
+    def _walk(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per-face tables for :meth:`_trace_many`, computed once.
 
-        ``corner (m, 3)``, ``to_bary (m, 2, 3)`` (3D offset -> barycentric v, w), and per
-        corner edge ``axis, out_f, out_g (m, 3, 3)``: the edge direction and the in-plane
-        perpendicular to it in this face and in the face across.
+        Returns
+        -------
+        to_bary : (m, 3, 3) float
+          A 3D vector in face ``f``'s plane -> its barycentric components (summing to 0).
+        hinge : (m, 3, 3, 3) float
+          ``hinge[f, k] @ db``: the barycentric direction ``db`` of face ``f`` carried
+          across the edge opposite corner ``k`` into the face there (the unfolding about
+          that edge, an isometry), in that face's barycentrics.
+        slots : (m, 3, 2) int8
+          The corners, in the face across edge ``k``, of corners ``k + 1`` and ``k + 2``
+          of ``f`` (the edge's ends).
         """
-        tri = self.vertices[self.faces]
-        a, e0, e1 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
-        d00 = (e0 * e0).sum(axis=1)
-        d01 = (e0 * e1).sum(axis=1)
-        d11 = (e1 * e1).sum(axis=1)
-        den = (d00 * d11 - d01 * d01)[:, None]
-        to_bary = np.stack(
-            [
-                (d11[:, None] * e0 - d01[:, None] * e1) / den,
-                (d00[:, None] * e1 - d01[:, None] * e0) / den,
-            ],
-            axis=1,
-        )
-        axis = np.stack([tri[:, 2] - tri[:, 1], tri[:, 0] - tri[:, 2], tri[:, 1] - tri[:, 0]], 1)
-        axis /= np.linalg.norm(axis, axis=2, keepdims=True)
-        n_f = np.broadcast_to(self.face_normals[:, None, :], axis.shape)
+        faces = self.faces
+        tri = self.vertices[faces]
+        e0, e1 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+        d00 = (e0 * e0).sum(axis=1)[:, None]
+        d01 = (e0 * e1).sum(axis=1)[:, None]
+        d11 = (e1 * e1).sum(axis=1)[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):  # degenerate faces: non-finite
+            den = d00 * d11 - d01 * d01
+            rv = (d11 * e0 - d01 * e1) / den
+            rw = (d00 * e1 - d01 * e0) / den
+        to_bary = np.stack([-rv - rw, rv, rw], axis=1)
         g = self._across
-        n_g = self.face_normals[np.where(g < 0, np.arange(len(g))[:, None], g)]
-        return a, to_bary, axis, np.cross(axis, n_f), np.cross(axis, n_g)
+        g_or_f = np.where(g < 0, np.arange(len(g))[:, None], g)
+        axis = np.stack([tri[:, 2] - tri[:, 1], tri[:, 0] - tri[:, 2], tri[:, 1] - tri[:, 0]], 1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            axis /= np.linalg.norm(axis, axis=2, keepdims=True)
+        out_f = np.cross(axis, self.face_normals[:, None, :])
+        out_g = np.cross(axis, self.face_normals[g_or_f])
+        # unfold: keep the component along the edge, turn the one across it onto g's plane
+        unfold = axis[..., :, None] * axis[..., None, :] + out_g[..., :, None] * out_f[..., None, :]
+        hinge = to_bary[g_or_f] @ unfold @ tri.transpose(0, 2, 1)[:, None]
+        ends = faces[:, [[1, 2], [2, 0], [0, 1]]]  # (m, 3, 2): the ends of edge k
+        slots = np.argmax(faces[g_or_f][:, :, None, :] == ends[..., None], axis=3)
+        return to_bary, hinge, slots.astype(np.int8)
+
+    @cached_property
+    def _fans(self) -> tuple[np.ndarray, np.ndarray]:
+        """``corner_angles (m, 3)`` and ``angle_sums (n,)`` (radians) for vertex crossings."""
+        angles = np.asarray(self.mesh.face_angles, dtype=np.float64)
+        sums = np.bincount(self.faces.ravel(), angles.ravel(), minlength=len(self.vertices))
+        return angles, sums
 
     def _trace_many(
-        self, faces: np.ndarray, starts: np.ndarray, vecs: np.ndarray
+        self, faces: np.ndarray, bary: np.ndarray, vecs: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Geodesic ends of many rays at once, walked face to face and unfolded at edges.
 
         The same straightest geodesics potpourri3d traces (straight within a face, turned
-        about each crossed edge onto the next face), for all rays in one numpy loop. A ray
-        that meets a vertex or an open edge is left to potpourri3d.
+        about each crossed edge onto the next face, leaving a vertex it runs into with
+        equal angles on either side), for all rays in one numpy loop over barycentric
+        coordinates. A ray that starts on a vertex, runs along an edge or meets an open
+        edge is left to potpourri3d.
 
         Parameters
         ----------
         faces : (n,) int
           Start faces.
-        starts : (n, 3) float
-          Start points on them.
+        bary : (n, 3) float
+          Start points in them.
         vecs : (n, 3) float
           Directions in the start faces' planes, as long as the geodesics.
 
@@ -290,69 +312,150 @@ class Surface:
         ends : (n, 3) float
         end_faces : (n,) int
         end_bary : (n, 3) float
-          Where each walk ended (clamped barycentrics, as :meth:`barycentric`).
+          Where each walk ended (``ends == points(end_faces, end_bary)``).
         ok : (n,) bool
           False where the ray was not walked (its rows are meaningless).
         """
         n = len(faces)
-        ends = np.array(starts, dtype=np.float64, copy=True)
         end_faces = np.array(faces, dtype=np.int64, copy=True)
-        end_bary = np.zeros((n, 3))
+        end_bary = np.array(bary, dtype=np.float64, copy=True).reshape(-1, 3)
         ok = np.ones(n, dtype=bool)
         length = np.sqrt((vecs * vecs).sum(axis=1))
         live = np.flatnonzero(length > 0.0)
-        still = np.flatnonzero(length == 0.0)
-        if len(still):
-            end_bary[still] = self.barycentric(ends[still], end_faces[still])
-        f = np.asarray(faces, dtype=np.int64)[live]
-        p = ends[live]
-        d = vecs[live] / length[live, None]
+        to_bary, hinge, slots = self._walk
+        hinge9 = hinge.reshape(-1, 9)
+        slots2 = slots.reshape(-1, 2)
+        across = self._across.ravel()
+        f = end_faces[live]
         left = length[live]
-        corner, to_bary, axes, out_f, out_g = self._walk
-        across = self._across
+        # component-major state: b[i], db[i] (3, n) are contiguous rows
+        b = np.ascontiguousarray(end_bary[live].T)
+        db = np.ascontiguousarray(np.einsum("nij,nj->in", to_bary[f], vecs[live] / left[:, None]))
+        moved = np.zeros(len(live), dtype=bool)  # crossed an edge yet (not at its start)
         eps = 1e-9
         for _ in range(_MAX_CROSSINGS):
             if len(live) == 0:
                 break
-            m = to_bary[f]
-            vw = np.einsum("nij,nj->ni", m, p - corner[f])
-            b = np.clip(np.stack([1.0 - vw[:, 0] - vw[:, 1], vw[:, 0], vw[:, 1]], 1), 0.0, None)
-            dvw = np.einsum("nij,nj->ni", m, d)
-            db = np.stack([-dvw[:, 0] - dvw[:, 1], dvw[:, 0], dvw[:, 1]], 1)
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.where(db < 0.0, b / -db, np.inf)
-            k = np.argmin(t, axis=1)  # the edge the ray leaves by
-            first_two = np.partition(t, 1, axis=1)
-            tk, t2 = first_two[:, 0], first_two[:, 1]
-            degenerate = ~np.isfinite(m[:, :, 0]).all(axis=1) | ~np.isfinite(vw).all(axis=1)
-            done = (tk >= left) & ~degenerate
+            t0, t1, t2 = t
+            low, high = np.minimum(t0, t1), np.maximum(t0, t1)
+            last = t2 < low
+            k = np.where(last, 2, (t1 < t0).astype(np.int64))  # the edge the ray leaves by
+            tk = np.where(last, t2, low)
+            second = np.where(last, low, np.minimum(high, t2))
+            sane = np.isfinite(db).all(axis=0)
+            done = (tk >= left) & sane
             if done.any():
-                q = p[done] + left[done, None] * d[done]
-                qvw = np.einsum("nij,nj->ni", m[done], q - corner[f[done]])
-                qb = np.clip(
-                    np.stack([1.0 - qvw[:, 0] - qvw[:, 1], qvw[:, 0], qvw[:, 1]], 1), 0, None
-                )
-                ends[live[done]] = q
+                q = np.clip(b[:, done] + left[done] * db[:, done], 0.0, None)
                 end_faces[live[done]] = f[done]
-                end_bary[live[done]] = qb / qb.sum(axis=1, keepdims=True)
-            g = across[f, k]
-            # a crossing that is also (nearly) at a second edge passes through a vertex
-            bad = ~done & ((t2 - tk <= eps * np.maximum(left, 1.0)) | (g < 0) | degenerate)
+                end_bary[live[done]] = (q / q.sum(axis=0)).T
+            fk = f * 3 + k
+            g = across[fk]
+            corner = second - tk <= eps * np.maximum(left, 1.0)  # through a vertex, not an edge
+            bad = ~done & (~sane | (g < 0) | (corner & ~moved & (tk <= eps)))
             ok[live[bad]] = False
-            go = np.flatnonzero(~done & ~bad)
-            if len(go) == 0:
-                break
-            f0, k, g, dg = f[go], k[go], g[go], d[go]
-            q = p[go] + tk[go, None] * dg
-            axis = axes[f0, k]
-            along = (dg * axis).sum(axis=1)
-            out = (dg * out_f[f0, k]).sum(axis=1)
-            dn = along[:, None] * axis + out[:, None] * out_g[f0, k]
-            dn /= np.sqrt((dn * dn).sum(axis=1))[:, None]
-            live, f, p, d, left = live[go], g, q, dn, left[go] - tk[go]
+            go = np.flatnonzero(~done & ~bad & ~corner)
+            at = np.flatnonzero(~done & ~bad & corner)
+            # across an edge: the exit point's two barycentrics move to the edge's ends in g
+            fk, kk, tg, dg = fk[go], k[go], tk[go], db[:, go]
+            q = b[:, go] + tg * dg
+            r = np.arange(len(go))
+            s = slots2[fk]
+            nb = np.zeros_like(q)
+            nb[s[:, 0], r] = q[(kk + 1) % 3, r]
+            nb[s[:, 1], r] = q[(kk + 2) % 3, r]
+            np.clip(nb, 0.0, None, out=nb)
+            nb /= nb.sum(axis=0)
+            h = hinge9[fk].T  # (9, n)
+            ndb = np.stack(
+                [h[3 * i] * dg[0] + h[3 * i + 1] * dg[1] + h[3 * i + 2] * dg[2] for i in range(3)]
+            )
+            g_go = g[go]
+            if len(at):
+                # the vertex is the corner shared by the two edges hit at once
+                t[k[at], at] = np.inf
+                j = 3 - k[at] - np.argmin(t[:, at], axis=0)
+                hf, hj, hdb, fine = self._leave_vertex(f[at], j, db[:, at].T)
+                ok[live[at[~fine]]] = False
+                at, hf, hj, hdb = at[fine], hf[fine], hj[fine], hdb[fine]
+                hb = np.zeros((3, len(at)))
+                hb[hj, np.arange(len(at))] = 1.0
+                go = np.r_[go, at]
+                g_go = np.r_[g_go, hf]
+                nb, ndb = np.c_[nb, hb], np.c_[ndb, hdb.T]
+            live, f, b, db, left = live[go], g_go, nb, ndb, left[go] - tk[go]
+            moved = np.ones(len(live), dtype=bool)
         else:  # rays still walking after so many faces (or circling an edge): potpourri3d
             ok[live] = False
+        ends = self.points(end_faces, end_bary)
         return ends, end_faces, end_bary, ok
+
+    def _leave_vertex(
+        self, faces: np.ndarray, corners: np.ndarray, db: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Where rays that run into a vertex go on: the straightest continuation.
+
+        The outgoing direction leaves half the total angle around the vertex on either
+        side of the ray (Polthier and Schmies' straightest geodesics; potpourri3d's rule).
+
+        Parameters
+        ----------
+        faces : (e,) int
+          The faces the rays arrive in.
+        corners : (e,) int
+          The corner of each face the vertex is.
+        db : (e, 3) float
+          The rays' barycentric directions in those faces.
+
+        Returns
+        -------
+        faces : (e,) int
+          The faces the rays leave into.
+        corners : (e,) int
+          The vertex's corner in each of them.
+        db : (e, 3) float
+          The outgoing barycentric directions there (unit length in 3D).
+        ok : (e,) bool
+          False where the way on is not a face interior (along an edge, an open fan).
+        """
+        angles, sums = self._fans
+        fv = self.faces
+        e = len(faces)
+        r = np.arange(e)
+        tri = self.vertices[fv[faces]]
+        v = tri[r, corners]
+        back = -np.einsum("nij,ni->nj", tri, db)  # back along the incoming ray, into the face
+        first = tri[r, (corners + 1) % 3] - v
+        first /= np.linalg.norm(first, axis=1, keepdims=True)
+        n = self.face_normals[faces]
+        beta = np.arctan2((np.cross(first, back) * n).sum(axis=1), (first * back).sum(axis=1))
+        vertex = fv[faces, corners]
+        # counter-clockwise around the vertex from the face's first edge, face by face
+        phi = beta + 0.5 * sums[vertex]
+        face, corner = faces.copy(), corners.copy()
+        ok = np.ones(e, dtype=bool)
+        todo = np.flatnonzero(phi > angles[face, corner])
+        for _ in range(4 * 64):
+            if len(todo) == 0:
+                break
+            phi[todo] -= angles[face[todo], corner[todo]]
+            nxt = self._across[face[todo], (corner[todo] + 1) % 3]
+            ok[todo[nxt < 0]] = False
+            todo, nxt = todo[nxt >= 0], nxt[nxt >= 0]
+            face[todo] = nxt
+            corner[todo] = np.argmax(fv[nxt] == vertex[todo, None], axis=1)
+            todo = todo[phi[todo] > angles[face[todo], corner[todo]]]
+        else:
+            ok[todo] = False
+        tri = self.vertices[fv[face]]
+        first = tri[r, (corner + 1) % 3] - tri[r, corner]
+        first /= np.linalg.norm(first, axis=1, keepdims=True)
+        side = np.cross(self.face_normals[face], first)
+        out = np.cos(phi)[:, None] * first + np.sin(phi)[:, None] * side
+        eps = 1e-9
+        ok &= (phi > eps) & (phi < angles[face, corner] - eps) & np.isfinite(phi)
+        return face, corner, np.einsum("nij,nj->ni", self._walk[0][face], out), ok
 
     def closest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Closest surface points.
@@ -564,10 +667,10 @@ class Surface:
         flat = self._flat_map(origin, start, vec)
         if flat is not None:
             return flat
-        return self._geodesic_ends([origin], [start], [vec])
+        return self._geodesic_ends([origin], [vec])
 
     def _geodesic_ends(
-        self, origins: Sequence[SurfacePoint], starts: list[np.ndarray], vecs: list[np.ndarray]
+        self, origins: Sequence[SurfacePoint], vecs: list[np.ndarray]
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Ends of the geodesics ``vecs[i] (n_i, 3)`` from ``origins[i]``: points, faces, bary.
 
@@ -577,9 +680,9 @@ class Surface:
         """
         sizes = [len(v) for v in vecs]
         faces = np.repeat(np.array([o.face for o in origins], dtype=np.int64), sizes)
-        start = np.repeat(np.array(starts, dtype=np.float64).reshape(-1, 3), sizes, axis=0)
+        bary = np.repeat(np.array([o.bary for o in origins], dtype=np.float64), sizes, axis=0)
         vec = np.concatenate(vecs).reshape(-1, 3)
-        ends, end_faces, end_bary, ok = self._trace_many(faces, start, vec)
+        ends, end_faces, end_bary, ok = self._trace_many(faces, bary, vec)
         missed = np.flatnonzero(~ok)
         if len(missed):
             owner = np.repeat(np.arange(len(origins)), sizes)
@@ -637,9 +740,7 @@ class Surface:
             out_p[i], out_f[i], out_b[i] = hit
         curved = [i for i in range(e) if i not in flat]
         if curved:
-            ends = self._geodesic_ends(
-                [origins[i] for i in curved], [starts[i] for i in curved], [vecs[i] for i in curved]
-            )
+            ends = self._geodesic_ends([origins[i] for i in curved], [vecs[i] for i in curved])
             points, faces, bary = ends
             cut = np.cumsum([len(vecs[i]) for i in curved])[:-1]
             for i, p, f, b in zip(

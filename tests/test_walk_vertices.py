@@ -1,0 +1,110 @@
+"""The batched geodesic walk goes through mesh vertices itself (potpourri3d is not needed)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import tabby_widget as tw
+
+
+def _aimed_at(surface: tw.Surface, vertices: np.ndarray, seed: int) -> list[tuple]:
+    """Rays from a random point of a face around each vertex, aimed through it (2.5x as far)."""
+    rng = np.random.default_rng(seed)
+    rays = []
+    for v in vertices:
+        f = int(np.flatnonzero((surface.faces == v).any(axis=1))[0])
+        bary = rng.dirichlet([3.0, 3.0, 3.0])
+        start = bary @ surface.vertices[surface.faces[f]]
+        rays.append((f, bary, 2.5 * (surface.vertices[v] - start), int(v)))
+    return rays
+
+
+def _walk(surface: tw.Surface, rays: list[tuple]) -> tuple[np.ndarray, ...]:
+    return surface._trace_many(
+        np.array([r[0] for r in rays]),
+        np.array([r[1] for r in rays]),
+        np.array([r[2] for r in rays]),
+    )
+
+
+def _defects(surface: tw.Surface) -> np.ndarray:
+    angles = np.asarray(surface.mesh.face_angles)
+    return 2 * np.pi - np.bincount(surface.faces.ravel(), angles.ravel())
+
+
+def test_rays_through_flat_vertices_agree_with_potpourri3d() -> None:
+    """On the grip's side (a grid of flat vertices) the walk ends where potpourri3d ends."""
+    surface = tw.Surface(tw.samples.cylinder_grip())
+    flat = np.flatnonzero(np.abs(_defects(surface)) < 1e-12)
+    rays = _aimed_at(surface, flat[:: max(1, len(flat) // 40)], seed=5)
+    ends, faces, bary, ok = _walk(surface, rays)
+    assert ok.all()  # walked, none handed back
+    assert "tracer" not in surface.__dict__  # so potpourri3d's tracer was never built
+    assert np.abs(surface.points(faces, bary) - ends).max() <= 1e-12 * surface.scale
+    for (f, b, vec, _), got in zip(rays, ends, strict=True):
+        want = surface._trace_one(tw.SurfacePoint(f, tuple(b)), vec)
+        assert np.linalg.norm(got - want) <= 1e-9 * np.linalg.norm(vec)
+
+
+def _around(surface: tw.Surface, v: int, f: int, d_in: np.ndarray, h: int, d_out: np.ndarray):
+    """Counter-clockwise angle around vertex ``v`` from direction ``d_in`` (in face ``f``)
+    to ``d_out`` (in face ``h``), summing the corner angles of the faces between."""
+    angles = np.asarray(surface.mesh.face_angles)
+    tri = surface.faces
+
+    def offset(face: int, d: np.ndarray) -> tuple[int, float]:
+        j = int(np.flatnonzero(tri[face] == v)[0])
+        e = surface.vertices[tri[face, (j + 1) % 3]] - surface.vertices[v]
+        n = surface.face_normals[face]
+        return j, float(np.arctan2(np.cross(e, d) @ n, e @ d))
+
+    j, a_in = offset(f, d_in)
+    _, a_out = offset(h, d_out)
+    total, face = -a_in, f
+    while face != h:
+        total += angles[face, j]
+        face = int(surface._across[face, (j + 1) % 3])
+        j = int(np.flatnonzero(tri[face] == v)[0])
+    return total + a_out
+
+
+@pytest.mark.parametrize("sample", ["cylinder_grip", "cone"])
+def test_rays_through_curved_vertices_leave_half_the_angle_each_side(sample: str) -> None:
+    """At a vertex with an angle defect (the grip's rims, the cone's apex and base) the walk
+    goes on with half the total angle on either side: the straightest continuation, halfway
+    between potpourri3d's traces of the ray nudged to either side of the vertex."""
+    surface = tw.Surface(tw.samples.get(sample))
+    defect = _defects(surface)
+    curved = np.argsort(-np.abs(defect))[:12]
+    assert np.abs(defect[curved]).min() > 0.05
+    rays = _aimed_at(surface, curved, seed=2)
+    # short enough to end in a face around the vertex, so the path there is straight
+    rays = [(f, b, vec * 1.1 / 2.5, v) for f, b, vec, v in rays]
+    ends, faces, _, ok = _walk(surface, rays)
+    assert ok.all()
+    sums = 2 * np.pi - defect
+    for (f, b, vec, v), end, h in zip(rays, ends, faces, strict=True):
+        vx = surface.vertices[v]
+        start = b @ surface.vertices[surface.faces[f]]
+        assert v in surface.faces[h]
+        turned = _around(surface, v, f, start - vx, int(h), end - vx)
+        assert turned == pytest.approx(sums[v] / 2, abs=1e-9)
+        # the length past the vertex is kept
+        assert np.linalg.norm(end - vx) == pytest.approx(0.1 / 1.1 * np.linalg.norm(vec), rel=1e-9)
+        # potpourri3d passes the vertex on one side: the ray nudged either way turns by pi
+        # there on one side and by the rest of the total angle on the other; the walk halves it
+        if sums[v] <= np.pi:  # a sharp cone apex: one side cannot hold pi
+            continue
+        side = np.cross(surface.face_normals[f], vec)
+        side *= 1e-8 * np.linalg.norm(vec) / np.linalg.norm(side)
+        sp = tw.SurfacePoint(f, tuple(b))
+        ends_pp = surface.closest(
+            np.array([surface._trace_one(sp, vec + s * side) for s in (1, -1)])
+        )
+        pp = []
+        for e, g in zip(ends_pp[0], ends_pp[1], strict=True):
+            assert v in surface.faces[g]
+            pp.append(_around(surface, v, f, start - vx, int(g), e - vx))
+        assert sorted(pp) == pytest.approx(sorted([sums[v] - np.pi, np.pi]), abs=1e-6)
+        assert turned == pytest.approx(np.mean(pp), abs=1e-6)
