@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -466,17 +466,30 @@ class Design:
         self, pid: int, element: Element, sp: SurfacePoint, rotation: float, scale: float
     ) -> Placement:
         """A Placement with its position and normal filled in (no validation, no mapping)."""
-        xyz = self.surface.point(sp)
-        n = self.surface.normal(sp)
-        return Placement(
-            pid,
-            element,
-            sp,
-            float(rotation),
-            float(scale),
-            tuple(xyz.tolist()),
-            tuple(n.tolist()),
-        )
+        return self._placements(pid, element, [Spec(sp, rotation, scale)])[0]
+
+    def _placements(
+        self, first_id: int, element: Element, specs: Sequence[Spec]
+    ) -> list[Placement]:
+        """:meth:`_placement` of a pattern's specs at once (ids from ``first_id`` on)."""
+        if not specs:
+            return []
+        faces = np.array([sp.at.face for sp in specs], dtype=np.int64)
+        bary = np.array([sp.at.bary for sp in specs], dtype=np.float64)
+        xyz = self.surface.points(faces, bary).tolist()
+        nxyz = self.surface.normals(faces, bary).tolist()
+        return [
+            Placement(
+                first_id + i,
+                element,
+                sp.at,
+                float(sp.rotation),
+                float(sp.scale),
+                tuple(x),  # type: ignore[arg-type]
+                tuple(n),  # type: ignore[arg-type]
+            )
+            for i, (sp, x, n) in enumerate(zip(specs, xyz, nxyz, strict=True))
+        ]
 
     # ------------------------------------------------------------------ operations
     def place(
@@ -1020,21 +1033,17 @@ class Design:
         if not 0 <= index < len(found):
             raise TabbyError(f"there is no suggestion {index} (there are {len(found)})")
         sug = found[index]
-        parts_v, parts_f, count = [], [], 0
-        for spec in sug.specs:
-            try:
-                patch = self.patch(
-                    self._placement(0, sug.pattern.element, spec.at, spec.rotation, spec.scale)
-                )
-            except TabbyError:
-                continue
-            lift = 2e-3 * self.surface.scale
-            parts_v.append(patch.points + lift * patch.normals)
-            parts_f.append(patch.triangles + count)
-            count += len(patch.points)
-        if not parts_v:
+        cands = self._placements(0, sug.pattern.element, sug.specs)
+        patches = [
+            self._patches[_key(p)] for p, ok in zip(cands, self._map_many(cands), strict=True) if ok
+        ]
+        if not patches:
             return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
-        return np.concatenate(parts_v), np.concatenate(parts_f)
+        lift = 2e-3 * self.surface.scale
+        sizes = np.array([len(patch.points) for patch in patches])
+        offsets = np.repeat(np.r_[0, np.cumsum(sizes)[:-1]], [len(q.triangles) for q in patches])
+        vertices = np.concatenate([q.points + lift * q.normals for q in patches])
+        return vertices, np.concatenate([q.triangles for q in patches]) + offsets[:, None]
 
     def suggest_stroke(self, points: Any, *, spacing: float | None = None) -> suggest.Suggestion:
         """Offer a curve pattern of the selected placement along a line drawn on the surface.
@@ -1121,10 +1130,7 @@ class Design:
         """Placements for a pattern's specs (those that fit); returns them and the next id."""
         out: list[Placement] = []
         pid = first_id
-        cands = [
-            self._placement(first_id + i, pattern.element, spec.at, spec.rotation, spec.scale)
-            for i, spec in enumerate(specs)
-        ]
+        cands = self._placements(first_id, pattern.element, specs)
         fits = self._map_many(cands)
         for p, ok in zip(cands, fits, strict=True):
             if not ok:  # an element that does not fit there is dropped, not an error
@@ -1135,7 +1141,7 @@ class Design:
 
     def _map_many(self, placements: list[Placement]) -> list[bool]:
         """Map the footprints of ``placements`` in one batch into the cache; which fit."""
-        keys = [(p.element, p.at, p.rotation, p.scale) for p in placements]
+        keys = [_key(p) for p in placements]
         todo: dict[tuple[Any, ...], Placement] = {}
         for k, p in zip(keys, placements, strict=True):
             if k not in self._patches and k not in todo:
@@ -1156,7 +1162,7 @@ class Design:
             jobs.append((p.at, x, y, geom))
         failed: set[tuple[Any, ...]] = set()
         if len(self._patches) + len(todo) > _PATCH_CACHE:  # suggestions come and go
-            keep = {(p.element, p.at, p.rotation, p.scale) for p in self._state.placements}
+            keep = {_key(p) for p in self._state.placements} | set(keys)
             self._patches = {k: v for k, v in self._patches.items() if k in keep}
         for k, res in zip(todo, map_patches(self.surface, jobs), strict=True):
             if isinstance(res, Patch):
@@ -1673,6 +1679,11 @@ class PatternHandle:
 
     def __repr__(self) -> str:
         return f"<Pattern {self.label()}: {len(self.placements)} placements>"
+
+
+def _key(p: Placement) -> tuple[Element, SurfacePoint, float, float]:
+    """What a placement's footprint patch depends on (the patch cache's key)."""
+    return (p.element, p.at, p.rotation, p.scale)
 
 
 def _rings(rings: Any) -> int:
