@@ -247,13 +247,14 @@ class Surface:
         -------
         to_bary : (m, 3, 3) float
           A 3D vector in face ``f``'s plane -> its barycentric components (summing to 0).
-        hinge : (m, 3, 3, 3) float
-          ``hinge[f, k] @ db``: the barycentric direction ``db`` of face ``f`` carried
-          across the edge opposite corner ``k`` into the face there (the unfolding about
-          that edge, an isometry), in that face's barycentrics.
-        slots : (m, 3, 2) int8
-          The corners, in the face across edge ``k``, of corners ``k + 1`` and ``k + 2``
-          of ``f`` (the edge's ends).
+        hinge : (9, 3 m) float
+          Column ``3 f + k`` is the 3x3 matrix (row-major) taking a barycentric direction
+          of face ``f`` across the edge opposite corner ``k`` into the face there (the
+          unfolding about that edge, an isometry), in that face's barycentrics.
+          Component-major, so that a batch gathers contiguous rows.
+        slots : (2, 3 m) int8
+          Column ``3 f + k``: the corners, in the face across edge ``k``, of corners
+          ``k + 1`` and ``k + 2`` of ``f`` (the edge's ends).
         """
         faces = self.faces
         tri = self.vertices[faces]
@@ -278,7 +279,11 @@ class Surface:
         hinge = to_bary[g_or_f] @ unfold @ tri.transpose(0, 2, 1)[:, None]
         ends = faces[:, [[1, 2], [2, 0], [0, 1]]]  # (m, 3, 2): the ends of edge k
         slots = np.argmax(faces[g_or_f][:, :, None, :] == ends[..., None], axis=3)
-        return to_bary, hinge, slots.astype(np.int8)
+        return (
+            to_bary,
+            np.ascontiguousarray(hinge.reshape(-1, 9).T),
+            np.ascontiguousarray(slots.reshape(-1, 2).T.astype(np.int8)),
+        )
 
     @cached_property
     def _fans(self) -> tuple[np.ndarray, np.ndarray]:
@@ -292,11 +297,11 @@ class Surface:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Geodesic ends of many rays at once, walked face to face and unfolded at edges.
 
-        The same straightest geodesics potpourri3d traces (straight within a face, turned
-        about each crossed edge onto the next face, leaving a vertex it runs into with
-        equal angles on either side), for all rays in one numpy loop over barycentric
-        coordinates. A ray that starts on a vertex, runs along an edge or meets an open
-        edge is left to potpourri3d.
+        The straightest geodesics potpourri3d traces (straight within a face, turned
+        about each crossed edge onto the next face), for all rays in one numpy loop over
+        barycentric coordinates; a ray that runs into a vertex leaves it with equal angles
+        on either side (:meth:`_leave_vertex`). A ray that starts on a vertex that is not
+        flat, runs along an edge or meets an open edge is left to the caller.
 
         Parameters
         ----------
@@ -320,17 +325,18 @@ class Surface:
         end_faces = np.array(faces, dtype=np.int64, copy=True)
         end_bary = np.array(bary, dtype=np.float64, copy=True).reshape(-1, 3)
         ok = np.ones(n, dtype=bool)
-        length = np.sqrt((vecs * vecs).sum(axis=1))
+        vx, vy, vz = np.asarray(vecs, dtype=np.float64).T
+        length = np.sqrt(vx * vx + vy * vy + vz * vz)
         live = np.flatnonzero(length > 0.0)
         to_bary, hinge, slots = self._walk
-        hinge9 = hinge.reshape(-1, 9)
-        slots2 = slots.reshape(-1, 2)
         across = self._across.ravel()
         f = end_faces[live]
         left = length[live]
         # component-major state: b[i], db[i] (3, n) are contiguous rows
         b = np.ascontiguousarray(end_bary[live].T)
-        db = np.ascontiguousarray(np.einsum("nij,nj->in", to_bary[f], vecs[live] / left[:, None]))
+        m = to_bary[f]
+        u = [c[live] / left for c in (vx, vy, vz)]
+        db = np.stack([m[:, i, 0] * u[0] + m[:, i, 1] * u[1] + m[:, i, 2] * u[2] for i in range(3)])
         moved = np.zeros(len(live), dtype=bool)  # crossed an edge yet (not at its start)
         eps = 1e-9
         for _ in range(_MAX_CROSSINGS):
@@ -353,7 +359,7 @@ class Surface:
             fk = f * 3 + k
             g = across[fk]
             corner = second - tk <= eps * np.maximum(left, 1.0)  # through a vertex, not an edge
-            bad = ~done & (~sane | (g < 0) | (corner & ~moved & (tk <= eps)))
+            bad = ~done & (~sane | (g < 0))
             ok[live[bad]] = False
             go = np.flatnonzero(~done & ~bad & ~corner)
             at = np.flatnonzero(~done & ~bad & corner)
@@ -361,13 +367,13 @@ class Surface:
             fk, kk, tg, dg = fk[go], k[go], tk[go], db[:, go]
             q = b[:, go] + tg * dg
             r = np.arange(len(go))
-            s = slots2[fk]
+            s = np.take(slots, fk, axis=1)
             nb = np.zeros_like(q)
-            nb[s[:, 0], r] = q[(kk + 1) % 3, r]
-            nb[s[:, 1], r] = q[(kk + 2) % 3, r]
+            nb[s[0], r] = q[(kk + 1) % 3, r]
+            nb[s[1], r] = q[(kk + 2) % 3, r]
             np.clip(nb, 0.0, None, out=nb)
             nb /= nb.sum(axis=0)
-            h = hinge9[fk].T  # (9, n)
+            h = np.take(hinge, fk, axis=1)  # (9, n)
             ndb = np.stack(
                 [h[3 * i] * dg[0] + h[3 * i + 1] * dg[1] + h[3 * i + 2] * dg[2] for i in range(3)]
             )
@@ -376,7 +382,8 @@ class Surface:
                 # the vertex is the corner shared by the two edges hit at once
                 t[k[at], at] = np.inf
                 j = 3 - k[at] - np.argmin(t[:, at], axis=0)
-                hf, hj, hdb, fine = self._leave_vertex(f[at], j, db[:, at].T)
+                starting = ~moved[at] & (tk[at] <= eps)  # from the vertex, not through it
+                hf, hj, hdb, fine = self._leave_vertex(f[at], j, db[:, at].T, starting)
                 ok[live[at[~fine]]] = False
                 at, hf, hj, hdb = at[fine], hf[fine], hj[fine], hdb[fine]
                 hb = np.zeros((3, len(at)))
@@ -388,16 +395,19 @@ class Surface:
             moved = np.ones(len(live), dtype=bool)
         else:  # rays still walking after so many faces (or circling an edge): potpourri3d
             ok[live] = False
-        ends = self.points(end_faces, end_bary)
+        corners = self.vertices[self.faces[end_faces]]
+        ends = sum(end_bary[:, i, None] * corners[:, i] for i in range(3))
         return ends, end_faces, end_bary, ok
 
     def _leave_vertex(
-        self, faces: np.ndarray, corners: np.ndarray, db: np.ndarray
+        self, faces: np.ndarray, corners: np.ndarray, db: np.ndarray, starting: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Where rays that run into a vertex go on: the straightest continuation.
 
         The outgoing direction leaves half the total angle around the vertex on either
-        side of the ray (Polthier and Schmies' straightest geodesics; potpourri3d's rule).
+        side of the ray (Polthier and Schmies' straightest geodesics). potpourri3d instead
+        passes the vertex on the side its rounding puts the ray on (an angle of pi there);
+        the two agree where the vertex is flat (total angle 2 pi), as on a grid's lines.
 
         Parameters
         ----------
@@ -407,6 +417,10 @@ class Surface:
           The corner of each face the vertex is.
         db : (e, 3) float
           The rays' barycentric directions in those faces.
+        starting : (e,) bool
+          Rays that start on the vertex, heading out of the face they are given in: they
+          go on at that angle around the vertex, which is one way only on a flat vertex
+          (total angle 2 pi); on any other they are refused (left to potpourri3d).
 
         Returns
         -------
@@ -426,15 +440,16 @@ class Surface:
         tri = self.vertices[fv[faces]]
         v = tri[r, corners]
         back = -np.einsum("nij,ni->nj", tri, db)  # back along the incoming ray, into the face
+        back[starting] *= -1.0  # a ray starting here: its own direction
         first = tri[r, (corners + 1) % 3] - v
         first /= np.linalg.norm(first, axis=1, keepdims=True)
         n = self.face_normals[faces]
         beta = np.arctan2((np.cross(first, back) * n).sum(axis=1), (first * back).sum(axis=1))
         vertex = fv[faces, corners]
         # counter-clockwise around the vertex from the face's first edge, face by face
-        phi = beta + 0.5 * sums[vertex]
+        phi = np.where(starting, beta % sums[vertex], beta + 0.5 * sums[vertex])
         face, corner = faces.copy(), corners.copy()
-        ok = np.ones(e, dtype=bool)
+        ok = ~starting | (np.abs(sums[vertex] - 2 * np.pi) <= 1e-9)
         todo = np.flatnonzero(phi > angles[face, corner])
         for _ in range(4 * 64):
             if len(todo) == 0:
@@ -661,41 +676,9 @@ class Surface:
         faces : (n,) int
         bary : (n, 3) float
         """
-        uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
-        vec = uv[:, :1] * x_axis + uv[:, 1:] * y_axis
-        start = self.point(origin)
-        flat = self._flat_map(origin, start, vec)
-        if flat is not None:
-            return flat
-        return self._geodesic_ends([origin], [vec])
-
-    def _geodesic_ends(
-        self, origins: Sequence[SurfacePoint], vecs: list[np.ndarray]
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Ends of the geodesics ``vecs[i] (n_i, 3)`` from ``origins[i]``: points, faces, bary.
-
-        Walked by :meth:`_trace_many` in one batch; potpourri3d traces the rays it leaves
-        (their ends found on the surface by :meth:`closest`). Shapes ``(sum n_i, 3)``,
-        ``(sum n_i,)``, ``(sum n_i, 3)``.
-        """
-        sizes = [len(v) for v in vecs]
-        faces = np.repeat(np.array([o.face for o in origins], dtype=np.int64), sizes)
-        bary = np.repeat(np.array([o.bary for o in origins], dtype=np.float64), sizes, axis=0)
-        vec = np.concatenate(vecs).reshape(-1, 3)
-        ends, end_faces, end_bary, ok = self._trace_many(faces, bary, vec)
-        missed = np.flatnonzero(~ok)
-        if len(missed):
-            owner = np.repeat(np.arange(len(origins)), sizes)
-            traced = np.array([self._trace_one(origins[owner[i]], vec[i]) for i in missed])
-            ends[missed], end_faces[missed], end_bary[missed] = self.closest(traced)
-        return ends, end_faces, end_bary
-
-    def _trace_one(self, origin: SurfacePoint, vec: np.ndarray) -> np.ndarray:
-        """(3,) end of one geodesic from ``origin`` along ``vec (3,)``, by potpourri3d."""
-        if not vec.any():
-            return self.point(origin)
-        trace = self.tracer.bound_tracer.trace_geodesic_from_face
-        return np.asarray(trace(origin.face, np.asarray(origin.bary), vec, 2**62)[-1])
+        x = np.asarray(x_axis, dtype=np.float64).reshape(1, 3)
+        y = np.asarray(y_axis, dtype=np.float64).reshape(1, 3)
+        return self.exp_map_many([origin], x, y, [uv])
 
     def exp_map_many(
         self,
@@ -706,9 +689,10 @@ class Surface:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`exp_map` of many charts at once, with the same result point for point.
 
-        One closest-point query for every flat-patch test, one for every traced end, and
-        one loop over the traces: a pattern of a thousand elements pays the per-call
-        overhead of those queries once instead of a thousand times.
+        Every geodesic of every chart is walked by :meth:`_trace_many` in one batch (exact
+        on flat patches too: there the walk is the straight segment). The rare ray the walk
+        leaves (starting on a vertex, running along an edge) is the straight segment when
+        that lies on the origin's own plane, and is traced by potpourri3d otherwise.
 
         Parameters
         ----------
@@ -726,115 +710,60 @@ class Surface:
         e = len(origins)
         if e == 0:
             return np.zeros((0, 3)), np.zeros(0, dtype=np.int64), np.zeros((0, 3))
-        vecs = [
-            np.asarray(uv, dtype=np.float64).reshape(-1, 2)[:, :1] * x_axes[i]
-            + np.asarray(uv, dtype=np.float64).reshape(-1, 2)[:, 1:] * y_axes[i]
-            for i, uv in enumerate(uvs)
-        ]
-        starts = [self.point(o) for o in origins]
-        flat = self._flat_many(origins, starts, vecs)
-        out_p: list[np.ndarray | None] = [None] * e
-        out_f: list[np.ndarray | None] = [None] * e
-        out_b: list[np.ndarray | None] = [None] * e
-        for i, hit in flat.items():
-            out_p[i], out_f[i], out_b[i] = hit
-        curved = [i for i in range(e) if i not in flat]
-        if curved:
-            ends = self._geodesic_ends([origins[i] for i in curved], [vecs[i] for i in curved])
-            points, faces, bary = ends
-            cut = np.cumsum([len(vecs[i]) for i in curved])[:-1]
-            for i, p, f, b in zip(
-                curved,
-                np.split(points, cut),
-                np.split(faces, cut),
-                np.split(bary, cut),
-                strict=True,
-            ):
-                out_p[i], out_f[i], out_b[i] = p, f, b
-        return (
-            np.concatenate(out_p),  # type: ignore[arg-type]
-            np.concatenate(out_f),  # type: ignore[arg-type]
-            np.concatenate(out_b),  # type: ignore[arg-type]
-        )
+        uv = [np.asarray(u, dtype=np.float64).reshape(-1, 2) for u in uvs]
+        owner = np.repeat(np.arange(e), [len(u) for u in uv])
+        flat_uv = np.concatenate(uv)
+        x = np.asarray(x_axes, dtype=np.float64).reshape(-1, 3)[owner]
+        y = np.asarray(y_axes, dtype=np.float64).reshape(-1, 3)[owner]
+        vec = flat_uv[:, :1] * x + flat_uv[:, 1:] * y
+        faces = np.array([o.face for o in origins], dtype=np.int64)[owner]
+        bary = np.array([o.bary for o in origins], dtype=np.float64).reshape(-1, 3)[owner]
+        points, end_faces, end_bary, ok = self._trace_many(faces, bary, vec)
+        missed = np.flatnonzero(~ok)
+        if len(missed):
+            hit = self._straight(faces[missed], bary[missed], vec[missed])
+            for i, h in zip(missed, hit, strict=True):
+                if h is None:
+                    h = self.closest(self._trace_one(origins[owner[i]], vec[i])[None])
+                    h = (h[0][0], h[1][0], h[2][0])
+                points[i], end_faces[i], end_bary[i] = h
+        return points, end_faces, end_bary
 
-    def _flat_many(
-        self,
-        origins: Sequence[SurfacePoint],
-        starts: list[np.ndarray],
-        vecs: list[np.ndarray],
-    ) -> dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """:meth:`_flat_map` of many charts: chart index -> its exact flat map, if flat."""
-        normals = [self.face_normals[o.face] for o in origins]
-        norms = [np.sqrt((v * v).sum(axis=1)) for v in vecs]
-        todo = [i for i in range(len(vecs)) if norms[i].max(initial=0.0) != 0.0]
-        # cheap rejection first: the farthest few targets must lie on the origin's plane
-        probes = [starts[i] + vecs[i][np.argsort(norms[i])[-8:]] for i in todo]
-        todo = [
-            i
-            for i, ok in zip(todo, self._on_planes(probes, [normals[i] for i in todo]), strict=True)
-            if ok
-        ]
-        fractions = (0.25, 0.5, 0.75, 1.0)
-        probes = [np.concatenate([starts[i] + f * vecs[i] for f in fractions]) for i in todo]
-        hits = self._on_planes(probes, [normals[i] for i in todo], keep=True)
-        out: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-        for i, hit in zip(todo, hits, strict=True):
-            if hit:
-                k = len(vecs[i])
-                out[i] = (hit[0][-k:], hit[1][-k:], hit[2][-k:])
-        return out
+    def _straight(
+        self, faces: np.ndarray, bary: np.ndarray, vecs: np.ndarray
+    ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
+        """Ends of rays that run straight on their start face's plane, else None each.
 
-    def _on_planes(
-        self, probes: list[np.ndarray], normals: list[np.ndarray], keep: bool = False
-    ) -> list[Any]:
-        """:meth:`_on_plane` of many probe sets in one query: a hit (or True) or None each."""
-        if not probes:
-            return []
-        sizes = np.array([len(p) for p in probes])
-        flat = np.concatenate(probes)
-        points, faces, bary = self.closest(flat)
-        off = np.linalg.norm(points - flat, axis=1) > 1e-7 * self.scale
-        align = (self.face_normals[faces] * np.repeat(np.array(normals), sizes, axis=0)).sum(
-            axis=1
-        ) < 1.0 - 1e-9
-        bad = np.logical_or.reduceat(off | align, np.r_[0, np.cumsum(sizes)[:-1]])
-        cut = np.cumsum(sizes)[:-1]
-        if not keep:
-            return [None if b else True for b in bad]
-        parts = zip(np.split(points, cut), np.split(faces, cut), np.split(bary, cut), strict=True)
-        return [None if b else hit for b, hit in zip(bad, parts, strict=True)]
+        A ray runs straight when its end, and the points at a quarter, half and three
+        quarters of the way, lie on faces coplanar with the start face (as on a plate or
+        a CAD face).
 
-    def _flat_map(
-        self, origin: SurfacePoint, start: np.ndarray, vec: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """The exact exp map when every target lies on the origin's own plane, else None.
+        Parameters
+        ----------
+        faces : (r,) int
+        bary : (r, 3) float
+        vecs : (r, 3) float
 
-        On a flat patch geodesics are straight, so ``start + vec`` is the answer when
-        those points, and the ring of points around them, lie on faces coplanar with the
-        origin face. This is what makes plates and CAD faces cheap.
+        Returns
+        -------
+        list of ``(point (3,), face, bary (3,))`` or None
         """
-        n = self.face_normals[origin.face]
-        norms = np.sqrt((vec * vec).sum(axis=1))
-        if norms.max(initial=0.0) == 0.0:
-            return None
-        # cheap rejection first: the farthest few targets must lie on the origin's plane
-        if self._on_plane(start + vec[np.argsort(norms)[-8:]], n) is None:
-            return None
-        # then the straight segments start -> targets, sampled at several fractions
-        fractions = (0.25, 0.5, 0.75, 1.0)
-        hit = self._on_plane(np.concatenate([start + f * vec for f in fractions]), n)
-        if hit is None:
-            return None
-        k = len(vec)
-        return hit[0][-k:], hit[1][-k:], hit[2][-k:]
+        starts = self.points(faces, bary)
+        fractions = np.array([0.25, 0.5, 0.75, 1.0])
+        probes = starts[:, None, :] + fractions[None, :, None] * vecs[:, None, :]
+        points, hit, hit_bary = self.closest(probes.reshape(-1, 3))
+        off = np.linalg.norm(points - probes.reshape(-1, 3), axis=1) > 1e-7 * self.scale
+        n = np.repeat(self.face_normals[faces], len(fractions), axis=0)
+        tilted = (self.face_normals[hit] * n).sum(axis=1) < 1.0 - 1e-9
+        bad = (off | tilted).reshape(-1, len(fractions)).any(axis=1)
+        last = np.arange(len(faces)) * len(fractions) + len(fractions) - 1
+        return [
+            None if b else (points[i], hit[i], hit_bary[i]) for b, i in zip(bad, last, strict=True)
+        ]
 
-    def _on_plane(
-        self, probes: np.ndarray, n: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """``closest(probes)`` if every probe lies on a face with normal ``n``, else None."""
-        points, faces, bary = self.closest(probes)
-        if np.linalg.norm(points - probes, axis=1).max() > 1e-7 * self.scale:
-            return None
-        if (self.face_normals[faces] @ n).min() < 1.0 - 1e-9:
-            return None
-        return points, faces, bary
+    def _trace_one(self, origin: SurfacePoint, vec: np.ndarray) -> np.ndarray:
+        """(3,) end of one geodesic from ``origin`` along ``vec (3,)``, by potpourri3d."""
+        if not vec.any():
+            return self.point(origin)
+        trace = self.tracer.bound_tracer.trace_geodesic_from_face
+        return np.asarray(trace(origin.face, np.asarray(origin.bary), vec, 2**62)[-1])

@@ -108,3 +108,30 @@ def test_rays_through_curved_vertices_leave_half_the_angle_each_side(sample: str
             pp.append(_around(surface, v, f, start - vx, int(g), e - vx))
         assert sorted(pp) == pytest.approx(sorted([sums[v] - np.pi, np.pi]), abs=1e-6)
         assert turned == pytest.approx(np.mean(pp), abs=1e-6)
+
+
+def test_rays_from_a_flat_vertex_agree_with_potpourri3d() -> None:
+    """An origin snapped onto a (flat) vertex: rays every way out of it are walked too."""
+    surface = tw.Surface(tw.samples.cylinder_grip())
+    flat = np.flatnonzero(np.abs(_defects(surface)) < 1e-12)
+    v = int(flat[len(flat) // 2])
+    f = int(np.flatnonzero((surface.faces == v).any(axis=1))[0])
+    bary = (surface.faces[f] == v).astype(np.float64)
+    x, y, _ = surface.tangent_frame(tw.SurfacePoint(f, tuple(bary)))
+    turns = np.radians(np.arange(0.0, 360.0, 7.0) + 0.5)  # off the grid's own directions
+    vecs = 1.7 * (np.cos(turns)[:, None] * x + np.sin(turns)[:, None] * y)
+    rays = [(f, bary, vec, v) for vec in vecs]
+    ends, _, _, ok = _walk(surface, rays)
+    assert ok.all()
+    assert "tracer" not in surface.__dict__
+    for vec, got in zip(vecs, ends, strict=True):
+        want = surface._trace_one(tw.SurfacePoint(f, tuple(bary)), vec)
+        assert np.linalg.norm(got - want) <= 1e-9 * np.linalg.norm(vec)
+    # and a curved vertex (a rim's) is left to potpourri3d, when the ray leaves the face
+    rim = int(np.argmax(np.abs(_defects(surface))))
+    f = int(np.flatnonzero((surface.faces == rim).any(axis=1))[0])
+    bary = (surface.faces[f] == rim).astype(np.float64)
+    x, y, _ = surface.tangent_frame(tw.SurfacePoint(f, tuple(bary)))
+    vecs = 1.7 * (np.cos(turns)[:, None] * x + np.sin(turns)[:, None] * y)
+    _, _, _, ok = _walk(surface, [(f, bary, vec, rim) for vec in vecs])
+    assert 0 < ok.sum() < len(ok)  # the rays into the face itself are walked, the rest not
