@@ -183,49 +183,71 @@ def map_patches(
     if not jobs:
         return []
     # a pattern repeats a few footprints: look each one up (and measure it) once
-    by_geom: dict[int, tuple[PlaneMesh, float]] = {}
+    slot: dict[int, int] = {}
+    meshes: list[PlaneMesh] = []
+    plane_area: list[float] = []
+    size: list[float] = []
     for _, _, _, geom in jobs:
-        if id(geom) not in by_geom:
+        if id(geom) not in slot:
+            slot[id(geom)] = len(meshes)
             mesh = plane_mesh(geom, max_edge)
-            t = mesh[0][mesh[1]]
-            a, b = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
-            by_geom[id(geom)] = mesh, float(0.5 * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum())
-    meshes = [by_geom[id(geom)][0] for _, _, _, geom in jobs]
-    plane_areas = [by_geom[id(geom)][1] for _, _, _, geom in jobs]
+            meshes.append(mesh)
+            plane_area.append(_signed_area(mesh[0], mesh[1]))
+            size.append(_size(geom))
+    which = np.array([slot[id(geom)] for _, _, _, geom in jobs])
+    nv = np.array([len(m[0]) for m in meshes])[which]
+    nt = np.array([len(m[1]) for m in meshes])[which]
+    starts = np.r_[0, np.cumsum(nv)]
     points, faces, bary = surface.exp_map_many(
         [j[0] for j in jobs],
         np.array([j[1] for j in jobs], dtype=np.float64),
         np.array([j[2] for j in jobs], dtype=np.float64),
-        [m[0] for m in meshes],
+        [meshes[w][0] for w in which],
     )
     normals = surface.normals(faces, bary)
-    sizes = np.array([len(m[0]) for m in meshes])
-    cut = np.cumsum(sizes)[:-1]
-    # the fold/stretch test of _check_patch, on every triangle of the batch at once
-    ntri = np.array([len(m[1]) for m in meshes])
-    first = np.r_[0, np.cumsum(ntri)[:-1]]
-    tris = np.concatenate([m[1] for m in meshes]) + np.repeat(np.r_[0, cut], ntri)[:, None]
-    t = points[tris]
-    tri_n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-    n_mid = normals[tris].sum(axis=1)
-    flipped = np.add.reduceat(((tri_n * n_mid).sum(axis=1) <= 0.0).astype(np.float64), first)
-    areas = 0.5 * np.add.reduceat(np.sqrt((tri_n * tri_n).sum(axis=1)), first)
+    # the fold/stretch test of _check_patch, on every triangle of the batch at once,
+    # component by component (contiguous rows, no short-axis reductions)
+    tris = np.concatenate([meshes[w][1] for w in which]) + np.repeat(starts[:-1], nt)[:, None]
+    first = np.r_[0, np.cumsum(nt)[:-1]]
+    p, n = np.ascontiguousarray(points.T), np.ascontiguousarray(normals.T)
+    i0, i1, i2 = np.ascontiguousarray(tris.T)
+    a = np.take(p, i1, axis=1) - np.take(p, i0, axis=1)
+    b = np.take(p, i2, axis=1) - np.take(p, i0, axis=1)
+    cross = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+    mid = np.take(n, i0, axis=1) + np.take(n, i1, axis=1) + np.take(n, i2, axis=1)
+    facing = cross[0] * mid[0] + cross[1] * mid[1] + cross[2] * mid[2]
+    flipped = np.add.reduceat((facing <= 0.0).astype(np.float64), first) / nt
+    areas = 0.5 * np.add.reduceat(
+        np.sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]), first
+    )
     across = float(np.sort(surface.extent)[-1])
+    # the refusal of _fold_problem for all at once; asked (for its message) where it may refuse
+    ratio = areas / np.maximum(np.array(plane_area)[which], 1e-300)
+    maybe = (flipped > 0.02) | ~((ratio > 0.6) & (ratio < 1.6)) | (np.array(size)[which] > across)
     out: list[Patch | PlacementError] = []
-    for i, ((_, _, _, geom), (uv, tri, boundary, cap), p, n, f) in enumerate(
-        zip(
-            jobs,
-            meshes,
-            np.split(points, cut),
-            np.split(normals, cut),
-            np.split(faces, cut),
-            strict=True,
-        )
-    ):
-        patch = Patch(uv, tri, p, n, f, boundary, cap)
-        problem = _fold_problem(geom, flipped[i] / ntri[i], areas[i], plane_areas[i], across)
-        out.append(patch if problem is None else PlacementError(problem))
+    for i, w in enumerate(which):
+        if maybe[i]:
+            problem = _fold_problem(jobs[i][3], flipped[i], areas[i], plane_area[w], across)
+            if problem is not None:
+                out.append(PlacementError(problem))
+                continue
+        uv, tri, boundary, cap = meshes[w]
+        s, e = starts[i], starts[i + 1]
+        out.append(Patch(uv, tri, points[s:e], normals[s:e], faces[s:e], boundary, cap))
     return out
+
+
+def _signed_area(uv: np.ndarray, triangles: np.ndarray) -> float:
+    """Area of a plane triangulation ``uv (n, 2)``, ``triangles (m, 3)`` (counter-clockwise)."""
+    t = uv[triangles]
+    a, b = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
+    return float(0.5 * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum())
+
+
+def _size(geom: shapely.Geometry) -> float:
+    """The larger extent of a footprint's bounding box."""
+    x0, y0, x1, y1 = geom.bounds
+    return float(max(x1 - x0, y1 - y0))
 
 
 def _check_patch(surface: Surface, patch: Patch, geom: shapely.Geometry) -> None:
@@ -245,8 +267,7 @@ def _fold_problem(
     geom: shapely.Geometry, flipped: float, area: float, plane_area: float, across: float
 ) -> str | None:
     """Why a bent patch is refused (``flipped`` share of triangles, areas in mm²), or None."""
-    x0, y0, x1, y1 = geom.bounds
-    size = max(x1 - x0, y1 - y0)
+    size = _size(geom)
     ratio = area / max(plane_area, 1e-300)
     if flipped > 0.02 or not 0.6 < ratio < 1.6 or size > across:
         return (
