@@ -286,6 +286,16 @@ class Surface:
         )
 
     @cached_property
+    def _vertices_t(self) -> np.ndarray:
+        """(3, n) float: :attr:`vertices` component-major, for batched gathers."""
+        return np.ascontiguousarray(self.vertices.T)
+
+    @cached_property
+    def _faces_t(self) -> np.ndarray:
+        """(3, m) int: :attr:`faces` corner-major, for batched gathers."""
+        return np.ascontiguousarray(self.faces.T)
+
+    @cached_property
     def _fans(self) -> tuple[np.ndarray, np.ndarray]:
         """``corner_angles (m, 3)`` and ``angle_sums (n,)`` (radians) for vertex crossings."""
         angles = np.asarray(self.mesh.face_angles, dtype=np.float64)
@@ -323,7 +333,8 @@ class Surface:
         """
         n = len(faces)
         end_faces = np.array(faces, dtype=np.int64, copy=True)
-        end_bary = np.array(bary, dtype=np.float64, copy=True).reshape(-1, 3)
+        # component-major (3, n) like the walk's state, so that writes are contiguous rows
+        end_bary = np.array(np.asarray(bary, dtype=np.float64).reshape(-1, 3).T, order="C")
         ok = np.ones(n, dtype=bool)
         vx, vy, vz = np.asarray(vecs, dtype=np.float64).T
         length = np.sqrt(vx * vx + vy * vy + vz * vz)
@@ -333,7 +344,7 @@ class Surface:
         f = end_faces[live]
         left = length[live]
         # component-major state: b[i], db[i] (3, n) are contiguous rows
-        b = np.ascontiguousarray(end_bary[live].T)
+        b = np.take(end_bary, live, axis=1)
         m = to_bary[f]
         u = [c[live] / left for c in (vx, vy, vz)]
         db = np.stack([m[:, i, 0] * u[0] + m[:, i, 1] * u[1] + m[:, i, 2] * u[2] for i in range(3)])
@@ -353,9 +364,11 @@ class Surface:
             sane = np.isfinite(db).all(axis=0)
             done = (tk >= left) & sane
             if done.any():
-                q = np.clip(b[:, done] + left[done] * db[:, done], 0.0, None)
-                end_faces[live[done]] = f[done]
-                end_bary[live[done]] = (q / q.sum(axis=0)).T
+                idx = np.flatnonzero(done)
+                q = np.take(b, idx, axis=1) + left[idx] * np.take(db, idx, axis=1)
+                np.clip(q, 0.0, None, out=q)
+                end_faces[live[idx]] = f[idx]
+                end_bary[:, live[idx]] = q / q.sum(axis=0)
             fk = f * 3 + k
             g = across[fk]
             corner = second - tk <= eps * np.maximum(left, 1.0)  # through a vertex, not an edge
@@ -395,9 +408,11 @@ class Surface:
             moved = np.ones(len(live), dtype=bool)
         else:  # rays still walking after so many faces (or circling an edge): potpourri3d
             ok[live] = False
-        corners = self.vertices[self.faces[end_faces]]
-        ends = sum(end_bary[:, i, None] * corners[:, i] for i in range(3))
-        return ends, end_faces, end_bary, ok
+        corner_ids = np.take(self._faces_t, end_faces, axis=1)
+        ends = np.zeros((3, n))
+        for c in range(3):
+            ends += end_bary[c] * np.take(self._vertices_t, corner_ids[c], axis=1)
+        return np.ascontiguousarray(ends.T), end_faces, np.ascontiguousarray(end_bary.T), ok
 
     def _leave_vertex(
         self, faces: np.ndarray, corners: np.ndarray, db: np.ndarray, starting: np.ndarray
