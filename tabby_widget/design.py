@@ -485,8 +485,8 @@ class Design:
                 sp.at,
                 float(sp.rotation),
                 float(sp.scale),
-                tuple(x),  # type: ignore[arg-type]
-                tuple(n),  # type: ignore[arg-type]
+                tuple(x),
+                tuple(n),
             )
             for i, (sp, x, n) in enumerate(zip(specs, xyz, nxyz, strict=True))
         ]

@@ -274,19 +274,21 @@ class Surface:
             axis /= np.linalg.norm(axis, axis=2, keepdims=True)
         out_f = np.cross(axis, self.face_normals[:, None, :])
         out_g = np.cross(axis, self.face_normals[g_or_f])
-        # unfold: keep the component along the edge, turn the one across it onto g's plane;
-        # with d = sum_i db_i p_i that is db -> to_bary[g] (axis (axis . d) + out_g (out_f . d))
-        # = a (b . db) + c (e . db), two outer products (cheaper than stacked 3x3 products)
+        # unfold: keep the component along the edge, turn the one across it onto g's plane.
+        # With d = sum_j db_j p_j that is db -> to_bary[g] (axis (axis . d) + out_g (out_f . d)),
+        # the sum of two outer products (cheaper than stacked 3x3 matrix products)
         hinge = np.empty((9, len(faces), 3))
         for k in range(3):  # edge by edge: one (m, 3, 3) gather of g's table at a time
             bary_g = to_bary[g_or_f[:, k]]
-            a_ = np.einsum("mij,mj->mi", bary_g, axis[:, k])
-            c_ = np.einsum("mij,mj->mi", bary_g, out_g[:, k])
-            b_ = np.einsum("mij,mj->mi", tri, axis[:, k])  # p_i . axis
-            e_ = np.einsum("mij,mj->mi", tri, out_f[:, k])
+            along_g = np.einsum("mij,mj->mi", bary_g, axis[:, k])
+            across_g = np.einsum("mij,mj->mi", bary_g, out_g[:, k])
+            along_f = np.einsum("mij,mj->mi", tri, axis[:, k])  # p_j . axis
+            across_f = np.einsum("mij,mj->mi", tri, out_f[:, k])
             for i in range(3):
                 for j in range(3):
-                    hinge[3 * i + j, :, k] = a_[:, i] * b_[:, j] + c_[:, i] * e_[:, j]
+                    hinge[3 * i + j, :, k] = (
+                        along_g[:, i] * along_f[:, j] + across_g[:, i] * across_f[:, j]
+                    )
         ends = faces[:, [[1, 2], [2, 0], [0, 1]]]  # (m, 3, 2): the ends of edge k
         slots = np.argmax(faces[g_or_f][:, :, None, :] == ends[..., None], axis=3)
         return (
