@@ -32,6 +32,9 @@ FEATURE_ANGLE = 40.0
 #: Faces a batched geodesic walk crosses before it hands its unfinished rays to potpourri3d.
 _MAX_CROSSINGS = 5_000
 
+#: Faces a ray going on from a vertex turns past, at most (a vertex's valence bounds it).
+_MAX_FAN = 256
+
 
 @dataclass(frozen=True)
 class SurfacePoint:
@@ -478,7 +481,7 @@ class Surface:
         face, corner = faces.copy(), corners.copy()
         ok = ~starting | (np.abs(sums[vertex] - 2 * np.pi) <= 1e-9)
         todo = np.flatnonzero(phi > angles[face, corner])
-        for _ in range(4 * 64):
+        for _ in range(_MAX_FAN):
             if len(todo) == 0:
                 break
             phi[todo] -= angles[face[todo], corner[todo]]
