@@ -392,13 +392,11 @@ class Surface:
             go = np.flatnonzero(~done & ~bad & ~corner)
             at = np.flatnonzero(~done & ~bad & corner)
             # across an edge: the exit point's two barycentrics move to the edge's ends in g
-            fk, kk, tg, dg = fk[go], k[go], tk[go], db[:, go]
-            q = b[:, go] + tg * dg
-            r = np.arange(len(go))
-            s = np.take(slots, fk, axis=1)
-            nb = np.zeros_like(q)
-            nb[s[0], r] = q[(kk + 1) % 3, r]
-            nb[s[1], r] = q[(kk + 2) % 3, r]
+            fk, kk, tg, dg = fk[go], k[go], tk[go], np.take(db, go, axis=1)
+            q = np.take(b, go, axis=1) + tg * dg
+            s0, s1 = np.take(slots, fk, axis=1)
+            qa, qb = np.choose((kk + 1) % 3, q), np.choose((kk + 2) % 3, q)
+            nb = np.stack([np.where(s0 == c, qa, np.where(s1 == c, qb, 0.0)) for c in range(3)])
             np.clip(nb, 0.0, None, out=nb)
             nb /= nb.sum(axis=0)
             h = np.take(hinge, fk, axis=1)  # (9, n)
