@@ -32,6 +32,9 @@ FEATURE_ANGLE = 40.0
 #: Faces a batched geodesic walk crosses before it hands its unfinished rays to potpourri3d.
 _MAX_CROSSINGS = 5_000
 
+#: Faces a ray going on from a vertex turns past, at most (a vertex's valence bounds it).
+_MAX_FAN = 256
+
 
 @dataclass(frozen=True)
 class SurfacePoint:
@@ -249,48 +252,97 @@ class Surface:
         return out
 
     @cached_property
-    def _walk(self) -> tuple[np.ndarray, ...]:
-        """Per-face data for :meth:`_trace_many`, computed once.
+    def _walk(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per-face tables for :meth:`_trace_many`, computed once.
 
-        ``corner (m, 3)``, ``to_bary (m, 2, 3)`` (3D offset -> barycentric v, w), and per
-        corner edge ``axis, out_f, out_g (m, 3, 3)``: the edge direction and the in-plane
-        perpendicular to it in this face and in the face across.
+        Returns
+        -------
+        to_bary : (m, 3, 3) float
+          A 3D vector in face ``f``'s plane -> its barycentric components (summing to 0).
+        hinge : (9, 3 m) float
+          Column ``3 f + k`` is the 3x3 matrix (row-major) taking a barycentric direction
+          of face ``f`` across the edge opposite corner ``k`` into the face there (the
+          unfolding about that edge, an isometry), in that face's barycentrics.
+          Component-major, so that a batch gathers contiguous rows.
+        slots : (2, 3 m) int8
+          Column ``3 f + k``: the corners, in the face across edge ``k``, of corners
+          ``k + 1`` and ``k + 2`` of ``f`` (the edge's ends).
         """
-        tri = self.vertices[self.faces]
-        a, e0, e1 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
-        d00 = (e0 * e0).sum(axis=1)
-        d01 = (e0 * e1).sum(axis=1)
-        d11 = (e1 * e1).sum(axis=1)
-        den = (d00 * d11 - d01 * d01)[:, None]
-        to_bary = np.stack(
-            [
-                (d11[:, None] * e0 - d01[:, None] * e1) / den,
-                (d00[:, None] * e1 - d01[:, None] * e0) / den,
-            ],
-            axis=1,
-        )
-        axis = np.stack([tri[:, 2] - tri[:, 1], tri[:, 0] - tri[:, 2], tri[:, 1] - tri[:, 0]], 1)
-        axis /= np.linalg.norm(axis, axis=2, keepdims=True)
-        n_f = np.broadcast_to(self.face_normals[:, None, :], axis.shape)
+        faces = self.faces
+        tri = self.vertices[faces]
+        e0, e1 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+        d00 = (e0 * e0).sum(axis=1)[:, None]
+        d01 = (e0 * e1).sum(axis=1)[:, None]
+        d11 = (e1 * e1).sum(axis=1)[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):  # degenerate faces: non-finite
+            den = d00 * d11 - d01 * d01
+            rv = (d11 * e0 - d01 * e1) / den
+            rw = (d00 * e1 - d01 * e0) / den
+        to_bary = np.stack([-rv - rw, rv, rw], axis=1)
         g = self._across
-        n_g = self.face_normals[np.where(g < 0, np.arange(len(g))[:, None], g)]
-        return a, to_bary, axis, np.cross(axis, n_f), np.cross(axis, n_g)
+        g_or_f = np.where(g < 0, np.arange(len(g))[:, None], g)
+        axis = np.stack([tri[:, 2] - tri[:, 1], tri[:, 0] - tri[:, 2], tri[:, 1] - tri[:, 0]], 1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            axis /= np.linalg.norm(axis, axis=2, keepdims=True)
+        out_f = np.cross(axis, self.face_normals[:, None, :])
+        out_g = np.cross(axis, self.face_normals[g_or_f])
+        # unfold: keep the component along the edge, turn the one across it onto g's plane.
+        # With d = sum_j db_j p_j that is db -> to_bary[g] (axis (axis . d) + out_g (out_f . d)),
+        # the sum of two outer products (cheaper than stacked 3x3 matrix products)
+        hinge = np.empty((9, len(faces), 3))
+        for k in range(3):  # edge by edge: one (m, 3, 3) gather of g's table at a time
+            bary_g = to_bary[g_or_f[:, k]]
+            along_g = np.einsum("mij,mj->mi", bary_g, axis[:, k])
+            across_g = np.einsum("mij,mj->mi", bary_g, out_g[:, k])
+            along_f = np.einsum("mij,mj->mi", tri, axis[:, k])  # p_j . axis
+            across_f = np.einsum("mij,mj->mi", tri, out_f[:, k])
+            for i in range(3):
+                for j in range(3):
+                    hinge[3 * i + j, :, k] = (
+                        along_g[:, i] * along_f[:, j] + across_g[:, i] * across_f[:, j]
+                    )
+        ends = faces[:, [[1, 2], [2, 0], [0, 1]]]  # (m, 3, 2): the ends of edge k
+        slots = np.argmax(faces[g_or_f][:, :, None, :] == ends[..., None], axis=3)
+        return (
+            to_bary,
+            hinge.reshape(9, -1),
+            np.ascontiguousarray(slots.reshape(-1, 2).T.astype(np.int8)),
+        )
+
+    @cached_property
+    def _vertices_t(self) -> np.ndarray:
+        """(3, n) float: :attr:`vertices` component-major, for batched gathers."""
+        return np.ascontiguousarray(self.vertices.T)
+
+    @cached_property
+    def _faces_t(self) -> np.ndarray:
+        """(3, m) int: :attr:`faces` corner-major, for batched gathers."""
+        return np.ascontiguousarray(self.faces.T)
+
+    @cached_property
+    def _fans(self) -> tuple[np.ndarray, np.ndarray]:
+        """``corner_angles (m, 3)`` and ``angle_sums (n,)`` (radians) for vertex crossings."""
+        angles = np.asarray(self.mesh.face_angles, dtype=np.float64)
+        sums = np.bincount(self.faces.ravel(), angles.ravel(), minlength=len(self.vertices))
+        return angles, sums
 
     def _trace_many(
-        self, faces: np.ndarray, starts: np.ndarray, vecs: np.ndarray
+        self, faces: np.ndarray, bary: np.ndarray, vecs: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Geodesic ends of many rays at once, walked face to face and unfolded at edges.
 
-        The same straightest geodesics potpourri3d traces (straight within a face, turned
-        about each crossed edge onto the next face), for all rays in one numpy loop. A ray
-        that meets a vertex or an open edge is left to potpourri3d.
+        The straightest geodesics potpourri3d traces (straight within a face, turned
+        about each crossed edge onto the next face), for all rays in one numpy loop over
+        barycentric coordinates; a ray that runs into a vertex leaves it with equal angles
+        on either side (:meth:`_leave_vertex`). A ray that starts on a vertex that is not
+        flat, runs along an edge or meets an open edge is left to the caller.
 
         Parameters
         ----------
         faces : (n,) int
           Start faces.
-        starts : (n, 3) float
-          Start points on them.
+        bary : (n, 3) float
+          Start points in them.
         vecs : (n, 3) float
           Directions in the start faces' planes, as long as the geodesics.
 
@@ -299,69 +351,163 @@ class Surface:
         ends : (n, 3) float
         end_faces : (n,) int
         end_bary : (n, 3) float
-          Where each walk ended (clamped barycentrics, as :meth:`barycentric`).
+          Where each walk ended (``ends == points(end_faces, end_bary)``).
         ok : (n,) bool
           False where the ray was not walked (its rows are meaningless).
         """
         n = len(faces)
-        ends = np.array(starts, dtype=np.float64, copy=True)
         end_faces = np.array(faces, dtype=np.int64, copy=True)
-        end_bary = np.zeros((n, 3))
+        # component-major (3, n) like the walk's state, so that writes are contiguous rows
+        end_bary = np.array(np.asarray(bary, dtype=np.float64).reshape(-1, 3).T, order="C")
         ok = np.ones(n, dtype=bool)
-        length = np.sqrt((vecs * vecs).sum(axis=1))
+        vx, vy, vz = np.asarray(vecs, dtype=np.float64).T
+        length = np.sqrt(vx * vx + vy * vy + vz * vz)
         live = np.flatnonzero(length > 0.0)
-        still = np.flatnonzero(length == 0.0)
-        if len(still):
-            end_bary[still] = self.barycentric(ends[still], end_faces[still])
-        f = np.asarray(faces, dtype=np.int64)[live]
-        p = ends[live]
-        d = vecs[live] / length[live, None]
+        to_bary, hinge, slots = self._walk
+        across = self._across.ravel()
+        f = end_faces[live]
         left = length[live]
-        corner, to_bary, axes, out_f, out_g = self._walk
-        across = self._across
+        # component-major state: b[i], db[i] (3, n) are contiguous rows
+        b = np.take(end_bary, live, axis=1)
+        m = to_bary[f]
+        u = [c[live] / left for c in (vx, vy, vz)]
+        db = np.stack([m[:, i, 0] * u[0] + m[:, i, 1] * u[1] + m[:, i, 2] * u[2] for i in range(3)])
+        moved = np.zeros(len(live), dtype=bool)  # crossed an edge yet (not at its start)
         eps = 1e-9
         for _ in range(_MAX_CROSSINGS):
             if len(live) == 0:
                 break
-            m = to_bary[f]
-            vw = np.einsum("nij,nj->ni", m, p - corner[f])
-            b = np.clip(np.stack([1.0 - vw[:, 0] - vw[:, 1], vw[:, 0], vw[:, 1]], 1), 0.0, None)
-            dvw = np.einsum("nij,nj->ni", m, d)
-            db = np.stack([-dvw[:, 0] - dvw[:, 1], dvw[:, 0], dvw[:, 1]], 1)
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.where(db < 0.0, b / -db, np.inf)
-            k = np.argmin(t, axis=1)  # the edge the ray leaves by
-            first_two = np.partition(t, 1, axis=1)
-            tk, t2 = first_two[:, 0], first_two[:, 1]
-            degenerate = ~np.isfinite(m[:, :, 0]).all(axis=1) | ~np.isfinite(vw).all(axis=1)
-            done = (tk >= left) & ~degenerate
+            t0, t1, t2 = t
+            low, high = np.minimum(t0, t1), np.maximum(t0, t1)
+            last = t2 < low
+            k = np.where(last, 2, (t1 < t0).astype(np.int64))  # the edge the ray leaves by
+            tk = np.where(last, t2, low)
+            second = np.where(last, low, np.minimum(high, t2))
+            sane = np.isfinite(db).all(axis=0)
+            done = (tk >= left) & sane
             if done.any():
-                q = p[done] + left[done, None] * d[done]
-                qvw = np.einsum("nij,nj->ni", m[done], q - corner[f[done]])
-                qb = np.clip(
-                    np.stack([1.0 - qvw[:, 0] - qvw[:, 1], qvw[:, 0], qvw[:, 1]], 1), 0, None
-                )
-                ends[live[done]] = q
-                end_faces[live[done]] = f[done]
-                end_bary[live[done]] = qb / qb.sum(axis=1, keepdims=True)
-            g = across[f, k]
-            # a crossing that is also (nearly) at a second edge passes through a vertex
-            bad = ~done & ((t2 - tk <= eps * np.maximum(left, 1.0)) | (g < 0) | degenerate)
+                idx = np.flatnonzero(done)
+                q = np.take(b, idx, axis=1) + left[idx] * np.take(db, idx, axis=1)
+                np.clip(q, 0.0, None, out=q)
+                end_faces[live[idx]] = f[idx]
+                end_bary[:, live[idx]] = q / q.sum(axis=0)
+            fk = f * 3 + k
+            g = across[fk]
+            corner = second - tk <= eps * np.maximum(left, 1.0)  # through a vertex, not an edge
+            bad = ~done & (~sane | (g < 0))
             ok[live[bad]] = False
-            go = np.flatnonzero(~done & ~bad)
-            if len(go) == 0:
-                break
-            f0, k, g, dg = f[go], k[go], g[go], d[go]
-            q = p[go] + tk[go, None] * dg
-            axis = axes[f0, k]
-            along = (dg * axis).sum(axis=1)
-            out = (dg * out_f[f0, k]).sum(axis=1)
-            dn = along[:, None] * axis + out[:, None] * out_g[f0, k]
-            dn /= np.sqrt((dn * dn).sum(axis=1))[:, None]
-            live, f, p, d, left = live[go], g, q, dn, left[go] - tk[go]
+            go = np.flatnonzero(~done & ~bad & ~corner)
+            at = np.flatnonzero(~done & ~bad & corner)
+            # across an edge: the exit point's two barycentrics move to the edge's ends in g
+            fk, kk, tg, dg = fk[go], k[go], tk[go], np.take(db, go, axis=1)
+            q = np.take(b, go, axis=1) + tg * dg
+            s0, s1 = np.take(slots, fk, axis=1)
+            qa, qb = np.choose((kk + 1) % 3, q), np.choose((kk + 2) % 3, q)
+            nb = np.stack([np.where(s0 == c, qa, np.where(s1 == c, qb, 0.0)) for c in range(3)])
+            np.clip(nb, 0.0, None, out=nb)
+            nb /= nb.sum(axis=0)
+            h = np.take(hinge, fk, axis=1)  # (9, n)
+            ndb = np.stack(
+                [h[3 * i] * dg[0] + h[3 * i + 1] * dg[1] + h[3 * i + 2] * dg[2] for i in range(3)]
+            )
+            g_go = g[go]
+            if len(at):
+                # the vertex is the corner shared by the two edges hit at once
+                t[k[at], at] = np.inf
+                j = 3 - k[at] - np.argmin(t[:, at], axis=0)
+                starting = ~moved[at] & (tk[at] <= eps)  # from the vertex, not through it
+                hf, hj, hdb, fine = self._leave_vertex(f[at], j, db[:, at].T, starting)
+                ok[live[at[~fine]]] = False
+                at, hf, hj, hdb = at[fine], hf[fine], hj[fine], hdb[fine]
+                hb = np.zeros((3, len(at)))
+                hb[hj, np.arange(len(at))] = 1.0
+                go = np.r_[go, at]
+                g_go = np.r_[g_go, hf]
+                nb, ndb = np.c_[nb, hb], np.c_[ndb, hdb.T]
+            live, f, b, db, left = live[go], g_go, nb, ndb, left[go] - tk[go]
+            moved = np.ones(len(live), dtype=bool)
         else:  # rays still walking after so many faces (or circling an edge): potpourri3d
             ok[live] = False
-        return ends, end_faces, end_bary, ok
+        corner_ids = np.take(self._faces_t, end_faces, axis=1)
+        ends = np.zeros((3, n))
+        for c in range(3):
+            ends += end_bary[c] * np.take(self._vertices_t, corner_ids[c], axis=1)
+        return np.ascontiguousarray(ends.T), end_faces, np.ascontiguousarray(end_bary.T), ok
+
+    def _leave_vertex(
+        self, faces: np.ndarray, corners: np.ndarray, db: np.ndarray, starting: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Where rays that run into a vertex go on: the straightest continuation.
+
+        The outgoing direction leaves half the total angle around the vertex on either
+        side of the ray (Polthier and Schmies' straightest geodesics). potpourri3d instead
+        passes the vertex on the side its rounding puts the ray on (an angle of pi there);
+        the two agree where the vertex is flat (total angle 2 pi), as on a grid's lines.
+
+        Parameters
+        ----------
+        faces : (e,) int
+          The faces the rays arrive in.
+        corners : (e,) int
+          The corner of each face the vertex is.
+        db : (e, 3) float
+          The rays' barycentric directions in those faces.
+        starting : (e,) bool
+          Rays that start on the vertex, heading out of the face they are given in: they
+          go on at that angle around the vertex, which is one way only on a flat vertex
+          (total angle 2 pi); on any other they are refused (left to potpourri3d).
+
+        Returns
+        -------
+        faces : (e,) int
+          The faces the rays leave into.
+        corners : (e,) int
+          The vertex's corner in each of them.
+        db : (e, 3) float
+          The outgoing barycentric directions there (unit length in 3D).
+        ok : (e,) bool
+          False where the way on is not a face interior (along an edge, an open fan).
+        """
+        angles, sums = self._fans
+        fv = self.faces
+        e = len(faces)
+        r = np.arange(e)
+        tri = self.vertices[fv[faces]]
+        v = tri[r, corners]
+        back = -np.einsum("nij,ni->nj", tri, db)  # back along the incoming ray, into the face
+        back[starting] *= -1.0  # a ray starting here: its own direction
+        first = tri[r, (corners + 1) % 3] - v
+        first /= np.linalg.norm(first, axis=1, keepdims=True)
+        n = self.face_normals[faces]
+        beta = np.arctan2((np.cross(first, back) * n).sum(axis=1), (first * back).sum(axis=1))
+        vertex = fv[faces, corners]
+        # counter-clockwise around the vertex from the face's first edge, face by face
+        phi = np.where(starting, beta % sums[vertex], beta + 0.5 * sums[vertex])
+        face, corner = faces.copy(), corners.copy()
+        ok = ~starting | (np.abs(sums[vertex] - 2 * np.pi) <= 1e-9)
+        todo = np.flatnonzero(phi > angles[face, corner])
+        for _ in range(_MAX_FAN):
+            if len(todo) == 0:
+                break
+            phi[todo] -= angles[face[todo], corner[todo]]
+            nxt = self._across[face[todo], (corner[todo] + 1) % 3]
+            ok[todo[nxt < 0]] = False
+            todo, nxt = todo[nxt >= 0], nxt[nxt >= 0]
+            face[todo] = nxt
+            corner[todo] = np.argmax(fv[nxt] == vertex[todo, None], axis=1)
+            todo = todo[phi[todo] > angles[face[todo], corner[todo]]]
+        else:
+            ok[todo] = False
+        tri = self.vertices[fv[face]]
+        first = tri[r, (corner + 1) % 3] - tri[r, corner]
+        first /= np.linalg.norm(first, axis=1, keepdims=True)
+        side = np.cross(self.face_normals[face], first)
+        out = np.cos(phi)[:, None] * first + np.sin(phi)[:, None] * side
+        eps = 1e-9
+        ok &= (phi > eps) & (phi < angles[face, corner] - eps) & np.isfinite(phi)
+        return face, corner, np.einsum("nij,nj->ni", self._walk[0][face], out), ok
 
     def closest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Closest surface points.
@@ -567,41 +713,9 @@ class Surface:
         faces : (n,) int
         bary : (n, 3) float
         """
-        uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
-        vec = uv[:, :1] * x_axis + uv[:, 1:] * y_axis
-        start = self.point(origin)
-        flat = self._flat_map(origin, start, vec)
-        if flat is not None:
-            return flat
-        return self._geodesic_ends([origin], [start], [vec])
-
-    def _geodesic_ends(
-        self, origins: Sequence[SurfacePoint], starts: list[np.ndarray], vecs: list[np.ndarray]
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Ends of the geodesics ``vecs[i] (n_i, 3)`` from ``origins[i]``: points, faces, bary.
-
-        Walked by :meth:`_trace_many` in one batch; potpourri3d traces the rays it leaves
-        (their ends found on the surface by :meth:`closest`). Shapes ``(sum n_i, 3)``,
-        ``(sum n_i,)``, ``(sum n_i, 3)``.
-        """
-        sizes = [len(v) for v in vecs]
-        faces = np.repeat(np.array([o.face for o in origins], dtype=np.int64), sizes)
-        start = np.repeat(np.array(starts, dtype=np.float64).reshape(-1, 3), sizes, axis=0)
-        vec = np.concatenate(vecs).reshape(-1, 3)
-        ends, end_faces, end_bary, ok = self._trace_many(faces, start, vec)
-        missed = np.flatnonzero(~ok)
-        if len(missed):
-            owner = np.repeat(np.arange(len(origins)), sizes)
-            traced = np.array([self._trace_one(origins[owner[i]], vec[i]) for i in missed])
-            ends[missed], end_faces[missed], end_bary[missed] = self.closest(traced)
-        return ends, end_faces, end_bary
-
-    def _trace_one(self, origin: SurfacePoint, vec: np.ndarray) -> np.ndarray:
-        """(3,) end of one geodesic from ``origin`` along ``vec (3,)``, by potpourri3d."""
-        if not vec.any():
-            return self.point(origin)
-        trace = self.tracer.bound_tracer.trace_geodesic_from_face
-        return np.asarray(trace(origin.face, np.asarray(origin.bary), vec, 2**62)[-1])
+        x = np.asarray(x_axis, dtype=np.float64).reshape(1, 3)
+        y = np.asarray(y_axis, dtype=np.float64).reshape(1, 3)
+        return self.exp_map_many([origin], x, y, [uv])
 
     def exp_map_many(
         self,
@@ -612,9 +726,10 @@ class Surface:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`exp_map` of many charts at once, with the same result point for point.
 
-        One closest-point query for every flat-patch test, one for every traced end, and
-        one loop over the traces: a pattern of a thousand elements pays the per-call
-        overhead of those queries once instead of a thousand times.
+        Every geodesic of every chart is walked by :meth:`_trace_many` in one batch (exact
+        on flat patches too: there the walk is the straight segment). The rare ray the walk
+        leaves (starting on a vertex, running along an edge) is the straight segment when
+        that lies on the origin's own plane, and is traced by potpourri3d otherwise.
 
         Parameters
         ----------
@@ -632,117 +747,60 @@ class Surface:
         e = len(origins)
         if e == 0:
             return np.zeros((0, 3)), np.zeros(0, dtype=np.int64), np.zeros((0, 3))
-        vecs = [
-            np.asarray(uv, dtype=np.float64).reshape(-1, 2)[:, :1] * x_axes[i]
-            + np.asarray(uv, dtype=np.float64).reshape(-1, 2)[:, 1:] * y_axes[i]
-            for i, uv in enumerate(uvs)
-        ]
-        starts = [self.point(o) for o in origins]
-        flat = self._flat_many(origins, starts, vecs)
-        out_p: list[np.ndarray | None] = [None] * e
-        out_f: list[np.ndarray | None] = [None] * e
-        out_b: list[np.ndarray | None] = [None] * e
-        for i, hit in flat.items():
-            out_p[i], out_f[i], out_b[i] = hit
-        curved = [i for i in range(e) if i not in flat]
-        if curved:
-            ends = self._geodesic_ends(
-                [origins[i] for i in curved], [starts[i] for i in curved], [vecs[i] for i in curved]
-            )
-            points, faces, bary = ends
-            cut = np.cumsum([len(vecs[i]) for i in curved])[:-1]
-            for i, p, f, b in zip(
-                curved,
-                np.split(points, cut),
-                np.split(faces, cut),
-                np.split(bary, cut),
-                strict=True,
-            ):
-                out_p[i], out_f[i], out_b[i] = p, f, b
-        return (
-            np.concatenate(out_p),  # type: ignore[arg-type]
-            np.concatenate(out_f),  # type: ignore[arg-type]
-            np.concatenate(out_b),  # type: ignore[arg-type]
-        )
+        uv = [np.asarray(u, dtype=np.float64).reshape(-1, 2) for u in uvs]
+        owner = np.repeat(np.arange(e), [len(u) for u in uv])
+        flat_uv = np.concatenate(uv)
+        x = np.asarray(x_axes, dtype=np.float64).reshape(-1, 3)[owner]
+        y = np.asarray(y_axes, dtype=np.float64).reshape(-1, 3)[owner]
+        vec = flat_uv[:, :1] * x + flat_uv[:, 1:] * y
+        faces = np.array([o.face for o in origins], dtype=np.int64)[owner]
+        bary = np.array([o.bary for o in origins], dtype=np.float64).reshape(-1, 3)[owner]
+        points, end_faces, end_bary, ok = self._trace_many(faces, bary, vec)
+        missed = np.flatnonzero(~ok)
+        if len(missed):
+            hit = self._straight(faces[missed], bary[missed], vec[missed])
+            for i, h in zip(missed, hit, strict=True):
+                if h is None:
+                    h = self.closest(self._trace_one(origins[owner[i]], vec[i])[None])
+                    h = (h[0][0], h[1][0], h[2][0])
+                points[i], end_faces[i], end_bary[i] = h
+        return points, end_faces, end_bary
 
-    def _flat_many(
-        self,
-        origins: Sequence[SurfacePoint],
-        starts: list[np.ndarray],
-        vecs: list[np.ndarray],
-    ) -> dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """:meth:`_flat_map` of many charts: chart index -> its exact flat map, if flat."""
-        normals = [self.face_normals[o.face] for o in origins]
-        norms = [np.sqrt((v * v).sum(axis=1)) for v in vecs]
-        todo = [i for i in range(len(vecs)) if norms[i].max(initial=0.0) != 0.0]
-        # cheap rejection first: the farthest few targets must lie on the origin's plane
-        probes = [starts[i] + vecs[i][np.argsort(norms[i])[-8:]] for i in todo]
-        todo = [
-            i
-            for i, ok in zip(todo, self._on_planes(probes, [normals[i] for i in todo]), strict=True)
-            if ok
-        ]
-        fractions = (0.25, 0.5, 0.75, 1.0)
-        probes = [np.concatenate([starts[i] + f * vecs[i] for f in fractions]) for i in todo]
-        hits = self._on_planes(probes, [normals[i] for i in todo], keep=True)
-        out: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-        for i, hit in zip(todo, hits, strict=True):
-            if hit:
-                k = len(vecs[i])
-                out[i] = (hit[0][-k:], hit[1][-k:], hit[2][-k:])
-        return out
+    def _straight(
+        self, faces: np.ndarray, bary: np.ndarray, vecs: np.ndarray
+    ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
+        """Ends of rays that run straight on their start face's plane, else None each.
 
-    def _on_planes(
-        self, probes: list[np.ndarray], normals: list[np.ndarray], keep: bool = False
-    ) -> list[Any]:
-        """:meth:`_on_plane` of many probe sets in one query: a hit (or True) or None each."""
-        if not probes:
-            return []
-        sizes = np.array([len(p) for p in probes])
-        flat = np.concatenate(probes)
-        points, faces, bary = self.closest(flat)
-        off = np.linalg.norm(points - flat, axis=1) > 1e-7 * self.scale
-        align = (self.face_normals[faces] * np.repeat(np.array(normals), sizes, axis=0)).sum(
-            axis=1
-        ) < 1.0 - 1e-9
-        bad = np.logical_or.reduceat(off | align, np.r_[0, np.cumsum(sizes)[:-1]])
-        cut = np.cumsum(sizes)[:-1]
-        if not keep:
-            return [None if b else True for b in bad]
-        parts = zip(np.split(points, cut), np.split(faces, cut), np.split(bary, cut), strict=True)
-        return [None if b else hit for b, hit in zip(bad, parts, strict=True)]
+        A ray runs straight when its end, and the points at a quarter, half and three
+        quarters of the way, lie on faces coplanar with the start face (as on a plate or
+        a CAD face).
 
-    def _flat_map(
-        self, origin: SurfacePoint, start: np.ndarray, vec: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """The exact exp map when every target lies on the origin's own plane, else None.
+        Parameters
+        ----------
+        faces : (r,) int
+        bary : (r, 3) float
+        vecs : (r, 3) float
 
-        On a flat patch geodesics are straight, so ``start + vec`` is the answer when
-        those points, and the ring of points around them, lie on faces coplanar with the
-        origin face. This is what makes plates and CAD faces cheap.
+        Returns
+        -------
+        list of ``(point (3,), face, bary (3,))`` or None
         """
-        n = self.face_normals[origin.face]
-        norms = np.sqrt((vec * vec).sum(axis=1))
-        if norms.max(initial=0.0) == 0.0:
-            return None
-        # cheap rejection first: the farthest few targets must lie on the origin's plane
-        if self._on_plane(start + vec[np.argsort(norms)[-8:]], n) is None:
-            return None
-        # then the straight segments start -> targets, sampled at several fractions
-        fractions = (0.25, 0.5, 0.75, 1.0)
-        hit = self._on_plane(np.concatenate([start + f * vec for f in fractions]), n)
-        if hit is None:
-            return None
-        k = len(vec)
-        return hit[0][-k:], hit[1][-k:], hit[2][-k:]
+        starts = self.points(faces, bary)
+        fractions = np.array([0.25, 0.5, 0.75, 1.0])
+        probes = starts[:, None, :] + fractions[None, :, None] * vecs[:, None, :]
+        points, hit, hit_bary = self.closest(probes.reshape(-1, 3))
+        off = np.linalg.norm(points - probes.reshape(-1, 3), axis=1) > 1e-7 * self.scale
+        n = np.repeat(self.face_normals[faces], len(fractions), axis=0)
+        tilted = (self.face_normals[hit] * n).sum(axis=1) < 1.0 - 1e-9
+        bad = (off | tilted).reshape(-1, len(fractions)).any(axis=1)
+        last = np.arange(len(faces)) * len(fractions) + len(fractions) - 1
+        return [
+            None if b else (points[i], hit[i], hit_bary[i]) for b, i in zip(bad, last, strict=True)
+        ]
 
-    def _on_plane(
-        self, probes: np.ndarray, n: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """``closest(probes)`` if every probe lies on a face with normal ``n``, else None."""
-        points, faces, bary = self.closest(probes)
-        if np.linalg.norm(points - probes, axis=1).max() > 1e-7 * self.scale:
-            return None
-        if (self.face_normals[faces] @ n).min() < 1.0 - 1e-9:
-            return None
-        return points, faces, bary
+    def _trace_one(self, origin: SurfacePoint, vec: np.ndarray) -> np.ndarray:
+        """(3,) end of one geodesic from ``origin`` along ``vec (3,)``, by potpourri3d."""
+        if not vec.any():
+            return self.point(origin)
+        trace = self.tracer.bound_tracer.trace_geodesic_from_face
+        return np.asarray(trace(origin.face, np.asarray(origin.bary), vec, 2**62)[-1])
