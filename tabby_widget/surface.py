@@ -79,6 +79,50 @@ class SurfacePoint:
         return cls(d["face"], tuple(d["bary"]))
 
 
+def _corner_normals_pairwise(
+    vert: np.ndarray, face: np.ndarray, corner: np.ndarray, fn: np.ndarray, angles: np.ndarray
+) -> np.ndarray:
+    """Feature-aware corner normals of the incidences given, compared pair by pair.
+
+    Parameters
+    ----------
+    vert, face, corner : (c,) int
+      Incidences (vertex, face, corner of that face): every incidence of each vertex
+      named, in any order.
+    fn : (m, 3) float
+      Unit face normals.
+    angles : (m, 3) float
+      Corner angles.
+
+    Returns
+    -------
+    (c, 3) float
+      Per incidence, the unit angle-weighted mean of the normals of the faces around
+      its vertex within :data:`FEATURE_ANGLE` of its own face's normal.
+    """
+    order = np.argsort(vert, kind="stable")
+    vert, face, corner = vert[order], face[order], corner[order]
+    starts = np.flatnonzero(np.r_[True, vert[1:] != vert[:-1]])
+    counts = np.diff(np.r_[starts, len(vert)])
+    # all ordered pairs (a, b) of incidences sharing a vertex
+    group = np.repeat(np.arange(len(starts)), counts)
+    pair_count = counts[group]
+    a = np.repeat(np.arange(len(vert)), pair_count)
+    offs = np.arange(len(a)) - np.repeat(np.cumsum(pair_count) - pair_count, pair_count)
+    b = starts[group[a]] + offs
+    cos_limit = np.cos(np.radians(FEATURE_ANGLE))
+    keep = np.einsum("ij,ij->i", fn[face[a]], fn[face[b]]) >= cos_limit
+    a, b = a[keep], b[keep]
+    weights = angles[face[b], corner[b]][:, None] * fn[face[b]]
+    acc = np.column_stack(
+        [np.bincount(a, weights=weights[:, k], minlength=len(vert)) for k in range(3)]
+    )
+    acc /= np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
+    out = np.empty_like(acc)
+    out[order] = acc
+    return out
+
+
 class Surface:
     """A closed triangle mesh with the operators texture design needs.
 
@@ -173,33 +217,38 @@ class Surface:
         ``faces[f, i]`` that are within :data:`FEATURE_ANGLE` of face ``f``, so offsets
         along interpolated normals stay perpendicular to flat faces of CAD parts while
         following curved ones smoothly.
+
+        Most vertices are *smooth*: every face around them is within half of
+        :data:`FEATURE_ANGLE` (less a margin far above rounding) of their angle-weighted
+        mean normal, so any two of those faces are within :data:`FEATURE_ANGLE` of each
+        other and each corner there averages all of them: one ``np.bincount`` per axis.
+        Only the faces around the other vertices (creases, corners) are compared pair by
+        pair (:func:`_corner_normals_pairwise`).
         """
         faces, fn = self.faces, self.face_normals
         angles = np.asarray(self.mesh.face_angles, dtype=np.float64)  # (m, 3)
-        m = len(faces)
-        # incidence list: (vertex, face, corner) sorted by vertex
+        n_v = len(self.vertices)
         vert = faces.ravel()
-        face = np.repeat(np.arange(m), 3)
-        corner = np.tile(np.arange(3), m)
-        order = np.argsort(vert, kind="stable")
-        vert, face, corner = vert[order], face[order], corner[order]
-        starts = np.flatnonzero(np.r_[True, vert[1:] != vert[:-1]])
-        counts = np.diff(np.r_[starts, len(vert)])
-        # all ordered pairs (a, b) of incidences sharing a vertex
-        group = np.repeat(np.arange(len(starts)), counts)
-        pair_count = counts[group]
-        a = np.repeat(np.arange(len(vert)), pair_count)
-        offs = np.arange(len(a)) - np.repeat(np.cumsum(pair_count) - pair_count, pair_count)
-        b = starts[group[a]] + offs
-        cos_limit = np.cos(np.radians(FEATURE_ANGLE))
-        keep = np.einsum("ij,ij->i", fn[face[a]], fn[face[b]]) >= cos_limit
-        a, b = a[keep], b[keep]
-        weights = angles[face[b], corner[b]][:, None] * fn[face[b]]
-        acc = np.zeros((len(vert), 3))
-        np.add.at(acc, a, weights)
-        acc /= np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
-        out = np.empty((m, 3, 3))
-        out[face, corner] = acc
+        fn3 = np.repeat(fn, 3, axis=0)  # (3m, 3): the normal of each corner's face
+        weights = angles.reshape(-1, 1) * fn3
+        total = np.column_stack(
+            [np.bincount(vert, weights=weights[:, k], minlength=n_v) for k in range(3)]
+        )
+        del weights
+        length = np.sqrt((total * total).sum(axis=1))
+        total /= np.maximum(length, 1e-300)[:, None]
+        cos_mean = np.einsum("ij,ij->i", fn3, total[vert])
+        del fn3
+        # within FEATURE_ANGLE / 2 - 0.1 degree of the mean: pairs within FEATURE_ANGLE - 0.2
+        rough = (cos_mean < np.cos(np.radians(FEATURE_ANGLE / 2.0 - 0.1))) | (length[vert] <= 0.0)
+        bad = np.zeros(n_v, dtype=bool)
+        bad[vert[rough]] = True
+        out = total[vert].reshape(-1, 3, 3)
+        if bad.any():
+            corners = np.flatnonzero(bad[vert])
+            out.reshape(-1, 3)[corners] = _corner_normals_pairwise(
+                vert[corners], corners // 3, corners % 3, fn, angles
+            )
         return out
 
     @cached_property
