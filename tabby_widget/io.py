@@ -137,22 +137,58 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     # to test, though an even number of such points goes unseen.
     pinched = nonmanifold == 0 and (2 * len(m.vertices) - len(m.faces)) % 4 == 2
     touching = nonmanifold > 0 or pinched
-    bodies = split_touching(m, name, report) if touching else m.split(only_watertight=False)
+    if touching:
+        bodies = split_touching(m, name, report)
+    elif _body_count(m) == 1:
+        bodies = [m]  # what split would copy out (face adjacency stays cached for Surface)
+    else:
+        bodies = m.split(only_watertight=False)
     if len(bodies) == 1 and not touching:
-        if not m.is_winding_consistent or m.volume < 0:
+        if not m.is_winding_consistent or signed_volume(m) < 0:
             trimesh.repair.fix_normals(m, multibody=False)
             report.append("fixed the triangle winding")
-        _check_manifold(m, name)
+        if not m.is_winding_consistent:
+            # each edge in two faces, wound each way, is all manifold3d asks of a solid:
+            # only a mesh that fails it is converted, so the message names its status
+            _check_manifold(m, name)
         out = m
     else:
         out = separate_touching(_merge_bodies(bodies, name, report), name, report)
-    if not (out.is_watertight and out.is_winding_consistent and out.volume > 0):
+    if not (out.is_watertight and out.is_winding_consistent and signed_volume(out) > 0):
         raise MeshError(f"{name} could not be made a closed solid")
     if len(wall_centres):
         outside = ~out.contains(wall_centres)
         if outside.any():  # not a wall between bodies: a double-sided fin
             refuse_fin(int(outside.sum()), wall_centres[np.argmax(outside)], name, out.scale)
     return out, report
+
+
+def _body_count(mesh: trimesh.Trimesh) -> int:
+    """How many edge-connected pieces ``mesh`` has (from its cached face adjacency)."""
+    labels = trimesh.graph.connected_component_labels(
+        mesh.face_adjacency, node_count=len(mesh.faces)
+    )
+    return int(labels.max()) + 1 if len(labels) else 0
+
+
+def signed_volume(mesh: trimesh.Trimesh) -> float:
+    """The volume enclosed by a closed mesh, negative when it is wound inside out.
+
+    The sum of signed tetrahedra to the bounding box centre: only the volume, where
+    ``mesh.volume`` integrates every mass property (inertia included) to get it.
+    """
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    f = np.asarray(mesh.faces, dtype=np.int64)
+    if len(f) == 0:
+        return 0.0
+    v = v - (v.min(axis=0) + v.max(axis=0)) / 2.0
+    x, y, z = (np.ascontiguousarray(v[:, k]) for k in range(3))
+    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = (
+        (c[f[:, 0]], c[f[:, 1]], c[f[:, 2]]) for c in (x, y, z)
+    )
+    # a . (b x c), coordinate arrays (np.cross on (m, 3) rows is several times slower)
+    det = x0 * (y1 * z2 - z1 * y2) + y0 * (z1 * x2 - x1 * z2) + z0 * (x1 * y2 - y1 * x2)
+    return float(det.sum()) / 6.0
 
 
 def _check_manifold(mesh: trimesh.Trimesh, name: str) -> m3d.Manifold:

@@ -1,0 +1,43 @@
+"""prepare's cheap checks: the signed volume, one body kept as it is, several split."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+import tabby_widget as tw
+from tabby_widget.io import prepare, signed_volume
+
+
+@pytest.mark.parametrize(
+    "mesh",
+    [
+        lambda: tw.samples.cylinder_grip(resolution=2.0),
+        lambda: trimesh.creation.box(extents=(3, 4, 5)).apply_translation([1e4, -2e4, 3e4]),
+        lambda: trimesh.creation.icosphere(subdivisions=2, radius=7.0),
+    ],
+)
+def test_signed_volume_is_the_enclosed_volume(mesh) -> None:  # type: ignore[no-untyped-def]
+    m = mesh()
+    assert signed_volume(m) == pytest.approx(m.volume, rel=1e-12)
+    m.invert()
+    assert signed_volume(m) == pytest.approx(-abs(m.volume), rel=1e-12)
+
+
+def test_one_inside_out_body_is_turned_and_kept_whole() -> None:
+    m = trimesh.creation.icosphere(subdivisions=2, radius=7.0)
+    m.invert()
+    out, report = prepare(m)
+    assert "fixed the triangle winding" in report
+    assert len(out.faces) == len(m.faces) and out.is_watertight and out.is_winding_consistent
+    assert signed_volume(out) == pytest.approx(abs(m.volume), rel=1e-12)
+
+
+def test_two_overlapping_bodies_are_still_united() -> None:
+    a = trimesh.creation.box(extents=(2, 2, 2))
+    b = trimesh.creation.box(extents=(2, 2, 2)).apply_translation([1.0, 0.0, 0.0])
+    out, report = prepare(trimesh.util.concatenate([a, b]))
+    assert any("2 bodies: united" in r for r in report)
+    assert signed_volume(out) == pytest.approx(12.0, rel=1e-9)
+    assert np.ptp(out.vertices[:, 0]) == pytest.approx(3.0)
