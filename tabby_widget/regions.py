@@ -1046,7 +1046,8 @@ class RegionSelector:
     """Finds the region a designer means on one surface.
 
     Build it with :func:`selector` (cached per surface). Construction precomputes the
-    crease edges, per-face curvature and the :attr:`labels` segmentation; the harmonic
+    crease edges and per-face curvature, the :attr:`labels` segmentation is made on
+    first use; the harmonic
     method builds its Laplacian on first use and factors it once per curvature level and
     block (see :class:`_Harmonic`).
 
@@ -1057,8 +1058,6 @@ class RegionSelector:
     Attributes
     ----------
     surface : Surface
-    labels : (m,) int64
-      Candidate region of every face (0 is the largest by area), read-only.
     curvature : (m,) float
       ``max(|k1|, |k2|)`` per face, 1/mm, read-only.
     noisy : bool
@@ -1081,11 +1080,30 @@ class RegionSelector:
         self._components = csgraph.connected_components(
             f.graph.matrix(np.ones(len(f.graph.cols))), directed=False
         )[1]
-        self.labels = self._segment()
-        self.labels.flags.writeable = False
+        self._labels: np.ndarray | None = None
+        self._labels_lock = threading.Lock()
+
+    @property
+    def labels(self) -> np.ndarray:
+        """(m,) int64: candidate region of every face (0 is the largest by area), read-only.
+
+        Segmented on first use (what the view's hover highlight needs; a drop does not):
+        a second thread asking meanwhile waits for that one.
+        """
+        labels = self._labels
+        if labels is None:
+            with self._labels_lock:
+                if self._labels is None:
+                    fresh = self._segment()
+                    fresh.flags.writeable = False
+                    self._labels = fresh
+                labels = self._labels
+        return labels
 
     def __repr__(self) -> str:
-        n = int(self.labels.max()) + 1 if self._m else 0
+        if self._labels is None:
+            return f"<RegionSelector: {self._m:,} faces, not segmented yet>"
+        n = int(self._labels.max()) + 1 if self._m else 0
         return f"<RegionSelector: {self._m:,} faces, {n} segments>"
 
     # ------------------------------------------------------------------ queries
@@ -1716,7 +1734,8 @@ def warm(surface: Surface) -> threading.Thread:
 
     That is ``surface``'s selector (:func:`selector`: the region precompute), then the
     Surface's own caches a placement reads (corner normals, the closest-point tree, the
-    geodesic walk's tables). Call it when the part is shown, so that the first placement finds
+    geodesic walk's tables), then the selector's :attr:`~RegionSelector.labels` (the
+    view's hover segmentation; a drop does not need it). Call it when the part is shown, so that the first placement finds
     them built (or waits only for the rest: :func:`selector` waits for a build under
     way). An error is not raised here: the call that needs the piece raises it.
 
@@ -1734,6 +1753,8 @@ def warm(surface: Surface) -> threading.Thread:
             surface.corner_normals  # noqa: B018 -- a cached property, built here
             surface.closest(surface.vertices[:1])  # builds the closest-point tree
             surface._walk  # noqa: B018 -- the batched geodesic walk's tables (potpourri3d's tracer is built only for rays it hands back)
+        with contextlib.suppress(Exception):
+            selector(surface).labels  # noqa: B018 -- the hover segmentation, built here
 
     thread = threading.Thread(target=run, name="tabby-regions-warm", daemon=True)
     thread.start()
