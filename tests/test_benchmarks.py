@@ -68,3 +68,13 @@ def test_bench_autosave_smoke() -> None:
     ]
     assert [r[0] for r in rows] == ["pattern", "placed"]
     assert all(float(r[3]) > 0 and float(r[4]) > 0 for r in rows)  # both write times printed
+
+
+def test_bench_large_smoke() -> None:
+    rows = [line.split() for line in smoke("bench_large.py") if line.startswith("  20k")]
+    assert [r[2] for r in rows] == ["headless", "view"]
+    for r in rows:
+        faces = int(r[1].replace(",", ""))
+        assert 15_000 < faces < 30_000  # the grip at the resolution for about 20k faces
+        surface, total, rss = float(r[4]), float(r[7]), float(r[9])
+        assert 0 < surface < total and rss > 0
