@@ -19,7 +19,13 @@ from .errors import MeshError
 from .export import EXPORT_SUFFIXES, checked_bytes, decode, encode, solid_problem, write_solid
 from .files import read_mesh_file
 from .limits import limits
-from .touching import back_to_back, nonmanifold_edges, refuse_fin, separate_touching, split_touching
+from .touching import (
+    back_to_back,
+    edge_census,
+    refuse_fin,
+    separate_touching,
+    split_touching,
+)
 
 #: File types :func:`read_mesh` accepts, by suffix.
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf")
@@ -101,7 +107,7 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     if len(m.vertices) < n_before:
         report.append(f"merged {n_before - len(m.vertices)} duplicate vertices")
     walls = back_to_back(m.faces)
-    wall_centres = m.triangles_center[walls]
+    wall_centres = m.triangles_center[walls] if walls.any() else np.zeros((0, 3))
     if walls.any():
         m.update_faces(~walls)
         m.remove_unreferenced_vertices()
@@ -118,12 +124,14 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     if len(m.faces) == 0:
         raise MeshError(f"{name} has only degenerate (zero-area) triangles")
 
-    nonmanifold = nonmanifold_edges(m.faces)
-    if not m.is_watertight and nonmanifold == 0:
-        open_edges = int((trimesh.grouping.group_rows(m.edges_sorted, require_count=1)).size)
+    census = edge_census(m.faces)
+    nonmanifold = census.nonmanifold
+    if census.open and nonmanifold == 0:
+        open_edges = census.open
         trimesh.repair.fill_holes(m)
         if m.is_watertight:
             report.append(f"closed small holes ({open_edges} open edges)")
+            census = edge_census(m.faces)
         else:
             left = int(trimesh.grouping.group_rows(m.edges_sorted, require_count=1).size)
             raise MeshError(
@@ -144,23 +152,45 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     else:
         bodies = m.split(only_watertight=False)
     if len(bodies) == 1 and not touching:
-        if not m.is_winding_consistent or signed_volume(m) < 0:
+        if not census.consistent or signed_volume(m) < 0:
             trimesh.repair.fix_normals(m, multibody=False)
             report.append("fixed the triangle winding")
-        if not m.is_winding_consistent:
+            census = edge_census(m.faces)
+        if not census.consistent:
             # each edge in two faces, wound each way, is all manifold3d asks of a solid:
             # only a mesh that fails it is converted, so the message names its status
             _check_manifold(m, name)
         out = m
+        closed = census.closed and census.consistent
     else:
         out = separate_touching(_merge_bodies(bodies, name, report), name, report)
-    if not (out.is_watertight and out.is_winding_consistent and signed_volume(out) > 0):
+        closed = out.is_watertight and out.is_winding_consistent
+    if not (closed and signed_volume(out) > 0):
         raise MeshError(f"{name} could not be made a closed solid")
     if len(wall_centres):
         outside = ~out.contains(wall_centres)
         if outside.any():  # not a wall between bodies: a double-sided fin
             refuse_fin(int(outside.sum()), wall_centres[np.argmax(outside)], name, out.scale)
+    _drop_scratch(out)
     return out, report
+
+
+#: trimesh caches that the repair and checks filled and a Surface never reads again
+#: (the per-corner edge lists and the ``(m, 3, 3)`` triangles: about 200 MB at 1M faces)
+_SCRATCH = ("edges", "edges_face", "edges_sorted", "triangles", "triangles_cross")
+
+
+def _drop_scratch(mesh: trimesh.Trimesh) -> None:
+    """Free the scratch caches of a prepared mesh, keeping what a Surface reads.
+
+    Face normals and areas come from ``triangles_cross``, so they are computed first;
+    the face adjacency (and its edges) stays cached. trimesh recomputes a dropped entry
+    if anything asks for it again.
+    """
+    mesh.face_normals  # noqa: B018 -- cached on the mesh, read by Surface
+    mesh.area_faces  # noqa: B018
+    for key in _SCRATCH:
+        mesh._cache.delete(key)
 
 
 def _body_count(mesh: trimesh.Trimesh) -> int:

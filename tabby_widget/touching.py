@@ -16,6 +16,8 @@ the part's size, far below a printer's resolution), so that the solid is a true
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import igl
 import numpy as np
 import trimesh
@@ -38,6 +40,44 @@ def nonmanifold_edges(faces: np.ndarray) -> int:
     keys = np.sort(edges[:, 0] * (int(f.max()) + 1) + edges[:, 1])
     starts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1], True])
     return int((np.diff(starts) > 2).sum())
+
+
+@dataclass(frozen=True)
+class EdgeCensus:
+    """How the edges of a triangle mesh are shared (see :func:`edge_census`)."""
+
+    nonmanifold: int  # edges used by more than two triangles
+    open: int  # edges used by one triangle
+    consistent: bool  # every edge of two triangles runs opposite ways in them
+
+    @property
+    def closed(self) -> bool:
+        """Every edge in exactly two triangles (trimesh's ``is_watertight``)."""
+        return self.nonmanifold == 0 and self.open == 0
+
+
+def edge_census(faces: np.ndarray) -> EdgeCensus:
+    """Count open and non-manifold edges of ``faces (m, 3) int`` and check the winding.
+
+    One sort of the ``3 m`` half-edges answers what trimesh's ``is_watertight`` and
+    ``is_winding_consistent`` and :func:`nonmanifold_edges` would each sort for.
+    """
+    f = np.asarray(faces, dtype=np.int64)
+    if len(f) == 0:
+        return EdgeCensus(0, 0, True)
+    a, b = f.ravel(), f[:, [1, 2, 0]].ravel()
+    n = int(f.max()) + 1
+    order = np.argsort(np.minimum(a, b) * n + np.maximum(a, b), kind="stable")
+    keys = (np.minimum(a, b) * n + np.maximum(a, b))[order]
+    starts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1], True])
+    counts = np.diff(starts)
+    pair = starts[:-1][counts == 2]
+    forward = (a < b)[order]
+    return EdgeCensus(
+        nonmanifold=int((counts > 2).sum()),
+        open=int((counts == 1).sum()),
+        consistent=bool((forward[pair] != forward[pair + 1]).all()),
+    )
 
 
 def pinched_vertices(faces: np.ndarray) -> int:
