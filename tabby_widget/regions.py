@@ -713,7 +713,7 @@ def _features(surface: Surface) -> _Features:
     ev = verts[e[:, 1]] - verts[e[:, 0]]
     edge_len = np.sqrt(np.einsum("ij,ij->i", ev, ev))
     edge_dir = ev / np.maximum(edge_len, 1e-300)[:, None]
-    centers = np.asarray(mesh.triangles_center)
+    centers = surface.face_centers
     dist = np.linalg.norm(centers[i] - centers[j], axis=1)
     raw = surface.face_normals
     fac = _facets(pairs, raw, area, centers, edge_len)
@@ -775,7 +775,8 @@ def _features(surface: Surface) -> _Features:
     _, f_shape = _bending(_normal_gradient(fac.pairs, fac.centers, fac.normals, u, v, ~f_sharp))
     dev = np.arccos(np.clip(np.einsum("ij,ij->i", fac.normals, n), -1.0, 1.0))
     noisy = bool(m) and math.degrees(_weighted_median(dev, f_area)) > NOISE_ANGLE
-    kappa, shape, u, v, n = f_kappa[of], f_shape[of], u[of], v[of], n[of]
+    kappa, shape, u, v = f_kappa[of], f_shape[of], u[of], v[of]
+    n = n[of] if noisy else raw  # the filtered normals are compared only on noisy meshes
     reach = 3.0 * rho
     fit_radius = 0
     cut = None
@@ -792,7 +793,7 @@ def _features(surface: Surface) -> _Features:
         sharp=sharp,
         dist=dist,
         edge_len=edge_len,
-        normals=n if noisy else raw,
+        normals=n,
         kappa=kappa,
         shape=shape,
         basis=(u, v),
@@ -1077,11 +1078,14 @@ class RegionSelector:
         # the non-crease face graph, used by every query
         self._smooth_entries = ~f.sharp[f.graph.pair]
         self._smooth = f.graph.sub(self._smooth_entries)
-        self._components = csgraph.connected_components(
-            f.graph.matrix(np.ones(len(f.graph.cols))), directed=False
-        )[1]
         self._labels: np.ndarray | None = None
         self._labels_lock = threading.Lock()
+
+    @cached_property
+    def _components(self) -> np.ndarray:
+        """(m,) connected component of each face (what :meth:`whole` needs only)."""
+        g = self._f.graph
+        return csgraph.connected_components(g.matrix(np.ones(len(g.cols))), directed=False)[1]
 
     @property
     def labels(self) -> np.ndarray:

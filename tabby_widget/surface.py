@@ -114,7 +114,7 @@ def _corner_normals_pairwise(
     keep = np.einsum("ij,ij->i", fn[face[a]], fn[face[b]]) >= cos_limit
     a, b = a[keep], b[keep]
     weights = angles[face[b], corner[b]][:, None] * fn[face[b]]
-    acc = np.column_stack(
+    acc: np.ndarray = np.column_stack(
         [np.bincount(a, weights=weights[:, k], minlength=len(vert)) for k in range(3)]
     )
     acc /= np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
@@ -210,6 +210,19 @@ class Surface:
         return np.asarray(self.mesh.area_faces, dtype=np.float64)
 
     @cached_property
+    def face_angles(self) -> np.ndarray:
+        """(m, 3) float: the angle (radians) at each corner of each face.
+
+        trimesh's ``face_angles``, without caching the mesh's ``(m, 3, 3)`` triangles.
+        """
+        return trimesh.triangles.angles(self.vertices[self.faces])
+
+    @cached_property
+    def face_centers(self) -> np.ndarray:
+        """(m, 3) float: face centroids (trimesh's ``triangles_center``, likewise)."""
+        return self.vertices[self.faces].mean(axis=1)
+
+    @cached_property
     def corner_normals(self) -> np.ndarray:
         """(m, 3, 3) float: a unit normal per face corner, smoothed only across soft edges.
 
@@ -226,12 +239,12 @@ class Surface:
         pair (:func:`_corner_normals_pairwise`).
         """
         faces, fn = self.faces, self.face_normals
-        angles = np.asarray(self.mesh.face_angles, dtype=np.float64)  # (m, 3)
+        angles = self.face_angles
         n_v = len(self.vertices)
         vert = faces.ravel()
         fn3 = np.repeat(fn, 3, axis=0)  # (3m, 3): the normal of each corner's face
         weights = angles.reshape(-1, 1) * fn3
-        total = np.column_stack(
+        total: np.ndarray = np.column_stack(
             [np.bincount(vert, weights=weights[:, k], minlength=n_v) for k in range(3)]
         )
         del weights
