@@ -557,8 +557,8 @@ class _Features:
     edge_len: np.ndarray  # (k,) shared edge length
     normals: np.ndarray  # (m, 3) normals compared during border refinement
     kappa: np.ndarray  # (m,) curvature magnitude, 1/mm
-    shape: np.ndarray  # (m, 3) unit shape operator in the (u, v) basis
-    basis: tuple[np.ndarray, np.ndarray]  # (m, 3) u and v of each face
+    of_face: np.ndarray  # (m,) planar facet of each face
+    facet_basis: tuple[np.ndarray, np.ndarray]  # (count, 3) u and v of each facet
     centers: np.ndarray  # (m, 3) face centroids
     facet_size: np.ndarray  # (m,) size of each face's planar facet, mm
     flat: float  # curvatures below this are flat
@@ -569,6 +569,49 @@ class _Features:
     vertices: np.ndarray
     faces: np.ndarray
     _cut: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    #: (m, 3) every face's unit shape operator, when computed up front (noisy meshes)
+    _shape: np.ndarray | None = None
+    #: what the per-facet normal-gradient fit reads: facet pairs, centres, raw normals,
+    #: which pairs are smooth, and the facet graph (see :meth:`shape_at`)
+    _fit: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, _FaceGraph] | None = None
+    _facet_shape: np.ndarray | None = None
+    _facet_done: np.ndarray | None = None
+
+    def basis_at(self, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(len(faces), 3)`` ``u`` and ``v`` tangent axes of ``faces``."""
+        facets = self.of_face[faces]
+        return self.facet_basis[0][facets], self.facet_basis[1][facets]
+
+    def shape_at(self, faces: np.ndarray) -> np.ndarray:
+        """``(len(faces), 3)`` unit shape operators of ``faces`` in their ``(u, v)`` basis.
+
+        Border refinement reads them at a region's border faces only, so on a clean
+        mesh they are fitted per facet on first use (:func:`_normal_gradient` of just
+        those facets, the same sums in the same order as a fit of every facet), not for
+        the whole mesh up front.
+        """
+        if self._shape is not None:
+            return self._shape[faces]
+        assert self._fit is not None
+        facets = self.of_face[faces]
+        pairs, centers, normals, smooth, fgraph = self._fit
+        if self._facet_shape is None or self._facet_done is None:
+            self._facet_shape = np.zeros((len(centers), 3))
+            self._facet_done = np.zeros(len(centers), dtype=bool)
+        need = np.unique(facets[~self._facet_done[facets]])
+        if len(need):
+            starts = fgraph.indptr[need].astype(np.int64)
+            counts = fgraph.indptr[need + 1] - starts
+            entries = np.arange(int(counts.sum())) + np.repeat(
+                starts - np.r_[0, np.cumsum(counts)[:-1]], counts
+            )
+            touching = np.unique(fgraph.pair[entries])
+            kept = touching[smooth[touching]]
+            u, v = self.facet_basis
+            fitted = _normal_gradient(pairs, centers, normals, u, v, kept, rows=need)
+            self._facet_shape[need] = _bending(fitted)[1]
+            self._facet_done[need] = True  # after the values: a reader never sees zeros
+        return self._facet_shape[facets]
 
     def cut(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The mesh cut open along its creases: ``(vertices, faces, original vertex)``."""
@@ -768,22 +811,25 @@ def _features(surface: Surface) -> _Features:
     tensor = _normal_cycle_tensor(
         fgraph, of, pairs, beta, edge_dir, edge_len, f_area, w_space * ~f_sharp
     )
-    u, v = _tangent_basis(n)
-    t2 = _in_plane(tensor, u, v)
+    fu, fv = _tangent_basis(n)
+    t2 = _in_plane(tensor, fu, fv)
     # the normal-cycle tensor bends along edges: swap its eigenvalues (tr I - T in 2D)
     f_kappa, _ = _bending(np.column_stack([t2[:, 2], -t2[:, 1], t2[:, 0]]))
-    _, f_shape = _bending(_normal_gradient(fac.pairs, fac.centers, fac.normals, u, v, ~f_sharp))
     dev = np.arccos(np.clip(np.einsum("ij,ij->i", fac.normals, n), -1.0, 1.0))
     noisy = bool(m) and math.degrees(_weighted_median(dev, f_area)) > NOISE_ANGLE
-    kappa, shape, u, v = f_kappa[of], f_shape[of], u[of], v[of]
+    kappa = f_kappa[of]
     n = n[of] if noisy else raw  # the filtered normals are compared only on noisy meshes
+    smooth_f = ~f_sharp
     reach = 3.0 * rho
     fit_radius = 0
     cut = None
-    if noisy:
+    shape = None
+    if noisy:  # the quadric fits replace the shape operators everywhere: all of them now
+        every = np.flatnonzero(smooth_f)
+        _, f_shape = _bending(_normal_gradient(fac.pairs, fac.centers, fac.normals, fu, fv, every))
         cut = _cut_along(verts, faces, pairs, e, sharp)
         kappa, shape, fit_radius, ball = _fitted_curvature(
-            faces, verts, cut[0], cut[1], u, v, kappa, shape
+            faces, verts, cut[0], cut[1], fu[of], fv[of], kappa, f_shape[of]
         )
         reach = 1.5 * ball
     flat = FLAT_CURVATURE / max(surface.scale, 1e-300)
@@ -795,8 +841,8 @@ def _features(surface: Surface) -> _Features:
         edge_len=edge_len,
         normals=n,
         kappa=kappa,
-        shape=shape,
-        basis=(u, v),
+        of_face=of,
+        facet_basis=(fu, fv),
         centers=centers,
         facet_size=_facet_size(fac, of, pairs, edge_len)[of],
         flat=flat,
@@ -807,6 +853,8 @@ def _features(surface: Surface) -> _Features:
         vertices=verts,
         faces=faces,
         _cut=cut,
+        _shape=shape,
+        _fit=None if noisy else (fac.pairs, fac.centers, fac.normals, smooth_f, fgraph),
     )
 
 
@@ -879,9 +927,15 @@ def _normal_gradient(
     normals: np.ndarray,
     u: np.ndarray,
     v: np.ndarray,
-    smooth_pairs: np.ndarray,
+    kept: np.ndarray,
+    rows: np.ndarray | None = None,
 ) -> np.ndarray:
     """(m, 3) shape operators ``(uu, uv, vv)``: least-squares fits of ``dn = S dx``.
+
+    ``kept`` (sorted indices into ``pairs``) are the pairs across non-crease edges;
+    ``rows`` (sorted), if given, the only faces fitted (the result is ``(len(rows), 3)``;
+    ``kept`` must then hold every kept pair of those faces), with the very sums, in the
+    same order, that fitting every face would make for them.
 
     Per face, ``S`` (symmetric, in the face's ``u, v`` basis) best maps the centroid
     offsets to the neighbours across non-crease edges onto their normal differences
@@ -892,7 +946,6 @@ def _normal_gradient(
     Hand-written: a 3x3 solve per face, vectorised.
     """
     m = len(centers)
-    kept = np.flatnonzero(smooth_pairs)
     a, b = pairs[kept, 0], pairs[kept, 1]
     h = len(kept)
     # once per pair, seen from both faces: from b the offsets are the same, negated.
@@ -900,6 +953,10 @@ def _normal_gradient(
     d = centers[b] - centers[a]
     dn = normals[b] - normals[a]
     r = np.concatenate([a, b])
+    if rows is not None:  # number the fitted faces; every other face shares a spare bin
+        pos = np.minimum(np.searchsorted(rows, r), len(rows) - 1)
+        r = np.where(rows[pos] == r, pos, len(rows))
+        m = len(rows) + 1
     ua, ub, va, vb = u[a], u[b], v[a], v[b]
 
     def both(x: np.ndarray, at_a: np.ndarray, at_b: np.ndarray) -> np.ndarray:
@@ -939,6 +996,9 @@ def _normal_gradient(
         gather(dv, nu, du, nv),
         gather(dv, nv),
     ]
+    if rows is not None:
+        m = len(rows)
+        acc = [x[:m] for x in acc]
     mat = np.zeros((m, 3, 3))
     mat[:, 0, 0], mat[:, 0, 1], mat[:, 1, 1] = acc[0], acc[1], acc[2]
     mat[:, 1, 0], mat[:, 1, 2], mat[:, 2, 1], mat[:, 2, 2] = acc[1], acc[1], acc[1], acc[3]
@@ -1413,10 +1473,10 @@ class RegionSelector:
         """
         f = self._f
         n = f.normals
-        u, v = f.basis[0][src], f.basis[1][src]
+        u, v = f.basis_at(src)
         d = f.centers[faces] - f.centers[src]
         du, dv = np.einsum("ij,ij->i", d, u), np.einsum("ij,ij->i", d, v)
-        sa, sb, sc = f.shape[src].T
+        sa, sb, sc = f.shape_at(src).T
         w = (sa * du + sb * dv)[:, None] * u + (sb * du + sc * dv)[:, None] * v
         size = np.linalg.norm(w, axis=1)
         turn = np.arcsin(np.clip(ks * size, 0.0, 1.0))
