@@ -152,10 +152,12 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     else:
         bodies = m.split(only_watertight=False)
     if len(bodies) == 1 and not touching:
-        if not census.consistent or signed_volume(m) < 0:
+        volume = signed_volume(m)
+        if not census.consistent or volume < 0:
             trimesh.repair.fix_normals(m, multibody=False)
             report.append("fixed the triangle winding")
             census = edge_census(m.faces)
+            volume = signed_volume(m)
         if not census.consistent:
             # each edge in two faces, wound each way, is all manifold3d asks of a solid:
             # only a mesh that fails it is converted, so the message names its status
@@ -165,7 +167,8 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     else:
         out = separate_touching(_merge_bodies(bodies, name, report), name, report)
         closed = out.is_watertight and out.is_winding_consistent
-    if not (closed and signed_volume(out) > 0):
+        volume = signed_volume(out)
+    if not (closed and volume > 0):
         raise MeshError(f"{name} could not be made a closed solid")
     if len(wall_centres):
         outside = ~out.contains(wall_centres)
