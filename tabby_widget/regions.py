@@ -19,7 +19,9 @@ is one face):
   meshes ``igl.principal_curvature`` (a quadric fit in a ball, robust to noise) on the
   mesh cut open along the creases, so that a fit never straddles one;
 - :attr:`RegionSelector.labels`, a segmentation into candidate regions that the browser
-  highlights under the cursor without asking Python.
+  highlights under the cursor without asking Python (made on first use: a drop does not
+  need it, and on a clean mesh the principal directions border refinement reads are
+  fitted on first use too, at the border faces only).
 
 A drop is then refined by one of two methods (``infer(seed, method=...)``):
 
