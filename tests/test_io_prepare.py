@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 import trimesh
@@ -19,7 +21,7 @@ from tabby_widget.touching import edge_census, nonmanifold_edges
         lambda: trimesh.creation.icosphere(subdivisions=2, radius=7.0),
     ],
 )
-def test_signed_volume_is_the_enclosed_volume(mesh) -> None:  # type: ignore[no-untyped-def]
+def test_signed_volume_is_the_enclosed_volume(mesh: Callable[[], trimesh.Trimesh]) -> None:
     m = mesh()
     assert signed_volume(m) == pytest.approx(m.volume, rel=1e-12)
     m.invert()
@@ -38,7 +40,9 @@ def test_one_inside_out_body_is_turned_and_kept_whole() -> None:
 def test_two_overlapping_bodies_are_still_united() -> None:
     a = trimesh.creation.box(extents=(2, 2, 2))
     b = trimesh.creation.box(extents=(2, 2, 2)).apply_translation([1.0, 0.0, 0.0])
-    out, report = prepare(trimesh.util.concatenate([a, b]))
+    both = trimesh.util.concatenate([a, b])
+    assert isinstance(both, trimesh.Trimesh)
+    out, report = prepare(both)
     assert any("2 bodies: united" in r for r in report)
     assert signed_volume(out) == pytest.approx(12.0, rel=1e-9)
     assert np.ptp(out.vertices[:, 0]) == pytest.approx(3.0)
@@ -52,6 +56,7 @@ def _census_cases() -> list[tuple[str, trimesh.Trimesh]]:
     a = trimesh.creation.box()
     b = trimesh.creation.box().apply_translation([1.0, 1.0, 0.0])  # shares an edge with a
     fin = trimesh.util.concatenate([a, b])
+    assert isinstance(fin, trimesh.Trimesh)
     fin.merge_vertices()
     return [
         ("sphere", trimesh.creation.icosphere(subdivisions=2)),

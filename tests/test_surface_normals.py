@@ -3,6 +3,8 @@ gives what comparing every pair of faces around every vertex gives."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 import trimesh
@@ -43,9 +45,11 @@ def _fan_near_the_limit() -> trimesh.Trimesh:
         meshes.append(
             trimesh.creation.cone(radius=np.cos(tilt) * 5.0, height=np.sin(tilt) * 5.0, sections=6)
         )
-    return trimesh.util.concatenate(
+    out = trimesh.util.concatenate(
         [mm.apply_translation([12.0 * i, 0.0, 0.0]) for i, mm in enumerate(meshes)]
     )
+    assert isinstance(out, trimesh.Trimesh)
+    return out
 
 
 @pytest.mark.parametrize(
@@ -60,7 +64,7 @@ def _fan_near_the_limit() -> trimesh.Trimesh:
         pytest.param(_fan_near_the_limit, id="cone-fans"),
     ],
 )
-def test_corner_normals_equal_the_pairwise_definition(mesh) -> None:  # type: ignore[no-untyped-def]
+def test_corner_normals_equal_the_pairwise_definition(mesh: Callable[[], trimesh.Trimesh]) -> None:
     surface = tw.Surface(mesh())
     fast = surface.corner_normals
     assert fast.shape == (len(surface.faces), 3, 3)
