@@ -597,9 +597,7 @@ class _Features:
         assert self._fit is not None
         facets = self.of_face[faces]
         pairs, centers, normals, smooth, fgraph = self._fit
-        if self._facet_shape is None or self._facet_done is None:
-            self._facet_shape = np.zeros((len(centers), 3))
-            self._facet_done = np.zeros(len(centers), dtype=bool)
+        assert self._facet_shape is not None and self._facet_done is not None
         need = np.unique(facets[~self._facet_done[facets]])
         if len(need):
             starts = fgraph.indptr[need].astype(np.int64)
@@ -857,6 +855,10 @@ def _features(surface: Surface) -> _Features:
         _cut=cut,
         _shape=shape,
         _fit=None if noisy else (fac.pairs, fac.centers, fac.normals, smooth_f, fgraph),
+        # made here, not on first use, so that two threads never swap them under each
+        # other (zeros: pages untouched until written)
+        _facet_shape=None if noisy else np.zeros((fac.count, 3)),
+        _facet_done=None if noisy else np.zeros(fac.count, dtype=bool),
     )
 
 
