@@ -19,7 +19,13 @@ from .errors import MeshError
 from .export import EXPORT_SUFFIXES, checked_bytes, decode, encode, solid_problem, write_solid
 from .files import read_mesh_file
 from .limits import limits
-from .touching import back_to_back, nonmanifold_edges, refuse_fin, separate_touching, split_touching
+from .touching import (
+    back_to_back,
+    edge_census,
+    refuse_fin,
+    separate_touching,
+    split_touching,
+)
 
 #: File types :func:`read_mesh` accepts, by suffix.
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf")
@@ -128,7 +134,7 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     if len(m.vertices) < n_before:
         report.append(f"merged {n_before - len(m.vertices)} duplicate vertices")
     walls = back_to_back(m.faces)
-    wall_centres = m.triangles_center[walls]
+    wall_centres = m.triangles_center[walls] if walls.any() else np.zeros((0, 3))
     if walls.any():
         m.update_faces(~walls)
         m.remove_unreferenced_vertices()
@@ -145,12 +151,14 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     if len(m.faces) == 0:
         raise MeshError(f"{name} has only degenerate (zero-area) triangles")
 
-    nonmanifold = nonmanifold_edges(m.faces)
-    if not m.is_watertight and nonmanifold == 0:
-        open_edges = int((trimesh.grouping.group_rows(m.edges_sorted, require_count=1)).size)
+    census = edge_census(m.faces)
+    nonmanifold = census.nonmanifold
+    if census.open and nonmanifold == 0:
+        open_edges = census.open
         trimesh.repair.fill_holes(m)
         if m.is_watertight:
             report.append(f"closed small holes ({open_edges} open edges)")
+            census = edge_census(m.faces)
         else:
             left = int(trimesh.grouping.group_rows(m.edges_sorted, require_count=1).size)
             raise MeshError(
@@ -164,22 +172,83 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     # to test, though an even number of such points goes unseen.
     pinched = nonmanifold == 0 and (2 * len(m.vertices) - len(m.faces)) % 4 == 2
     touching = nonmanifold > 0 or pinched
-    bodies = split_touching(m, name, report) if touching else m.split(only_watertight=False)
+    if touching:
+        bodies = split_touching(m, name, report)
+    elif _body_count(m) == 1:
+        bodies = [m]  # what split would copy out (face adjacency stays cached for Surface)
+    else:
+        bodies = m.split(only_watertight=False)
     if len(bodies) == 1 and not touching:
-        if not m.is_winding_consistent or m.volume < 0:
+        volume = signed_volume(m)
+        if not census.consistent or volume < 0:
             trimesh.repair.fix_normals(m, multibody=False)
             report.append("fixed the triangle winding")
-        _check_manifold(m, name)
+            census = edge_census(m.faces)
+            volume = signed_volume(m)
+        if not census.consistent:
+            # each edge in two faces, wound each way, is all manifold3d asks of a solid:
+            # only a mesh that fails it is converted, so the message names its status
+            _check_manifold(m, name)
         out = m
+        closed = census.closed and census.consistent
     else:
         out = separate_touching(_merge_bodies(bodies, name, report), name, report)
-    if not (out.is_watertight and out.is_winding_consistent and out.volume > 0):
+        closed = out.is_watertight and out.is_winding_consistent
+        volume = signed_volume(out)
+    if not (closed and volume > 0):
         raise MeshError(f"{name} could not be made a closed solid")
     if len(wall_centres):
         outside = ~out.contains(wall_centres)
         if outside.any():  # not a wall between bodies: a double-sided fin
             refuse_fin(int(outside.sum()), wall_centres[np.argmax(outside)], name, out.scale)
+    _drop_scratch(out)
     return out, report
+
+
+#: trimesh caches that the repair and checks filled and a Surface never reads again
+#: (the per-corner edge lists and the ``(m, 3, 3)`` triangles: about 200 MB at 1M faces)
+_SCRATCH = ("edges", "edges_face", "edges_sorted", "triangles", "triangles_cross")
+
+
+def _drop_scratch(mesh: trimesh.Trimesh) -> None:
+    """Free the scratch caches of a prepared mesh, keeping what a Surface reads.
+
+    Face normals and areas come from ``triangles_cross``, so they are computed first;
+    the face adjacency (and its edges) stays cached. trimesh recomputes a dropped entry
+    if anything asks for it again.
+    """
+    mesh.face_normals  # noqa: B018 -- cached on the mesh, read by Surface
+    mesh.area_faces  # noqa: B018
+    for key in _SCRATCH:
+        mesh._cache.delete(key)
+
+
+def _body_count(mesh: trimesh.Trimesh) -> int:
+    """How many edge-connected pieces ``mesh`` has (from its cached face adjacency)."""
+    labels = trimesh.graph.connected_component_labels(
+        mesh.face_adjacency, node_count=len(mesh.faces)
+    )
+    return int(labels.max()) + 1 if len(labels) else 0
+
+
+def signed_volume(mesh: trimesh.Trimesh) -> float:
+    """The volume enclosed by a closed mesh, negative when it is wound inside out.
+
+    The sum of signed tetrahedra to the bounding box centre: only the volume, where
+    ``mesh.volume`` integrates every mass property (inertia included) to get it.
+    """
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    f = np.asarray(mesh.faces, dtype=np.int64)
+    if len(f) == 0:
+        return 0.0
+    v = v - (v.min(axis=0) + v.max(axis=0)) / 2.0
+    x, y, z = (np.ascontiguousarray(v[:, k]) for k in range(3))
+    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = (
+        (c[f[:, 0]], c[f[:, 1]], c[f[:, 2]]) for c in (x, y, z)
+    )
+    # a . (b x c), coordinate arrays (np.cross on (m, 3) rows is several times slower)
+    det = x0 * (y1 * z2 - z1 * y2) + y0 * (z1 * x2 - x1 * z2) + z0 * (x1 * y2 - y1 * x2)
+    return float(det.sum()) / 6.0
 
 
 def _check_manifold(mesh: trimesh.Trimesh, name: str) -> m3d.Manifold:

@@ -19,7 +19,9 @@ is one face):
   meshes ``igl.principal_curvature`` (a quadric fit in a ball, robust to noise) on the
   mesh cut open along the creases, so that a fit never straddles one;
 - :attr:`RegionSelector.labels`, a segmentation into candidate regions that the browser
-  highlights under the cursor without asking Python.
+  highlights under the cursor without asking Python (made on first use: a drop does not
+  need it, and on a clean mesh the principal directions border refinement reads are
+  fitted on first use too, at the border faces only).
 
 A drop is then refined by one of two methods (``infer(seed, method=...)``):
 
@@ -557,8 +559,8 @@ class _Features:
     edge_len: np.ndarray  # (k,) shared edge length
     normals: np.ndarray  # (m, 3) normals compared during border refinement
     kappa: np.ndarray  # (m,) curvature magnitude, 1/mm
-    shape: np.ndarray  # (m, 3) unit shape operator in the (u, v) basis
-    basis: tuple[np.ndarray, np.ndarray]  # (m, 3) u and v of each face
+    of_face: np.ndarray  # (m,) planar facet of each face
+    facet_basis: tuple[np.ndarray, np.ndarray]  # (count, 3) u and v of each facet
     centers: np.ndarray  # (m, 3) face centroids
     facet_size: np.ndarray  # (m,) size of each face's planar facet, mm
     flat: float  # curvatures below this are flat
@@ -569,6 +571,47 @@ class _Features:
     vertices: np.ndarray
     faces: np.ndarray
     _cut: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    #: (m, 3) every face's unit shape operator, when computed up front (noisy meshes)
+    _shape: np.ndarray | None = None
+    #: what the per-facet normal-gradient fit reads: facet pairs, centres, raw normals,
+    #: which pairs are smooth, and the facet graph (see :meth:`shape_at`)
+    _fit: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, _FaceGraph] | None = None
+    _facet_shape: np.ndarray | None = None
+    _facet_done: np.ndarray | None = None
+
+    def basis_at(self, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(len(faces), 3)`` ``u`` and ``v`` tangent axes of ``faces``."""
+        facets = self.of_face[faces]
+        return self.facet_basis[0][facets], self.facet_basis[1][facets]
+
+    def shape_at(self, faces: np.ndarray) -> np.ndarray:
+        """``(len(faces), 3)`` unit shape operators of ``faces`` in their ``(u, v)`` basis.
+
+        Border refinement reads them at a region's border faces only, so on a clean
+        mesh they are fitted per facet on first use (:func:`_normal_gradient` of just
+        those facets, the same sums in the same order as a fit of every facet), not for
+        the whole mesh up front.
+        """
+        if self._shape is not None:
+            return self._shape[faces]
+        assert self._fit is not None
+        facets = self.of_face[faces]
+        pairs, centers, normals, smooth, fgraph = self._fit
+        assert self._facet_shape is not None and self._facet_done is not None
+        need = np.unique(facets[~self._facet_done[facets]])
+        if len(need):
+            starts = fgraph.indptr[need].astype(np.int64)
+            counts = fgraph.indptr[need + 1] - starts
+            entries = np.arange(int(counts.sum())) + np.repeat(
+                starts - np.r_[0, np.cumsum(counts)[:-1]], counts
+            )
+            touching = np.unique(fgraph.pair[entries])
+            kept = touching[smooth[touching]]
+            u, v = self.facet_basis
+            fitted = _normal_gradient(pairs, centers, normals, u, v, kept, rows=need)
+            self._facet_shape[need] = _bending(fitted)[1]
+            self._facet_done[need] = True  # after the values: a reader never sees zeros
+        return self._facet_shape[facets]
 
     def cut(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The mesh cut open along its creases: ``(vertices, faces, original vertex)``."""
@@ -713,7 +756,7 @@ def _features(surface: Surface) -> _Features:
     ev = verts[e[:, 1]] - verts[e[:, 0]]
     edge_len = np.sqrt(np.einsum("ij,ij->i", ev, ev))
     edge_dir = ev / np.maximum(edge_len, 1e-300)[:, None]
-    centers = np.asarray(mesh.triangles_center)
+    centers = surface.face_centers
     dist = np.linalg.norm(centers[i] - centers[j], axis=1)
     raw = surface.face_normals
     fac = _facets(pairs, raw, area, centers, edge_len)
@@ -768,21 +811,25 @@ def _features(surface: Surface) -> _Features:
     tensor = _normal_cycle_tensor(
         fgraph, of, pairs, beta, edge_dir, edge_len, f_area, w_space * ~f_sharp
     )
-    u, v = _tangent_basis(n)
-    t2 = _in_plane(tensor, u, v)
+    fu, fv = _tangent_basis(n)
+    t2 = _in_plane(tensor, fu, fv)
     # the normal-cycle tensor bends along edges: swap its eigenvalues (tr I - T in 2D)
     f_kappa, _ = _bending(np.column_stack([t2[:, 2], -t2[:, 1], t2[:, 0]]))
-    _, f_shape = _bending(_normal_gradient(fac.pairs, fac.centers, fac.normals, u, v, ~f_sharp))
     dev = np.arccos(np.clip(np.einsum("ij,ij->i", fac.normals, n), -1.0, 1.0))
     noisy = bool(m) and math.degrees(_weighted_median(dev, f_area)) > NOISE_ANGLE
-    kappa, shape, u, v, n = f_kappa[of], f_shape[of], u[of], v[of], n[of]
+    kappa = f_kappa[of]
+    n = n[of] if noisy else raw  # the filtered normals are compared only on noisy meshes
+    smooth_f = ~f_sharp
     reach = 3.0 * rho
     fit_radius = 0
     cut = None
-    if noisy:
+    shape = None
+    if noisy:  # the quadric fits replace the shape operators everywhere: all of them now
+        every = np.flatnonzero(smooth_f)
+        _, f_shape = _bending(_normal_gradient(fac.pairs, fac.centers, fac.normals, fu, fv, every))
         cut = _cut_along(verts, faces, pairs, e, sharp)
         kappa, shape, fit_radius, ball = _fitted_curvature(
-            faces, verts, cut[0], cut[1], u, v, kappa, shape
+            faces, verts, cut[0], cut[1], fu[of], fv[of], kappa, f_shape[of]
         )
         reach = 1.5 * ball
     flat = FLAT_CURVATURE / max(surface.scale, 1e-300)
@@ -792,10 +839,10 @@ def _features(surface: Surface) -> _Features:
         sharp=sharp,
         dist=dist,
         edge_len=edge_len,
-        normals=n if noisy else raw,
+        normals=n,
         kappa=kappa,
-        shape=shape,
-        basis=(u, v),
+        of_face=of,
+        facet_basis=(fu, fv),
         centers=centers,
         facet_size=_facet_size(fac, of, pairs, edge_len)[of],
         flat=flat,
@@ -806,6 +853,12 @@ def _features(surface: Surface) -> _Features:
         vertices=verts,
         faces=faces,
         _cut=cut,
+        _shape=shape,
+        _fit=None if noisy else (fac.pairs, fac.centers, fac.normals, smooth_f, fgraph),
+        # made here, not on first use, so that two threads never swap them under each
+        # other (zeros: pages untouched until written)
+        _facet_shape=None if noisy else np.zeros((fac.count, 3)),
+        _facet_done=None if noisy else np.zeros(fac.count, dtype=bool),
     )
 
 
@@ -878,9 +931,15 @@ def _normal_gradient(
     normals: np.ndarray,
     u: np.ndarray,
     v: np.ndarray,
-    smooth_pairs: np.ndarray,
+    kept: np.ndarray,
+    rows: np.ndarray | None = None,
 ) -> np.ndarray:
     """(m, 3) shape operators ``(uu, uv, vv)``: least-squares fits of ``dn = S dx``.
+
+    ``kept`` (sorted indices into ``pairs``) are the pairs across non-crease edges;
+    ``rows`` (sorted), if given, the only faces fitted (the result is ``(len(rows), 3)``;
+    ``kept`` must then hold every kept pair of those faces), with the very sums, in the
+    same order, that fitting every face would make for them.
 
     Per face, ``S`` (symmetric, in the face's ``u, v`` basis) best maps the centroid
     offsets to the neighbours across non-crease edges onto their normal differences
@@ -891,7 +950,6 @@ def _normal_gradient(
     Hand-written: a 3x3 solve per face, vectorised.
     """
     m = len(centers)
-    kept = np.flatnonzero(smooth_pairs)
     a, b = pairs[kept, 0], pairs[kept, 1]
     h = len(kept)
     # once per pair, seen from both faces: from b the offsets are the same, negated.
@@ -899,6 +957,10 @@ def _normal_gradient(
     d = centers[b] - centers[a]
     dn = normals[b] - normals[a]
     r = np.concatenate([a, b])
+    if rows is not None:  # number the fitted faces; every other face shares a spare bin
+        pos = np.minimum(np.searchsorted(rows, r), len(rows) - 1)
+        r = np.where(rows[pos] == r, pos, len(rows))
+        m = len(rows) + 1
     ua, ub, va, vb = u[a], u[b], v[a], v[b]
 
     def both(x: np.ndarray, at_a: np.ndarray, at_b: np.ndarray) -> np.ndarray:
@@ -938,6 +1000,9 @@ def _normal_gradient(
         gather(dv, nu, du, nv),
         gather(dv, nv),
     ]
+    if rows is not None:
+        m = len(rows)
+        acc = [x[:m] for x in acc]
     mat = np.zeros((m, 3, 3))
     mat[:, 0, 0], mat[:, 0, 1], mat[:, 1, 1] = acc[0], acc[1], acc[2]
     mat[:, 1, 0], mat[:, 1, 2], mat[:, 2, 1], mat[:, 2, 2] = acc[1], acc[1], acc[1], acc[3]
@@ -1046,7 +1111,8 @@ class RegionSelector:
     """Finds the region a designer means on one surface.
 
     Build it with :func:`selector` (cached per surface). Construction precomputes the
-    crease edges, per-face curvature and the :attr:`labels` segmentation; the harmonic
+    crease edges and per-face curvature, the :attr:`labels` segmentation is made on
+    first use; the harmonic
     method builds its Laplacian on first use and factors it once per curvature level and
     block (see :class:`_Harmonic`).
 
@@ -1057,8 +1123,6 @@ class RegionSelector:
     Attributes
     ----------
     surface : Surface
-    labels : (m,) int64
-      Candidate region of every face (0 is the largest by area), read-only.
     curvature : (m,) float
       ``max(|k1|, |k2|)`` per face, 1/mm, read-only.
     noisy : bool
@@ -1078,14 +1142,36 @@ class RegionSelector:
         # the non-crease face graph, used by every query
         self._smooth_entries = ~f.sharp[f.graph.pair]
         self._smooth = f.graph.sub(self._smooth_entries)
-        self._components = csgraph.connected_components(
-            f.graph.matrix(np.ones(len(f.graph.cols))), directed=False
-        )[1]
-        self.labels = self._segment()
-        self.labels.flags.writeable = False
+        self._labels: np.ndarray | None = None
+        self._labels_lock = threading.Lock()
+
+    @cached_property
+    def _components(self) -> np.ndarray:
+        """(m,) connected component of each face (what :meth:`whole` needs only)."""
+        g = self._f.graph
+        return csgraph.connected_components(g.matrix(np.ones(len(g.cols))), directed=False)[1]
+
+    @property
+    def labels(self) -> np.ndarray:
+        """(m,) int64: candidate region of every face (0 is the largest by area), read-only.
+
+        Segmented on first use (what the view's hover highlight needs; a drop does not):
+        a second thread asking meanwhile waits for that one.
+        """
+        labels = self._labels
+        if labels is None:
+            with self._labels_lock:
+                if self._labels is None:
+                    fresh = self._segment()
+                    fresh.flags.writeable = False
+                    self._labels = fresh
+                labels = self._labels
+        return labels
 
     def __repr__(self) -> str:
-        n = int(self.labels.max()) + 1 if self._m else 0
+        if self._labels is None:
+            return f"<RegionSelector: {self._m:,} faces, not segmented yet>"
+        n = int(self._labels.max()) + 1 if self._m else 0
         return f"<RegionSelector: {self._m:,} faces, {n} segments>"
 
     # ------------------------------------------------------------------ queries
@@ -1391,10 +1477,10 @@ class RegionSelector:
         """
         f = self._f
         n = f.normals
-        u, v = f.basis[0][src], f.basis[1][src]
+        u, v = f.basis_at(src)
         d = f.centers[faces] - f.centers[src]
         du, dv = np.einsum("ij,ij->i", d, u), np.einsum("ij,ij->i", d, v)
-        sa, sb, sc = f.shape[src].T
+        sa, sb, sc = f.shape_at(src).T
         w = (sa * du + sb * dv)[:, None] * u + (sb * du + sc * dv)[:, None] * v
         size = np.linalg.norm(w, axis=1)
         turn = np.arcsin(np.clip(ks * size, 0.0, 1.0))
@@ -1716,7 +1802,8 @@ def warm(surface: Surface) -> threading.Thread:
 
     That is ``surface``'s selector (:func:`selector`: the region precompute), then the
     Surface's own caches a placement reads (corner normals, the closest-point tree, the
-    geodesic walk's tables). Call it when the part is shown, so that the first placement finds
+    geodesic walk's tables), then the selector's :attr:`~RegionSelector.labels` (the
+    view's hover segmentation; a drop does not need it). Call it when the part is shown, so that the first placement finds
     them built (or waits only for the rest: :func:`selector` waits for a build under
     way). An error is not raised here: the call that needs the piece raises it.
 
@@ -1734,6 +1821,8 @@ def warm(surface: Surface) -> threading.Thread:
             surface.corner_normals  # noqa: B018 -- a cached property, built here
             surface.closest(surface.vertices[:1])  # builds the closest-point tree
             surface._walk  # noqa: B018 -- the batched geodesic walk's tables (potpourri3d's tracer is built only for rays it hands back)
+        with contextlib.suppress(Exception):
+            selector(surface).labels  # noqa: B018 -- the hover segmentation, built here
 
     thread = threading.Thread(target=run, name="tabby-regions-warm", daemon=True)
     thread.start()
