@@ -78,3 +78,9 @@ def test_bench_large_smoke() -> None:
         assert 15_000 < faces < 30_000  # the grip at the resolution for about 20k faces
         surface, total, rss = float(r[4]), float(r[7]), float(r[9])
         assert 0 < surface < total and rss > 0
+
+
+def test_bench_accept_smoke() -> None:
+    rows = [line.split() for line in smoke("bench_accept.py") if line.startswith("grip")]
+    assert [r[3] for r in rows] == ["shadow", "accept", "update"]
+    assert all(int(r[2]) > 100 and float(r[4]) > 0 for r in rows)  # a real pattern, timed
