@@ -1329,7 +1329,10 @@ class Design:
                 f"the region is of a mesh with {region.face_count} faces; this one has "
                 f"{len(self.surface.faces)}"
             )
-        pattern = ap.pattern.update(**given) if given else ap.pattern
+        # a fresh copy either way: generate() writes the label's facts into the pattern it
+        # runs on, and the committed one (in the state and the undo history) must keep its
+        # own if this update is refused
+        pattern = ap.pattern.update(**given) if given else replace(ap.pattern, _extra={})
         old = set(ap.ids)
         others = sum(1 for p in s.placements if p.id not in old)
         estimate = _estimate_count(self.surface, pattern, region)

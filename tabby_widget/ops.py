@@ -430,11 +430,12 @@ PATTERN_CHANGES: dict[str, Field] = {
 
 
 def pattern_change_names() -> list[str]:
-    """The keys ``update_pattern`` takes: the Pattern's fields and its shorthands."""
+    """The keys ``update_pattern`` takes: the Pattern's fields, its shorthands and the
+    region it fills."""
     from .patterns import Pattern
 
     names = [n for n in Pattern.__dataclass_fields__ if n not in ("kind", "_extra")]
-    return [*names, *(k for k in ("spacing_v", "count") if k not in names)]
+    return [*names, *(k for k in ("spacing_v", "count", "region") if k not in names)]
 
 
 class Changes(Field):

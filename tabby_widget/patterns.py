@@ -523,6 +523,7 @@ class Pattern:
         m = _as_mask(surface, mask)
         cap = limits.max_elements if max_count is None else _whole(max_count, "max_count")
         self._precheck(surface, m, cap)
+        self._extra.clear()  # what the label reads is this generation's alone
         raw: tuple[Any, ...] | None = None
         if self.kind == "curve":
             raw = self._curve(surface, m, cap)

@@ -6,6 +6,8 @@ Spacings here are measured along the surface: the length of the log map
 
 from __future__ import annotations
 
+import json
+from dataclasses import replace
 from functools import cache
 
 import numpy as np
@@ -14,6 +16,7 @@ from scipy.spatial import cKDTree
 
 import tabby_widget as tw
 from tabby_widget.geodesic import log_coords
+from tabby_widget.log import document
 from tabby_widget.patterns import Pattern
 
 DOT = tw.Element.circle(radius=1.2)
@@ -150,3 +153,61 @@ def test_a_closed_curve_label_shows_the_spacing_it_closes_with() -> None:
     gaps = np.linalg.norm(c - np.roll(c, 1, axis=0), axis=1)
     assert len(c) == 18 and np.ptp(gaps) < 0.01  # 62.8 mm in 18 equal steps of 3.49
     assert curve.label() == f"curve of 18, {gaps.mean():.1f} mm" == "curve of 18, 3.5 mm"
+
+
+def test_update_pattern_takes_a_region_and_replays_it() -> None:
+    """``update_pattern(region=)`` was documented (and had a log field) but every call was
+    refused as "cannot change 'region' of a pattern"."""
+    d = grip_grid()
+    small = round_the_anchor(d)
+    try:
+        made = d.update_pattern(region=tw.Region.from_mask(small, surface=d.surface))
+        faces = np.array([p.at.face for p in made])
+        assert 0 < len(made) < 16 * 7 and small[faces].all()
+        assert d.state.patterns[0].region.faces.tolist() == np.flatnonzero(small).tolist()
+        again = tw.Design.from_document(json.loads(json.dumps(document(d.surface, d.log))))
+        assert [p.to_dict() for p in again.placements] == [p.to_dict() for p in d.placements]
+        code = d.to_code()
+        assert "region=tw.Region.from_dict(" in code
+        ns: dict[str, object] = {}
+        exec(compile(code, "<to_code>", "exec"), ns)
+        replayed = ns["design"]
+        assert isinstance(replayed, tw.Design)
+        assert [p.to_dict() for p in replayed.placements] == [p.to_dict() for p in d.placements]
+    finally:
+        d.undo()
+    assert d.pattern.label() == "grid 16 x 7 around, 5.9 x 7.8 mm"
+
+
+def round_the_anchor(d: tw.Design) -> np.ndarray:
+    """(m,) bool: the grip's side faces within 12 mm of the grid's anchor."""
+    near = np.linalg.norm(d.surface.mesh.triangles_center - (15, 0, 5), axis=1) < 12
+    return near & (np.abs(d.surface.face_normals[:, 2]) < 0.01)
+
+
+def test_a_refused_update_leaves_the_accepted_patterns_label(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A region-only update regenerated the committed pattern object itself, and
+    ``generate`` writes the label's facts into the object it runs on: an update refused
+    after generating (one element over the limit) left the state's label describing the
+    refused result. It now regenerates a copy, and a generation forgets what the last one
+    found."""
+    import tabby_widget.design as design_module
+
+    d = grip_grid()
+    before = d.pattern.label()
+    small = round_the_anchor(d)
+    probe = replace(d.pattern.pattern, _extra={})
+    assert probe.generate(d.surface, d.region.mask) and probe.label() == before
+    n_small = len(probe.generate(d.surface, small))
+    assert 0 < n_small < 16 * 7 and "16 x 7" not in probe.label(), probe.label()
+    d.place(DOT, at=(-15, 0, -20))  # one placement outside the pattern
+    try:
+        log = list(d.log)
+        monkeypatch.setattr(design_module, "_estimate_count", lambda *a: None)  # refuse late
+        with tw.limits.override(max_elements=n_small), pytest.raises(tw.TabbyError):
+            d.update_pattern(region=tw.Region.from_mask(small, surface=d.surface))
+        assert d.pattern.label() == before and d.log == log
+    finally:
+        d.undo()
