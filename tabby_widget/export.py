@@ -656,8 +656,10 @@ def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str
     try:  # while the others catch up
         problem = solid_problem(v, f)
     finally:
-        text_problem = checker.close()
-        data = b"".join(text_parts) if packer is None else packer.close()
+        try:
+            text_problem = checker.close()
+        finally:  # the packer ends too when the checker raised
+            data = b"".join(text_parts) if packer is None else packer.close()
     return data, problem or text_problem  # a fault of the mesh says more than the text's
 
 

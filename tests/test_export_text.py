@@ -169,6 +169,21 @@ def test_a_failing_packer_thread_raises_in_the_caller(monkeypatch: pytest.Monkey
     assert threading.active_count() == before
 
 
+def test_a_failing_checker_thread_still_ends_the_packer(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The checker's error was raised before the packer was closed, leaving the deflate
+    thread waiting on its queue for good."""
+
+    def no_memory(*args: object) -> str | None:
+        raise MemoryError("no room to decode")
+
+    monkeypatch.setattr(export, "_piece_problem", no_memory)
+    before = threading.active_count()
+    with pytest.raises(MemoryError, match="no room to decode"):
+        export.checked_bytes(float32_sphere(), ".3mf")
+    assert threading.active_count() == before
+    assert not [t for t in threading.enumerate() if t.name in ("check", "deflate")]
+
+
 def test_equal_hashes_fall_back_to_comparing_rows(monkeypatch: pytest.MonkeyPatch) -> None:
     mesh = float32_sphere()
     monkeypatch.setattr(export, "_mix", lambda h: h.fill(0))  # every row hashes alike
