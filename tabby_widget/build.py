@@ -340,17 +340,42 @@ def prism(
     return np.concatenate([floor, top]), faces
 
 
+def wall_rays(
+    kind: str, patch: Patch, axis: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The rays whose wall thickness decides a footprint's offsets for a ``kind``.
+
+    A bump's sink into the body is the only thing the wall decides, so a sample is
+    enough (every fourth outline vertex and the one nearest the centre); the other
+    kinds cut into the wall and need it at every vertex, along ``axis`` if given.
+
+    Returns
+    -------
+    points, normals : (k, 3) float
+      Ray origins on the surface and outward directions (see :meth:`Surface.thickness`).
+    """
+    if kind == "bump":
+        probe = np.r_[np.unique(patch.boundary)[::4], np.argmin((patch.uv**2).sum(axis=1))]
+        return patch.points[probe], patch.normals[probe]
+    if axis is not None:  # a straight cut: measure the wall along the cut
+        return patch.points, np.broadcast_to(axis, patch.points.shape)
+    return patch.points, patch.normals
+
+
 def offsets(
     surface: Surface,
     texture: Texture,
     patch: Patch,
     label: str,
     axis: np.ndarray | None = None,
+    wall: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Floor and top offsets (n,) of a footprint's solid for ``texture``.
 
     With ``axis`` (holes, :func:`hole_axis`) the wall is measured along it, for a floor
-    offset along it (see :func:`prism`).
+    offset along it (see :func:`prism`). ``wall`` is the thickness along the rays of
+    :func:`wall_rays` when it was measured already (:func:`solids` casts the rays of
+    all footprints in one batch); None measures it here.
 
     Raises :class:`BuildError` when the wall under the element cannot take the texture
     (a deboss that would break through, a hole through a wall thicker than its depth, a
@@ -358,17 +383,12 @@ def offsets(
     """
     n = len(patch.points)
     kind, p = texture.kind, texture.params
+    if wall is None:
+        wall = surface.thickness(*wall_rays(kind, patch, axis))
     if kind == "bump":
-        # only the sink into the body depends on the wall: a sample of rays is enough
-        probe = np.r_[np.unique(patch.boundary)[::4], np.argmin((patch.uv**2).sum(axis=1))]
-        wall = surface.thickness(patch.points[probe], patch.normals[probe])
         h = float(p["height"])  # type: ignore[arg-type]
         sink = min(max(0.3 * h, 0.02), 0.45 * float(wall.min()))
         return np.full(n, -sink), np.full(n, h)
-    if axis is not None:  # a straight cut: measure the wall along the cut
-        wall = surface.thickness(patch.points, np.broadcast_to(axis, (n, 3)))
-    else:
-        wall = surface.thickness(patch.points, patch.normals)
     thinnest = float(wall.min())
     thickest = float(wall.max())
     if kind == "deboss":
@@ -423,12 +443,40 @@ def hole_axis(patch: Patch) -> np.ndarray:
     return mean / max(float(np.linalg.norm(mean)), 1e-300)
 
 
-def _cut_axis(surface: Surface, patch: Patch) -> np.ndarray | None:
-    """The straight axis of a hole, or None (vertex normals) where some of the footprint
-    would not meet a wall along it (a footprint bent over an edge of the part)."""
-    axis = hole_axis(patch)
-    wall = surface.thickness(patch.points, np.broadcast_to(axis, patch.points.shape))
-    return axis if np.isfinite(wall).all() else None
+def _thickness_batch(
+    surface: Surface, rays: Sequence[tuple[np.ndarray, np.ndarray]]
+) -> list[np.ndarray]:
+    """:meth:`Surface.thickness` of many footprints' rays (``(points, normals)`` each, as
+    :func:`wall_rays` gives) in one call: a ray's answer does not depend on the others
+    cast with it, and one call of thousands of rays costs a fraction of thousands of calls.
+    """
+    if not rays:
+        return []
+    counts = np.cumsum([len(pts) for pts, _ in rays])[:-1]
+    wall = surface.thickness(
+        np.concatenate([pts for pts, _ in rays]), np.concatenate([d for _, d in rays])
+    )
+    return np.split(wall, counts)
+
+
+def _cut_axes(
+    surface: Surface, patches: Sequence[Patch]
+) -> tuple[list[np.ndarray | None], list[np.ndarray]]:
+    """Per patch, the straight axis of its hole, or None (vertex normals) where some of
+    the footprint would not meet a wall along it (a footprint bent over an edge of the
+    part); and the wall along the axis chosen (its :func:`wall_rays`)."""
+    axes: list[np.ndarray | None] = [hole_axis(patch) for patch in patches]
+    walls = _thickness_batch(
+        surface, [wall_rays("hole", patch, axis) for patch, axis in zip(patches, axes, strict=True)]
+    )
+    bent = [k for k, wall in enumerate(walls) if not np.isfinite(wall).all()]
+    for k in bent:
+        axes[k] = None
+    for k, wall in zip(
+        bent, _thickness_batch(surface, [wall_rays("hole", patches[k]) for k in bent]), strict=True
+    ):
+        walls[k] = wall
+    return axes, walls
 
 
 #: Which side of each kind's solid nobody sees (see :func:`prism`).
@@ -439,17 +487,26 @@ Prism = tuple[np.ndarray, np.ndarray]
 
 
 def solids(surface: Surface, texture: Texture, prints: Sequence[Footprint]) -> list[Prism]:
-    """One closed prism per footprint, for ``texture`` (reported as stage ``"prisms"``)."""
+    """One closed prism per footprint, for ``texture`` (reported as stage ``"prisms"``).
+
+    The walls under all footprints are measured first, in one batch of rays.
+    """
+    n = len(prints)
+    progress.step("prisms", 0, n)
+    patches = [fp.patch for fp in prints]
+    if texture.kind == "hole":
+        axes, walls = _cut_axes(surface, patches)
+    else:
+        axes = [None] * n
+        walls = _thickness_batch(surface, [wall_rays(texture.kind, patch) for patch in patches])
     out = []
-    every = progress.batches(len(prints))
-    for k, fp in enumerate(prints):
-        if k % every == 0:
-            progress.step("prisms", k, len(prints))
-        label = _label(fp.members)
-        axis = _cut_axis(surface, fp.patch) if texture.kind == "hole" else None
-        low, high = offsets(surface, texture, fp.patch, label, axis)
+    every = progress.batches(n)
+    for k, (fp, axis, wall) in enumerate(zip(prints, axes, walls, strict=True)):
+        if k % every == 0 and k:
+            progress.step("prisms", k, n)
+        low, high = offsets(surface, texture, fp.patch, _label(fp.members), axis, wall)
         out.append(prism(fp.patch, low, high, HIDDEN_SIDE.get(texture.kind), axis))
-    progress.step("prisms", len(prints), len(prints))
+    progress.step("prisms", n, n)
     return out
 
 
@@ -511,9 +568,19 @@ def _layers(parts: Sequence[Prism]) -> list[list[int]]:
 
 
 def _pack_layer(parts: Sequence[Prism]) -> m3d.Manifold:
+    """One manifold3d solid of many disjoint closed parts.
+
+    Vertices no triangle uses (the floor's inner vertices of a prism whose floor is its
+    coarse cap) are left out: manifold3d drops them too, but ingests a mesh without
+    them in about half the time, into the same solid.
+    """
     counts = np.cumsum([0] + [len(v) for v, _ in parts])
     v = np.concatenate([v for v, _ in parts])
     f = np.concatenate([f + off for (_, f), off in zip(parts, counts[:-1], strict=True)])
+    used = np.zeros(len(v), dtype=bool)
+    used[f.ravel()] = True
+    if not used.all():
+        v, f = v[used], (np.cumsum(used) - 1)[f]
     if not np.isfinite(v).all():
         raise BuildError("an element solid has non-finite coordinates (the element is too large)")
     try:
@@ -559,7 +626,7 @@ def printable(solid: m3d.Manifold) -> trimesh.Trimesh:
     """
     box = solid.bounding_box()
     scale = float(np.abs(np.asarray(box, dtype=np.float64)).max())
-    volume = solid.volume()
+    volume = None
     candidate = solid
     problem = "two vertices land on the same point"
     progress.step("float32 snap", 0, 1)
@@ -568,22 +635,46 @@ def printable(solid: m3d.Manifold) -> trimesh.Trimesh:
             candidate = solid.simplify(steps * F32_STEP * scale)
         out = candidate.to_mesh64()
         v32 = np.ascontiguousarray(out.vert_properties[:, :3], dtype=np.float32) + np.float32(0)
-        if len(np.unique(v32.view(np.dtype((np.void, 12))).ravel())) < len(v32):
+        if _has_duplicate_rows(v32):
             continue
+        if candidate is solid:
+            break
+        volume = solid.volume() if volume is None else volume
         if abs(candidate.volume() - volume) > 1e-6 * max(volume, 1e-300):
             problem = (
                 f"cleaning it changed the volume by {abs(candidate.volume() / volume - 1):.1e}"
             )
             continue
-        faces = np.asarray(out.tri_verts, dtype=np.int64)
-        mesh = trimesh.Trimesh(v32.astype(np.float64), faces, process=False)
-        progress.step("float32 snap", 1, 1)
-        return mesh
-    raise BuildError(
-        f"the textured solid has details finer than a file can store ({problem} after "
-        f"rounding to float32, {F32_STEP * scale:.1e} mm steps). Make the elements larger "
-        "or keep them further apart."
-    )
+        break
+    else:
+        raise BuildError(
+            f"the textured solid has details finer than a file can store ({problem} after "
+            f"rounding to float32, {F32_STEP * scale:.1e} mm steps). Make the elements "
+            "larger or keep them further apart."
+        )
+    faces = np.asarray(out.tri_verts, dtype=np.int64)
+    mesh = trimesh.Trimesh(v32.astype(np.float64), faces, process=False)
+    progress.step("float32 snap", 1, 1)
+    return mesh
+
+
+def _has_duplicate_rows(v: np.ndarray) -> bool:
+    """Whether two rows of ``v (n, 3) float32`` have the same bits.
+
+    The rows are hashed to one 64-bit integer each (x and y bits side by side, xor z
+    times an odd constant) and the hashes sorted: equal rows have equal hashes, so
+    distinct hashes settle it; rows sharing a hash are compared exactly. About a
+    twentieth of the time of ``np.unique`` on 12-byte rows, with the same answer.
+    """
+    bits = np.ascontiguousarray(v, dtype=np.float32).view(np.uint32).astype(np.uint64)
+    key = (bits[:, 0] << np.uint64(32)) | bits[:, 1]
+    key ^= bits[:, 2] * np.uint64(0x9E3779B97F4A7C15)
+    ordered = np.sort(key)
+    shared = ordered[1:][ordered[1:] == ordered[:-1]]
+    if len(shared) == 0:
+        return False
+    rows = np.ascontiguousarray(v[np.isin(key, shared)], dtype=np.float32)
+    return len(np.unique(rows.view(np.dtype((np.void, 12))).ravel())) < len(rows)
 
 
 def surface_manifold(surface: Surface) -> m3d.Manifold:
