@@ -304,6 +304,7 @@ def prism(
     high: np.ndarray,
     hidden: str | None = None,
     axis: np.ndarray | None = None,
+    faces: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """A closed solid between two offsets of a patch along its normals.
 
@@ -320,6 +321,9 @@ def prism(
       Offset the floor along this one unit direction instead of the vertex normals: a
       straight cutter, for floors deeper than the surface's radius of curvature (where
       the normals cross and a floor along them would turn inside out).
+    faces : (f, 3) int or None
+      :func:`prism_faces` of the patch and ``hidden`` when already made (patches of
+      one element share them); None makes them here.
 
     Returns
     -------
@@ -328,26 +332,37 @@ def prism(
     faces : (f, 3) int
       Outward-wound triangles.
     """
-    n = len(patch.points)
     floor_dirs = patch.normals if axis is None else np.asarray(axis, dtype=np.float64)
     floor = patch.points + low[:, None] * floor_dirs
     top = patch.points + high[:, None] * patch.normals
+    if faces is None:
+        faces = prism_faces(patch, hidden)
+    return np.concatenate([floor, top]), faces
+
+
+def prism_faces(patch: Patch, hidden: str | None = None) -> np.ndarray:
+    """(f, 3) int outward-wound triangles of :func:`prism`'s solid of ``patch``.
+
+    They depend only on the patch's triangulation (and ``hidden``), which the patches
+    of one element share.
+    """
+    n = len(patch.points)
     floor_tri = patch.cap if hidden == "floor" else patch.triangles
     top_tri = patch.cap if hidden == "top" else patch.triangles
     a, b = patch.boundary[:, 0], patch.boundary[:, 1]
     walls = np.concatenate([np.stack([a, b, b + n], 1), np.stack([a, b + n, a + n], 1)])
-    faces = np.concatenate([top_tri + n, floor_tri[:, ::-1], walls])
-    return np.concatenate([floor, top]), faces
+    return np.concatenate([top_tri + n, floor_tri[:, ::-1], walls])
 
 
 def wall_rays(
-    kind: str, patch: Patch, axis: np.ndarray | None = None
+    kind: str, patch: Patch, axis: np.ndarray | None = None, probe: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """The rays whose wall thickness decides a footprint's offsets for a ``kind``.
 
     A bump's sink into the body is the only thing the wall decides, so a sample is
     enough (every fourth outline vertex and the one nearest the centre); the other
     kinds cut into the wall and need it at every vertex, along ``axis`` if given.
+    ``probe`` is the bump's sample (:func:`bump_probe`) when already made.
 
     Returns
     -------
@@ -355,11 +370,17 @@ def wall_rays(
       Ray origins on the surface and outward directions (see :meth:`Surface.thickness`).
     """
     if kind == "bump":
-        probe = np.r_[np.unique(patch.boundary)[::4], np.argmin((patch.uv**2).sum(axis=1))]
+        probe = bump_probe(patch) if probe is None else probe
         return patch.points[probe], patch.normals[probe]
     if axis is not None:  # a straight cut: measure the wall along the cut
         return patch.points, np.broadcast_to(axis, patch.points.shape)
     return patch.points, patch.normals
+
+
+def bump_probe(patch: Patch) -> np.ndarray:
+    """(k,) int vertices whose wall decides a bump's sink: every fourth outline vertex and
+    the one nearest the centre (a function of the patch's plane layout alone)."""
+    return np.r_[np.unique(patch.boundary)[::4], np.argmin((patch.uv**2).sum(axis=1))]
 
 
 def offsets(
@@ -489,23 +510,42 @@ Prism = tuple[np.ndarray, np.ndarray]
 def solids(surface: Surface, texture: Texture, prints: Sequence[Footprint]) -> list[Prism]:
     """One closed prism per footprint, for ``texture`` (reported as stage ``"prisms"``).
 
-    The walls under all footprints are measured first, in one batch of rays.
+    The walls under all footprints are measured first, in one batch of rays; what
+    depends on a patch's triangulation alone (a bump's probe vertices, the prism's
+    triangles) is made once per triangulation, which the patches of one element share.
     """
     n = len(prints)
     progress.step("prisms", 0, n)
     patches = [fp.patch for fp in prints]
+    hidden = HIDDEN_SIDE.get(texture.kind)
     if texture.kind == "hole":
         axes, walls = _cut_axes(surface, patches)
     else:
         axes = [None] * n
-        walls = _thickness_batch(surface, [wall_rays(texture.kind, patch) for patch in patches])
+        rays = []
+        probes: dict[tuple[int, int], np.ndarray] = {}
+        for patch in patches:
+            probe = None
+            if texture.kind == "bump":  # one probe per plane layout
+                layout = (id(patch.boundary), id(patch.uv))
+                probe = probes.get(layout)
+                if probe is None:
+                    probe = probes[layout] = bump_probe(patch)
+            rays.append(wall_rays(texture.kind, patch, probe=probe))
+        walls = _thickness_batch(surface, rays)
+    shared: dict[tuple[int, ...], np.ndarray] = {}
     out = []
     every = progress.batches(n)
     for k, (fp, axis, wall) in enumerate(zip(prints, axes, walls, strict=True)):
         if k % every == 0 and k:
             progress.step("prisms", k, n)
-        low, high = offsets(surface, texture, fp.patch, _label(fp.members), axis, wall)
-        out.append(prism(fp.patch, low, high, HIDDEN_SIDE.get(texture.kind), axis))
+        patch = fp.patch
+        topology = (id(patch.triangles), id(patch.cap), id(patch.boundary), len(patch.points))
+        faces = shared.get(topology)
+        if faces is None:
+            faces = shared[topology] = prism_faces(patch, hidden)
+        low, high = offsets(surface, texture, patch, _label(fp.members), axis, wall)
+        out.append(prism(patch, low, high, hidden, axis, faces.copy()))
     progress.step("prisms", n, n)
     return out
 
