@@ -209,7 +209,11 @@ def _geometry_in_chart(
 
 # ---------------------------------------------------------------------- clipping
 def clip_shape(
-    surface: Surface, placement: Placement, patch: Patch, mask: np.ndarray
+    surface: Surface,
+    placement: Placement,
+    patch: Patch,
+    mask: np.ndarray,
+    boundary: RegionBoundary | None = None,
 ) -> shapely.Geometry | None:
     """The part of a placed footprint inside a region, in the placement's own chart.
 
@@ -218,6 +222,14 @@ def clip_shape(
     cut along its zero line, interpolated linearly over the patch triangles (exact where
     the boundary is a straight crease: distances on both sides are linear in the
     unfolded chart). The cut keeps :data:`CLIP_MARGIN` of the footprint's size inside.
+
+    Parameters
+    ----------
+    mask : (face_count,) bool
+      The region's faces.
+    boundary : RegionBoundary or None, optional
+      :func:`region_boundary` of ``mask`` when already made (once per region for all its
+      placements); None makes it here.
 
     Returns
     -------
@@ -230,7 +242,7 @@ def clip_shape(
     )
     x0, y0, x1, y1 = geom.bounds
     size = max(x1 - x0, y1 - y0)
-    sd = _signed_boundary_distance(surface, mask, patch) - CLIP_MARGIN * size
+    sd = _signed_boundary_distance(surface, mask, patch, boundary) - CLIP_MARGIN * size
     if (sd > 0).all():
         return None
     inside = sd > 0
@@ -255,19 +267,59 @@ def clip_shape(
 CLIP_MARGIN = 1e-3
 
 
-def _signed_boundary_distance(surface: Surface, mask: np.ndarray, patch: Patch) -> np.ndarray:
-    """(n,) distance of the patch vertices to the region boundary, negative outside."""
+@dataclass(frozen=True, eq=False)
+class RegionBoundary:
+    """A region's boundary edges (between faces in and out of its mask), indexed for
+    "which edges come near this footprint" (made once per region, :func:`region_boundary`).
+
+    Attributes
+    ----------
+    a, b : (k, 3) float
+      The edges' end points.
+    tree : cKDTree or None
+      Over the edges' midpoints (None when there are no edges).
+    half : float
+      The longest half edge length.
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    tree: cKDTree | None
+    half: float
+
+
+def region_boundary(surface: Surface, mask: np.ndarray) -> RegionBoundary:
+    """The :class:`RegionBoundary` of the faces ``mask (face_count,) bool``."""
     adj = surface.face_adjacency
     cut = mask[adj[:, 0]] != mask[adj[:, 1]]
     edges = np.asarray(surface.mesh.face_adjacency_edges, dtype=np.int64)[cut]
+    a, b = surface.vertices[edges[:, 0]], surface.vertices[edges[:, 1]]
+    if len(edges) == 0:
+        return RegionBoundary(a, b, None, 0.0)
+    half = 0.5 * float(np.linalg.norm(b - a, axis=1).max())
+    return RegionBoundary(a, b, cKDTree(0.5 * (a + b)), half)
+
+
+def _signed_boundary_distance(
+    surface: Surface, mask: np.ndarray, patch: Patch, boundary: RegionBoundary | None = None
+) -> np.ndarray:
+    """(n,) distance of the patch vertices to the region boundary, negative outside."""
+    if boundary is None:
+        boundary = region_boundary(surface, mask)
     pts = patch.points
     sign = np.where(mask[patch.faces], 1.0, -1.0)
-    if len(edges) == 0:
+    if boundary.tree is None:
         return sign * np.inf
-    a, b = surface.vertices[edges[:, 0]], surface.vertices[edges[:, 1]]
-    # only boundary edges within reach of the patch matter
+    # only boundary edges within reach of the patch matter: those whose midpoint is
+    # within reach plus half an edge are the candidates, then measured exactly
     centre = pts.mean(axis=0)
     reach = float(np.linalg.norm(pts - centre, axis=1).max())
+    found = np.sort(
+        np.asarray(
+            boundary.tree.query_ball_point(centre, 2.0 * reach + boundary.half), dtype=np.int64
+        )
+    )
+    a, b = boundary.a[found], boundary.b[found]
     near = _segment_distance(centre[None, :], a, b)[0] <= 2.0 * reach
     if not near.any():
         return sign * np.inf
@@ -804,12 +856,17 @@ def _clip_all(
     if clip is not None:
         keep = []
         every = progress.batches(len(clip))
+        boundaries: dict[int, tuple[np.ndarray, RegionBoundary]] = {}  # by id of the mask
         for i, mask in enumerate(clip):
             if i % every == 0:
                 progress.step("clipping", i, len(clip))
             shape = None
             if mask is not None:
-                shape = clip_shape(surface, placements[i], patches[i], np.asarray(mask))
+                if id(mask) not in boundaries:  # the mask is kept, so its id stays its own
+                    boundaries[id(mask)] = (mask, region_boundary(surface, np.asarray(mask)))
+                shape = clip_shape(
+                    surface, placements[i], patches[i], np.asarray(mask), boundaries[id(mask)][1]
+                )
             if shape is not None:
                 if shape.is_empty:  # wholly outside its region: left out
                     continue
@@ -945,10 +1002,12 @@ __all__ = [
     "KINDS",
     "PARAMETERS",
     "Footprint",
+    "RegionBoundary",
     "Texture",
     "build_layers",
     "build_solid",
     "clip_shape",
     "footprints",
     "prism",
+    "region_boundary",
 ]
