@@ -1,8 +1,9 @@
 """The build's batched steps give exactly what one call per footprint gave.
 
 The build measures the walls under all footprints in one batch of rays, ingests each
-layer of prisms without the vertices no triangle uses, and tests the float32 snap for
-coincident vertices by hashing: each must answer exactly as the plain way does.
+layer of prisms without the vertices no triangle uses, tests the float32 snap for
+coincident vertices by hashing, and finds a clip region's edges near a footprint in an
+index made once per region: each must answer exactly as the plain way does.
 """
 
 from __future__ import annotations
@@ -18,10 +19,13 @@ from tabby_widget.build import (
     Footprint,
     _has_duplicate_rows,
     _pack_layer,
+    _segment_distance,
+    _signed_boundary_distance,
     footprints,
     hole_axis,
     offsets,
     prism,
+    region_boundary,
     solids,
     wall_rays,
 )
@@ -137,3 +141,29 @@ def test_duplicate_rows_are_told_exactly_even_when_hashes_collide() -> None:
             v = np.unique(v, axis=0)
         plain = len(np.unique(v.view(np.dtype((np.void, 12))).ravel())) < len(v)
         assert _has_duplicate_rows(v) == plain
+
+
+def test_the_indexed_region_boundary_gives_the_distances_of_every_edge(grip: tw.Surface) -> None:
+    design = tw.Design(grip)
+    place_grid(design, tw.Element.circle(radius=1.0), "side", 4.0)
+    mask = design.region.mask
+    boundary = region_boundary(grip, mask)
+    assert boundary.tree is not None and len(boundary.a) > 100
+    near_edge = 0
+    for z in (-29.5, -20.0, 0.0, 29.2):  # by the rims and in the middle of the side
+        p = design.paste(at=(15.0, 0.0, z))
+        patch = design.patch(p)
+        indexed = _signed_boundary_distance(grip, mask, patch, boundary)
+        # every boundary edge, measured plainly
+        every = _segment_distance(patch.points, boundary.a, boundary.b).min(axis=1)
+        plain = np.where(mask[patch.faces], 1.0, -1.0) * every
+        finite = np.isfinite(indexed)
+        # edges beyond twice the patch's reach are left out: there the answer is inf
+        assert np.array_equal(indexed[finite], plain[finite])
+        if finite.any():
+            near_edge += 1
+            assert finite.all()
+        else:
+            reach = np.linalg.norm(patch.points - patch.points.mean(axis=0), axis=1).max()
+            assert every.min() > reach
+    assert near_edge == 2  # the two by the rims meet the boundary, the others do not
