@@ -146,6 +146,7 @@ def test_duplicate_rows_are_told_exactly_even_when_hashes_collide() -> None:
 def test_the_indexed_region_boundary_gives_the_distances_of_every_edge(grip: tw.Surface) -> None:
     design = tw.Design(grip)
     place_grid(design, tw.Element.circle(radius=1.0), "side", 4.0)
+    assert design.region is not None
     mask = design.region.mask
     boundary = region_boundary(grip, mask)
     assert boundary.tree is not None and len(boundary.a) > 100
