@@ -27,7 +27,8 @@ Two tables, every number measured in this one process:
    does; ``naive`` is what a user would write, one ``body = body + prism`` union at a time
    (run up to 100 elements: at 1,000 it takes about 90 s).
 
-A third table splits the build of each designer row into its stages.
+A third table splits the build of each designer row into its stages, by the wall clock
+and by CPU seconds (a second build of the same design after a texture change).
 
     python benchmarks/bench_build.py [--quick | --smoke] [--repeat K]
 """
@@ -120,20 +121,22 @@ def floors(surface: tw.Surface, prisms: list[tuple[np.ndarray, np.ndarray]]) -> 
 STAGES = ("footprints", "prisms", "pack", "boolean", "float32 snap", "other")
 
 
-def build_stages(design: tw.Design) -> tuple[trimesh.Trimesh, dict[str, float]]:
-    """``design.build()`` and its seconds per stage, from its progress reports.
+def build_stages(
+    design: tw.Design, clock: Callable[[], float] = time.perf_counter
+) -> tuple[trimesh.Trimesh, dict[str, float]]:
+    """``design.build()`` and its seconds per stage (by ``clock``), from its progress reports.
 
     ``pack`` is the time between the prisms and the boolean (the layers made into
     manifold3d solids); ``other`` the rest of ``Design.build`` (its caches, the copy).
     """
-    seen: list[tuple[float, str, int, int]] = []
-    with tw.progress.report(lambda s, d, n: seen.append((time.perf_counter(), s, d, n))):
-        t0 = time.perf_counter()
+    seen: list[tuple[float, str]] = []
+    with tw.progress.report(lambda s, d, n: seen.append((clock(), s))):
+        t0 = clock()
         solid = design.build()
-        total = time.perf_counter() - t0
+        total = clock() - t0
     start: dict[str, float] = {}
     end: dict[str, float] = {}
-    for t, stage, _done, _total in seen:
+    for t, stage in seen:
         start.setdefault(stage, t)
         end[stage] = t
     out = {s: end[s] - start[s] for s in start if s in STAGES}
@@ -165,6 +168,10 @@ def designer_run(surface: tw.Surface, spacing: float) -> dict[str, Any]:
         design.texture(kind="bump", height=0.6)
         solid, stages = build_stages(design)
     assert solid.is_watertight and solid.is_volume
+    # the same build again (a texture change defeats the cache) by CPU seconds, which a
+    # busy machine inflates less than the wall clock (manifold3d's threads add theirs)
+    design.texture(kind="bump", height=0.6000001)
+    _, cpu = build_stages(design, time.process_time)
     floor, boolean = floors(surface, prebuilt_prisms(design))
     return {
         "n": len(design.placements),
@@ -175,6 +182,7 @@ def designer_run(surface: tw.Surface, spacing: float) -> dict[str, Any]:
         "floor": floor,
         "bool": boolean,
         "stages": stages,
+        "cpu": cpu,
     }
 
 
@@ -241,15 +249,17 @@ def designer_table(surface: tw.Surface, spacings: list[float], repeat: int) -> N
             f"{100 * best['map'] / e2e:>4.0f}% {r['floor']:>8.3f} {r['bool']:>7.3f} "
             f"{r['build'] / r['floor']:>8.2f} {e2e / r['floor']:>7.2f} {e2e / r['bool']:>8.2f}"
         )
-        fastest = min(runs, key=lambda run: run["build"])["stages"]
-        stage_rows.append((name, fastest))
-    print("\nthe build's stages (s), in its fastest run")
-    header = f"{'case':<10} " + " ".join(f"{s:>12}" for s in (*STAGES, "total"))
+        fastest = min(runs, key=lambda run: run["build"])
+        stage_rows.append((name, "wall", fastest["stages"]))
+        least = min(runs, key=lambda run: run["cpu"]["total"])
+        stage_rows.append((name, "cpu", least["cpu"]))
+    print("\nthe build's stages (s): wall clock in its fastest run, CPU in its least")
+    header = f"{'case':<10} {'clock':<5} " + " ".join(f"{s:>12}" for s in (*STAGES, "total"))
     print(header)
     print("-" * len(header))
-    for name, stages in stage_rows:
+    for name, clock, stages in stage_rows:
         cells = " ".join(f"{stages.get(s, 0.0):>12.3f}" for s in (*STAGES, "total"))
-        print(f"{name:<10} {cells}")
+        print(f"{name:<10} {clock:<5} {cells}")
 
 
 def one_at_a_time_table(surface: tw.Surface, counts: list[int]) -> None:
