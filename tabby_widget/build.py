@@ -660,19 +660,10 @@ def _layers(parts: Sequence[Prism]) -> list[list[int]]:
 
 
 def _pack_layer(parts: Sequence[Prism]) -> m3d.Manifold:
-    """One manifold3d solid of many disjoint closed parts.
-
-    Vertices no triangle uses (the floor's inner vertices of a prism whose floor is its
-    coarse cap) are left out: manifold3d drops them too, but ingests a mesh without
-    them in about half the time, into the same solid.
-    """
+    """One manifold3d solid of many disjoint closed parts."""
     counts = np.cumsum([0] + [len(v) for v, _ in parts])
     v = np.concatenate([v for v, _ in parts])
     f = np.concatenate([f + off for (_, f), off in zip(parts, counts[:-1], strict=True)])
-    used = np.zeros(len(v), dtype=bool)
-    used[f.ravel()] = True
-    if not used.all():
-        v, f = v[used], (np.cumsum(used) - 1)[f]
     if not np.isfinite(v).all():
         raise BuildError("an element solid has non-finite coordinates (the element is too large)")
     try:

@@ -1,14 +1,13 @@
 """The build's batched steps give exactly what one call per footprint gave.
 
-The build measures the walls under all footprints in one batch of rays, ingests each
-layer of prisms without the vertices no triangle uses, tests the float32 snap for
-coincident vertices by hashing, and finds a clip region's edges near a footprint in an
-index made once per region: each must answer exactly as the plain way does.
+The build measures the walls under all footprints in one batch of rays, tests the
+float32 snap for coincident vertices by hashing, and finds a clip region's edges near a
+footprint in an index made once per region: each must answer exactly as the plain way
+does.
 """
 
 from __future__ import annotations
 
-import manifold3d as m3d
 import numpy as np
 import pytest
 import trimesh
@@ -18,7 +17,6 @@ from tabby_widget.build import (
     HIDDEN_SIDE,
     Footprint,
     _has_duplicate_rows,
-    _pack_layer,
     _segment_distance,
     _signed_boundary_distance,
     footprints,
@@ -90,31 +88,6 @@ def test_hole_walls_in_one_batch_keep_the_straight_and_the_bent_cuts(rod: tw.Sur
     batched, plain = solids(rod, texture, prints), one_call_each(rod, texture, prints)
     for (v, f), (v0, f0) in zip(batched, plain, strict=True):
         assert np.array_equal(v, v0) and np.array_equal(f, f0)
-
-
-def test_a_layer_is_ingested_without_unused_vertices_into_the_same_solid(
-    grip: tw.Surface,
-) -> None:
-    design = tw.Design(grip)
-    place_grid(design, tw.Element.circle(radius=1.0), "side", 4.0)
-    texture = tw.build.Texture.make("bump", height=0.6)
-    parts = solids(grip, texture, _prints(design))
-    v, f = parts[0]
-    assert len(np.unique(f)) < len(v)  # the hidden floor (its cap) leaves inner vertices unused
-    layer = _pack_layer(parts)
-    counts = np.cumsum([0] + [len(v) for v, _ in parts])[:-1]
-    every = m3d.Manifold(
-        m3d.Mesh64(
-            vert_properties=np.concatenate([v for v, _ in parts]),
-            tri_verts=np.concatenate(
-                [f + c for (_, f), c in zip(parts, counts, strict=True)]
-            ).astype(np.uint64),
-        )
-    )
-    a, b = layer.to_mesh64(), every.to_mesh64()
-    assert layer.num_vert() == sum(len(np.unique(f)) for _, f in parts)
-    assert np.array_equal(a.vert_properties, b.vert_properties)
-    assert np.array_equal(a.tri_verts, b.tri_verts)
 
 
 def _collision() -> np.ndarray:
