@@ -36,6 +36,7 @@ and by CPU seconds (a second build of the same design after a texture change).
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -299,7 +300,9 @@ def main() -> None:
     t_setup = time.perf_counter() - t0
     print(
         f"sphere r={RADIUS:g}, {len(surface.faces)} faces (load-time setup {t_setup:.2f} s: "
-        "tracer, regions.warm, the body as a manifold)"
+        "tracer, regions.warm, the body as a manifold); load average "
+        + " ".join(f"{x:.1f}" for x in os.getloadavg())
+        + f" on {os.cpu_count()} cores"
     )
     # grid spacings (mm) of ~80 and ~1,000 dots of radius 1.5 mm on the r=50 sphere
     spacings = [17.7] if args.quick else [17.7, 5.5]
