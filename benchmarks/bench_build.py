@@ -19,8 +19,9 @@ Two tables, every number measured in this one process:
 
    The per-mesh work a part needs once, when it is loaded and shown (geodesic tracer,
    normals, closest-point tree, the region precompute of ``regions.warm``, the body as a
-   manifold), is done before the timings and printed in the header. Each row is the best
-   of ``--repeat`` runs (fresh Design each), as this 2-core machine is shared.
+   manifold), is done before the timings and printed in the header. Each row is the run
+   fastest end to end of ``--repeat`` (fresh Design each), against the best of its
+   floors, as this 2-core machine is shared.
 
 2. **One element at a time** (rows starting with the count, the benchmark's old column):
    ``place``/``paste`` at Fibonacci points, each footprint mapped on its own as placing
@@ -238,17 +239,17 @@ def designer_table(surface: tw.Surface, spacings: list[float], repeat: int) -> N
     stage_rows = []
     for spacing in spacings:
         runs = [designer_run(surface, spacing) for _ in range(repeat)]
-        r = {k: min(run[k] for run in runs) for k in ("demo", "accept", "build", "map")}
-        r["floor"] = min(run["floor"] for run in runs)
-        r["bool"] = min(run["bool"] for run in runs)
-        e2e = min(run["demo"] + run["accept"] + run["build"] for run in runs)
-        best = min(runs, key=lambda run: run["demo"] + run["accept"] + run["build"])
+        # the steps of the fastest run end to end; the floors are their own best
+        r = min(runs, key=lambda run: run["demo"] + run["accept"] + run["build"])
+        e2e = r["demo"] + r["accept"] + r["build"]
+        floor = min(run["floor"] for run in runs)
+        boolean = min(run["bool"] for run in runs)
         name = f"grid {spacing:g}"
         print(
-            f"{name:<10} {runs[0]['n']:>6} {r['demo']:>7.3f} {r['accept']:>8.3f} "
-            f"{r['build']:>8.3f} {e2e:>7.3f} {best['map']:>6.3f} "
-            f"{100 * best['map'] / e2e:>4.0f}% {r['floor']:>8.3f} {r['bool']:>7.3f} "
-            f"{r['build'] / r['floor']:>8.2f} {e2e / r['floor']:>7.2f} {e2e / r['bool']:>8.2f}"
+            f"{name:<10} {r['n']:>6} {r['demo']:>7.3f} {r['accept']:>8.3f} "
+            f"{r['build']:>8.3f} {e2e:>7.3f} {r['map']:>6.3f} "
+            f"{100 * r['map'] / e2e:>4.0f}% {floor:>8.3f} {boolean:>7.3f} "
+            f"{r['build'] / floor:>8.2f} {e2e / floor:>7.2f} {e2e / boolean:>8.2f}"
         )
         fastest = min(runs, key=lambda run: run["build"])
         stage_rows.append((name, "wall", fastest["stages"]))
