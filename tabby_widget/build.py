@@ -209,7 +209,11 @@ def _geometry_in_chart(
 
 # ---------------------------------------------------------------------- clipping
 def clip_shape(
-    surface: Surface, placement: Placement, patch: Patch, mask: np.ndarray
+    surface: Surface,
+    placement: Placement,
+    patch: Patch,
+    mask: np.ndarray,
+    boundary: RegionBoundary | None = None,
 ) -> shapely.Geometry | None:
     """The part of a placed footprint inside a region, in the placement's own chart.
 
@@ -218,6 +222,14 @@ def clip_shape(
     cut along its zero line, interpolated linearly over the patch triangles (exact where
     the boundary is a straight crease: distances on both sides are linear in the
     unfolded chart). The cut keeps :data:`CLIP_MARGIN` of the footprint's size inside.
+
+    Parameters
+    ----------
+    mask : (face_count,) bool
+      The region's faces.
+    boundary : RegionBoundary or None, optional
+      :func:`region_boundary` of ``mask`` when already made (once per region for all its
+      placements); None makes it here.
 
     Returns
     -------
@@ -230,7 +242,7 @@ def clip_shape(
     )
     x0, y0, x1, y1 = geom.bounds
     size = max(x1 - x0, y1 - y0)
-    sd = _signed_boundary_distance(surface, mask, patch) - CLIP_MARGIN * size
+    sd = _signed_boundary_distance(surface, mask, patch, boundary) - CLIP_MARGIN * size
     if (sd > 0).all():
         return None
     inside = sd > 0
@@ -255,19 +267,59 @@ def clip_shape(
 CLIP_MARGIN = 1e-3
 
 
-def _signed_boundary_distance(surface: Surface, mask: np.ndarray, patch: Patch) -> np.ndarray:
-    """(n,) distance of the patch vertices to the region boundary, negative outside."""
+@dataclass(frozen=True, eq=False)
+class RegionBoundary:
+    """A region's boundary edges (between faces in and out of its mask), indexed for
+    "which edges come near this footprint" (made once per region, :func:`region_boundary`).
+
+    Attributes
+    ----------
+    a, b : (k, 3) float
+      The edges' end points.
+    tree : cKDTree or None
+      Over the edges' midpoints (None when there are no edges).
+    half : float
+      The longest half edge length.
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    tree: cKDTree | None
+    half: float
+
+
+def region_boundary(surface: Surface, mask: np.ndarray) -> RegionBoundary:
+    """The :class:`RegionBoundary` of the faces ``mask (face_count,) bool``."""
     adj = surface.face_adjacency
     cut = mask[adj[:, 0]] != mask[adj[:, 1]]
     edges = np.asarray(surface.mesh.face_adjacency_edges, dtype=np.int64)[cut]
+    a, b = surface.vertices[edges[:, 0]], surface.vertices[edges[:, 1]]
+    if len(edges) == 0:
+        return RegionBoundary(a, b, None, 0.0)
+    half = 0.5 * float(np.linalg.norm(b - a, axis=1).max())
+    return RegionBoundary(a, b, cKDTree(0.5 * (a + b)), half)
+
+
+def _signed_boundary_distance(
+    surface: Surface, mask: np.ndarray, patch: Patch, boundary: RegionBoundary | None = None
+) -> np.ndarray:
+    """(n,) distance of the patch vertices to the region boundary, negative outside."""
+    if boundary is None:
+        boundary = region_boundary(surface, mask)
     pts = patch.points
     sign = np.where(mask[patch.faces], 1.0, -1.0)
-    if len(edges) == 0:
+    if boundary.tree is None:
         return sign * np.inf
-    a, b = surface.vertices[edges[:, 0]], surface.vertices[edges[:, 1]]
-    # only boundary edges within reach of the patch matter
+    # only boundary edges within reach of the patch matter: those whose midpoint is
+    # within reach plus half an edge are the candidates, then measured exactly
     centre = pts.mean(axis=0)
     reach = float(np.linalg.norm(pts - centre, axis=1).max())
+    found = np.sort(
+        np.asarray(
+            boundary.tree.query_ball_point(centre, 2.0 * reach + boundary.half), dtype=np.int64
+        )
+    )
+    a, b = boundary.a[found], boundary.b[found]
     near = _segment_distance(centre[None, :], a, b)[0] <= 2.0 * reach
     if not near.any():
         return sign * np.inf
@@ -304,6 +356,7 @@ def prism(
     high: np.ndarray,
     hidden: str | None = None,
     axis: np.ndarray | None = None,
+    faces: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """A closed solid between two offsets of a patch along its normals.
 
@@ -320,6 +373,9 @@ def prism(
       Offset the floor along this one unit direction instead of the vertex normals: a
       straight cutter, for floors deeper than the surface's radius of curvature (where
       the normals cross and a floor along them would turn inside out).
+    faces : (f, 3) int or None
+      :func:`prism_faces` of the patch and ``hidden`` when already made (patches of
+      one element share them); None makes them here.
 
     Returns
     -------
@@ -328,16 +384,55 @@ def prism(
     faces : (f, 3) int
       Outward-wound triangles.
     """
-    n = len(patch.points)
     floor_dirs = patch.normals if axis is None else np.asarray(axis, dtype=np.float64)
     floor = patch.points + low[:, None] * floor_dirs
     top = patch.points + high[:, None] * patch.normals
+    if faces is None:
+        faces = prism_faces(patch, hidden)
+    return np.concatenate([floor, top]), faces
+
+
+def prism_faces(patch: Patch, hidden: str | None = None) -> np.ndarray:
+    """(f, 3) int outward-wound triangles of :func:`prism`'s solid of ``patch``.
+
+    They depend only on the patch's triangulation (and ``hidden``), which the patches
+    of one element share.
+    """
+    n = len(patch.points)
     floor_tri = patch.cap if hidden == "floor" else patch.triangles
     top_tri = patch.cap if hidden == "top" else patch.triangles
     a, b = patch.boundary[:, 0], patch.boundary[:, 1]
     walls = np.concatenate([np.stack([a, b, b + n], 1), np.stack([a, b + n, a + n], 1)])
-    faces = np.concatenate([top_tri + n, floor_tri[:, ::-1], walls])
-    return np.concatenate([floor, top]), faces
+    return np.concatenate([top_tri + n, floor_tri[:, ::-1], walls])
+
+
+def wall_rays(
+    kind: str, patch: Patch, axis: np.ndarray | None = None, probe: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The rays whose wall thickness decides a footprint's offsets for a ``kind``.
+
+    A bump's sink into the body is the only thing the wall decides, so a sample is
+    enough (every fourth outline vertex and the one nearest the centre); the other
+    kinds cut into the wall and need it at every vertex, along ``axis`` if given.
+    ``probe`` is the bump's sample (:func:`bump_probe`) when already made.
+
+    Returns
+    -------
+    points, normals : (k, 3) float
+      Ray origins on the surface and outward directions (see :meth:`Surface.thickness`).
+    """
+    if kind == "bump":
+        probe = bump_probe(patch) if probe is None else probe
+        return patch.points[probe], patch.normals[probe]
+    if axis is not None:  # a straight cut: measure the wall along the cut
+        return patch.points, np.broadcast_to(axis, patch.points.shape)
+    return patch.points, patch.normals
+
+
+def bump_probe(patch: Patch) -> np.ndarray:
+    """(k,) int vertices whose wall decides a bump's sink: every fourth outline vertex and
+    the one nearest the centre (a function of the patch's plane layout alone)."""
+    return np.r_[np.unique(patch.boundary)[::4], np.argmin((patch.uv**2).sum(axis=1))]
 
 
 def offsets(
@@ -346,11 +441,14 @@ def offsets(
     patch: Patch,
     label: str,
     axis: np.ndarray | None = None,
+    wall: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Floor and top offsets (n,) of a footprint's solid for ``texture``.
 
     With ``axis`` (holes, :func:`hole_axis`) the wall is measured along it, for a floor
-    offset along it (see :func:`prism`).
+    offset along it (see :func:`prism`). ``wall`` is the thickness along the rays of
+    :func:`wall_rays` when it was measured already (:func:`solids` casts the rays of
+    all footprints in one batch); None measures it here.
 
     Raises :class:`BuildError` when the wall under the element cannot take the texture
     (a deboss that would break through, a hole through a wall thicker than its depth, a
@@ -358,17 +456,12 @@ def offsets(
     """
     n = len(patch.points)
     kind, p = texture.kind, texture.params
+    if wall is None:
+        wall = surface.thickness(*wall_rays(kind, patch, axis))
     if kind == "bump":
-        # only the sink into the body depends on the wall: a sample of rays is enough
-        probe = np.r_[np.unique(patch.boundary)[::4], np.argmin((patch.uv**2).sum(axis=1))]
-        wall = surface.thickness(patch.points[probe], patch.normals[probe])
         h = float(p["height"])  # type: ignore[arg-type]
         sink = min(max(0.3 * h, 0.02), 0.45 * float(wall.min()))
         return np.full(n, -sink), np.full(n, h)
-    if axis is not None:  # a straight cut: measure the wall along the cut
-        wall = surface.thickness(patch.points, np.broadcast_to(axis, (n, 3)))
-    else:
-        wall = surface.thickness(patch.points, patch.normals)
     thinnest = float(wall.min())
     thickest = float(wall.max())
     if kind == "deboss":
@@ -423,12 +516,40 @@ def hole_axis(patch: Patch) -> np.ndarray:
     return mean / max(float(np.linalg.norm(mean)), 1e-300)
 
 
-def _cut_axis(surface: Surface, patch: Patch) -> np.ndarray | None:
-    """The straight axis of a hole, or None (vertex normals) where some of the footprint
-    would not meet a wall along it (a footprint bent over an edge of the part)."""
-    axis = hole_axis(patch)
-    wall = surface.thickness(patch.points, np.broadcast_to(axis, patch.points.shape))
-    return axis if np.isfinite(wall).all() else None
+def _thickness_batch(
+    surface: Surface, rays: Sequence[tuple[np.ndarray, np.ndarray]]
+) -> list[np.ndarray]:
+    """:meth:`Surface.thickness` of many footprints' rays (``(points, normals)`` each, as
+    :func:`wall_rays` gives) in one call: a ray's answer does not depend on the others
+    cast with it, and one call of thousands of rays costs a fraction of thousands of calls.
+    """
+    if not rays:
+        return []
+    counts = np.cumsum([len(pts) for pts, _ in rays])[:-1]
+    wall = surface.thickness(
+        np.concatenate([pts for pts, _ in rays]), np.concatenate([d for _, d in rays])
+    )
+    return np.split(wall, counts)
+
+
+def _cut_axes(
+    surface: Surface, patches: Sequence[Patch]
+) -> tuple[list[np.ndarray | None], list[np.ndarray]]:
+    """Per patch, the straight axis of its hole, or None (vertex normals) where some of
+    the footprint would not meet a wall along it (a footprint bent over an edge of the
+    part); and the wall along the axis chosen (its :func:`wall_rays`)."""
+    axes: list[np.ndarray | None] = [hole_axis(patch) for patch in patches]
+    walls = _thickness_batch(
+        surface, [wall_rays("hole", patch, axis) for patch, axis in zip(patches, axes, strict=True)]
+    )
+    bent = [k for k, wall in enumerate(walls) if not np.isfinite(wall).all()]
+    for k in bent:
+        axes[k] = None
+    for k, wall in zip(
+        bent, _thickness_batch(surface, [wall_rays("hole", patches[k]) for k in bent]), strict=True
+    ):
+        walls[k] = wall
+    return axes, walls
 
 
 #: Which side of each kind's solid nobody sees (see :func:`prism`).
@@ -439,17 +560,45 @@ Prism = tuple[np.ndarray, np.ndarray]
 
 
 def solids(surface: Surface, texture: Texture, prints: Sequence[Footprint]) -> list[Prism]:
-    """One closed prism per footprint, for ``texture`` (reported as stage ``"prisms"``)."""
+    """One closed prism per footprint, for ``texture`` (reported as stage ``"prisms"``).
+
+    The walls under all footprints are measured first, in one batch of rays; what
+    depends on a patch's triangulation alone (a bump's probe vertices, the prism's
+    triangles) is made once per triangulation, which the patches of one element share.
+    """
+    n = len(prints)
+    progress.step("prisms", 0, n)
+    patches = [fp.patch for fp in prints]
+    hidden = HIDDEN_SIDE.get(texture.kind)
+    if texture.kind == "hole":
+        axes, walls = _cut_axes(surface, patches)
+    else:
+        axes = [None] * n
+        rays = []
+        probes: dict[tuple[int, int], np.ndarray] = {}
+        for patch in patches:
+            probe = None
+            if texture.kind == "bump":  # one probe per plane layout
+                layout = (id(patch.boundary), id(patch.uv))
+                probe = probes.get(layout)
+                if probe is None:
+                    probe = probes[layout] = bump_probe(patch)
+            rays.append(wall_rays(texture.kind, patch, probe=probe))
+        walls = _thickness_batch(surface, rays)
+    shared: dict[tuple[int, ...], np.ndarray] = {}
     out = []
-    every = progress.batches(len(prints))
-    for k, fp in enumerate(prints):
-        if k % every == 0:
-            progress.step("prisms", k, len(prints))
-        label = _label(fp.members)
-        axis = _cut_axis(surface, fp.patch) if texture.kind == "hole" else None
-        low, high = offsets(surface, texture, fp.patch, label, axis)
-        out.append(prism(fp.patch, low, high, HIDDEN_SIDE.get(texture.kind), axis))
-    progress.step("prisms", len(prints), len(prints))
+    every = progress.batches(n)
+    for k, (fp, axis, wall) in enumerate(zip(prints, axes, walls, strict=True)):
+        if k % every == 0 and k:
+            progress.step("prisms", k, n)
+        patch = fp.patch
+        topology = (id(patch.triangles), id(patch.cap), id(patch.boundary), len(patch.points))
+        faces = shared.get(topology)
+        if faces is None:
+            faces = shared[topology] = prism_faces(patch, hidden)
+        low, high = offsets(surface, texture, patch, _label(fp.members), axis, wall)
+        out.append(prism(patch, low, high, hidden, axis, faces.copy()))
+    progress.step("prisms", n, n)
     return out
 
 
@@ -511,6 +660,7 @@ def _layers(parts: Sequence[Prism]) -> list[list[int]]:
 
 
 def _pack_layer(parts: Sequence[Prism]) -> m3d.Manifold:
+    """One manifold3d solid of many disjoint closed parts."""
     counts = np.cumsum([0] + [len(v) for v, _ in parts])
     v = np.concatenate([v for v, _ in parts])
     f = np.concatenate([f + off for (_, f), off in zip(parts, counts[:-1], strict=True)])
@@ -559,7 +709,7 @@ def printable(solid: m3d.Manifold) -> trimesh.Trimesh:
     """
     box = solid.bounding_box()
     scale = float(np.abs(np.asarray(box, dtype=np.float64)).max())
-    volume = solid.volume()
+    volume = None
     candidate = solid
     problem = "two vertices land on the same point"
     progress.step("float32 snap", 0, 1)
@@ -568,22 +718,46 @@ def printable(solid: m3d.Manifold) -> trimesh.Trimesh:
             candidate = solid.simplify(steps * F32_STEP * scale)
         out = candidate.to_mesh64()
         v32 = np.ascontiguousarray(out.vert_properties[:, :3], dtype=np.float32) + np.float32(0)
-        if len(np.unique(v32.view(np.dtype((np.void, 12))).ravel())) < len(v32):
+        if _has_duplicate_rows(v32):
             continue
+        if candidate is solid:
+            break
+        volume = solid.volume() if volume is None else volume
         if abs(candidate.volume() - volume) > 1e-6 * max(volume, 1e-300):
             problem = (
                 f"cleaning it changed the volume by {abs(candidate.volume() / volume - 1):.1e}"
             )
             continue
-        faces = np.asarray(out.tri_verts, dtype=np.int64)
-        mesh = trimesh.Trimesh(v32.astype(np.float64), faces, process=False)
-        progress.step("float32 snap", 1, 1)
-        return mesh
-    raise BuildError(
-        f"the textured solid has details finer than a file can store ({problem} after "
-        f"rounding to float32, {F32_STEP * scale:.1e} mm steps). Make the elements larger "
-        "or keep them further apart."
-    )
+        break
+    else:
+        raise BuildError(
+            f"the textured solid has details finer than a file can store ({problem} after "
+            f"rounding to float32, {F32_STEP * scale:.1e} mm steps). Make the elements "
+            "larger or keep them further apart."
+        )
+    faces = np.asarray(out.tri_verts, dtype=np.int64)
+    mesh = trimesh.Trimesh(v32.astype(np.float64), faces, process=False)
+    progress.step("float32 snap", 1, 1)
+    return mesh
+
+
+def _has_duplicate_rows(v: np.ndarray) -> bool:
+    """Whether two rows of ``v (n, 3) float32`` have the same bits.
+
+    The rows are hashed to one 64-bit integer each (x and y bits side by side, xor z
+    times an odd constant) and the hashes sorted: equal rows have equal hashes, so
+    distinct hashes settle it; rows sharing a hash are compared exactly. About a
+    twentieth of the time of ``np.unique`` on 12-byte rows, with the same answer.
+    """
+    bits = np.ascontiguousarray(v, dtype=np.float32).view(np.uint32).astype(np.uint64)
+    key = (bits[:, 0] << np.uint64(32)) | bits[:, 1]
+    key ^= bits[:, 2] * np.uint64(0x9E3779B97F4A7C15)
+    ordered = np.sort(key)
+    shared = ordered[1:][ordered[1:] == ordered[:-1]]
+    if len(shared) == 0:
+        return False
+    rows = np.ascontiguousarray(v[np.isin(key, shared)], dtype=np.float32)
+    return len(np.unique(rows.view(np.dtype((np.void, 12))).ravel())) < len(rows)
 
 
 def surface_manifold(surface: Surface) -> m3d.Manifold:
@@ -673,12 +847,17 @@ def _clip_all(
     if clip is not None:
         keep = []
         every = progress.batches(len(clip))
+        boundaries: dict[int, tuple[np.ndarray, RegionBoundary]] = {}  # by id of the mask
         for i, mask in enumerate(clip):
             if i % every == 0:
                 progress.step("clipping", i, len(clip))
             shape = None
             if mask is not None:
-                shape = clip_shape(surface, placements[i], patches[i], np.asarray(mask))
+                if id(mask) not in boundaries:  # the mask is kept, so its id stays its own
+                    boundaries[id(mask)] = (mask, region_boundary(surface, np.asarray(mask)))
+                shape = clip_shape(
+                    surface, placements[i], patches[i], np.asarray(mask), boundaries[id(mask)][1]
+                )
             if shape is not None:
                 if shape.is_empty:  # wholly outside its region: left out
                     continue
@@ -814,10 +993,12 @@ __all__ = [
     "KINDS",
     "PARAMETERS",
     "Footprint",
+    "RegionBoundary",
     "Texture",
     "build_layers",
     "build_solid",
     "clip_shape",
     "footprints",
     "prism",
+    "region_boundary",
 ]
