@@ -21,16 +21,19 @@ from __future__ import annotations
 import io
 import os
 import queue
+import struct
 import tempfile
 import threading
 import warnings
 import zipfile
+import zlib
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any, Generic, Literal, NamedTuple, TypeVar
 
 import numpy as np
 import trimesh
+from isal import isal_zlib
 
 from . import progress
 from .errors import ExportError
@@ -38,8 +41,9 @@ from .errors import ExportError
 #: File types :func:`write_solid` writes, by suffix.
 EXPORT_SUFFIXES = (".stl", ".3mf", ".obj")
 
-#: zlib level of the 3MF model part. Measured on the 874-bump grip (349k faces, 25 MB of
-#: XML): level 1 deflates in 0.15-0.18 s to 5.8 MB, the default 6 in 1.1 s to 4.7 MB.
+#: Deflate level of the 3MF parts. Measured on a 327k-face solid (24 MB of XML), CPU:
+#: ISA-L (python-isal) level 1 0.05 s to 5.5 MB; zlib level 1 0.17 s to 5.8 MB, zlib's
+#: default 6 1.1 s to 4.7 MB.
 ZIP_LEVEL = 1
 
 _STL_RECORD = np.dtype(
@@ -331,7 +335,80 @@ def _model_may_exceed_zip32(v: np.ndarray, f: np.ndarray) -> bool:
 
 
 def _package(model: Iterable[bytes], zip64: bool = False) -> bytes:
-    """The 3MF zip package around a model part given in pieces (deflated as they come)."""
+    """The 3MF zip package around a model part given in pieces (deflated as they come).
+
+    The parts are deflated with ISA-L (python-isal: the same raw deflate format, about 3x
+    zlib's speed at level 1, and it releases the interpreter lock), so the zip container
+    is written here (:func:`_zip`): :mod:`zipfile` can only deflate with zlib itself. A
+    model part that could pass the 4 GiB of a plain zip entry goes through
+    :mod:`zipfile` with ZIP64 (:func:`_package_zip64`).
+    """
+    if zip64:
+        return _package_zip64(model)
+    return _zip(
+        [
+            ("[Content_Types].xml", [_CONTENT_TYPES.encode("ascii")]),
+            ("_rels/.rels", [_RELS.encode("ascii")]),
+            (_MODEL_PART, model),
+        ]
+    )
+
+
+#: DOS time and date of every zip entry: 1980-01-01 00:00:00 (zipfile's default), so the
+#: bytes of a package depend on its contents alone.
+_DOS_TIME, _DOS_DATE = 0, (1 << 5) | 1
+
+
+#: Bytes handed to the deflater at a time, whatever the pieces: the package's bytes
+#: depend on its contents alone, not on how the text was chunked.
+_DEFLATE_BLOCK = 1 << 20
+
+
+def _zip(members: Iterable[tuple[str, Iterable[bytes]]]) -> bytes:
+    """A zip archive (PKWARE APPNOTE 4.3: local headers, deflated data, central
+    directory, end record) of ``(name, pieces)`` members, each deflated as its pieces
+    come, without ZIP64 (every size and offset under 4 GiB)."""
+    out: list[bytes] = []
+    central: list[bytes] = []
+    offset = 0
+    for name, pieces in members:
+        deflate = isal_zlib.compressobj(ZIP_LEVEL, isal_zlib.DEFLATED, -15)
+        crc = size = 0
+        data: list[bytes] = []
+        held = bytearray()  # ISA-L's output depends on how its input is cut: cut it alike
+        for piece in pieces:
+            crc = zlib.crc32(piece, crc)
+            size += len(piece)
+            held += piece
+            if len(held) >= _DEFLATE_BLOCK:
+                view, whole = memoryview(held), len(held) - len(held) % _DEFLATE_BLOCK
+                for lo in range(0, whole, _DEFLATE_BLOCK):
+                    data.append(deflate.compress(view[lo : lo + _DEFLATE_BLOCK]))
+                view.release()
+                del held[:whole]
+        data.append(deflate.compress(held))
+        data.append(deflate.flush())
+        packed = sum(map(len, data))
+        if max(size, packed, offset) >= 0xFFFFFFFF:
+            raise ExportError(f"the 3MF part {name} is over 4 GiB")  # guarded by the caller
+        fname = name.encode("ascii")
+        common = (0, 8, _DOS_TIME, _DOS_DATE, crc, packed, size, len(fname))
+        # local header: version needed 2.0, no flags, deflate
+        out += [struct.pack("<I5H3I2H", 0x04034B50, 20, *common, 0), fname, *data]
+        # central header: made by and needed 2.0 (MS-DOS), no extra/comment/attributes
+        central.append(
+            struct.pack("<I6H3I5H2I", 0x02014B50, 20, 20, *common, 0, 0, 0, 0, 0, offset) + fname
+        )
+        offset += 30 + len(fname) + packed
+    directory = b"".join(central)
+    end = struct.pack(
+        "<I4H2IH", 0x06054B50, 0, 0, len(central), len(central), len(directory), offset, 0
+    )
+    return b"".join([*out, directory, end])
+
+
+def _package_zip64(model: Iterable[bytes]) -> bytes:
+    """:func:`_package` through :mod:`zipfile` and zlib, the model part as ZIP64."""
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=ZIP_LEVEL) as z:
         for arcname, data in (
@@ -343,7 +420,7 @@ def _package(model: Iterable[bytes], zip64: bool = False) -> bytes:
             z.writestr(info, data.encode("ascii"), compresslevel=ZIP_LEVEL)
         # a name (not a ZipInfo) takes the archive's compression and level; its time
         # is ZipInfo's default, 1980-01-01 00:00:00
-        with z.open(_MODEL_PART, "w", force_zip64=zip64) as part:
+        with z.open(_MODEL_PART, "w", force_zip64=True) as part:
             for piece in model:
                 part.write(piece)
     return buf.getvalue()

@@ -74,6 +74,46 @@ def test_chunks_do_not_change_the_bytes(monkeypatch: pytest.MonkeyPatch, suffix:
     assert np.array_equal(f, mesh.faces)
 
 
+def test_the_3mf_bytes_do_not_depend_on_how_the_text_was_cut(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """ISA-L's output depends on how its input is cut; the packer cuts it in fixed
+    blocks, so chunking the text differently (~5 MB of model: several blocks) gives the
+    same file, which zipfile reads with every CRC right."""
+    mesh = float32_sphere(6)
+    whole = encode(mesh, ".3mf")
+    for chunk in (333, 100_000):
+        monkeypatch.setattr(export, "_CHUNK", chunk)
+        assert encode(mesh, ".3mf") == whole
+    with zipfile.ZipFile(io.BytesIO(whole)) as z:
+        assert z.namelist() == ["[Content_Types].xml", "_rels/.rels", "3D/3dmodel.model"]
+        assert z.testzip() is None
+        assert all(i.compress_type == zipfile.ZIP_DEFLATED for i in z.infolist())
+        assert all(i.date_time == (1980, 1, 1, 0, 0, 0) for i in z.infolist())
+        assert z.getinfo("3D/3dmodel.model").file_size > 4 * export._DEFLATE_BLOCK
+    v, f = decode(whole, ".3mf")
+    assert np.array_equal(v.astype(np.float32), mesh.vertices.astype(np.float32))
+    assert np.array_equal(f, mesh.faces)
+
+
+def test_a_model_that_could_pass_4_gib_goes_through_zipfile_as_zip64(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    mesh = float32_sphere()
+    plain = export.checked_bytes(mesh, ".3mf")
+    monkeypatch.setattr(export, "_model_may_exceed_zip32", lambda v, f: True)
+    big = export.checked_bytes(mesh, ".3mf")
+    assert big != plain
+    with zipfile.ZipFile(io.BytesIO(big)) as z:
+        assert z.testzip() is None
+        local = z.getinfo("3D/3dmodel.model").header_offset
+    assert big[local + 4 : local + 6] == b"\x2d\x00"  # version needed 4.5: ZIP64
+    for data in (plain, big):
+        v, f = decode(data, ".3mf")
+        assert np.array_equal(v.astype(np.float32), mesh.vertices.astype(np.float32))
+        assert np.array_equal(f, mesh.faces)
+
+
 def test_the_3mf_model_is_the_3mf_core_spec_shape() -> None:
     mesh = float32_sphere()
     with zipfile.ZipFile(io.BytesIO(encode(mesh, ".3mf"))) as z:
