@@ -40,8 +40,12 @@ from .walks import both_ways
 __all__ = ["Grown", "developable", "grow"]
 
 _NO_LIMIT = 2**63 - 1
-#: Largest angle deficit (radians) at a vertex of a region still called developable.
-_FLAT_DEFICIT = 1e-9
+#: A region is developable for a lattice when its Gaussian curvature times the square of
+#: the lattice's step stays under this everywhere: geodesic columns one step apart then
+#: converge or spread by well under 0.1% of the step (about K s^2 / 2), far below what the
+#: compass corrects. A plain angle-deficit test (1e-9 rad) failed every part read from
+#: STL or 3MF: float32 coordinates leave deficits of 3e-8 to 8e-8 rad at flat vertices.
+_FLAT_CURVATURE = 1e-3
 #: The compass's two steps must meet within this fraction of the shorter spacing.
 _COMPASS_TOL = 2e-3
 #: Most rounds of the compass's quasi-Newton method; a node keeps its best step if that
@@ -145,7 +149,7 @@ def grow(
     near = _Near(reach)
     near.add(nodes.points[:1])
     laid = None  # on a developable region plain column steps are already exact
-    if not developable(surface, mask):
+    if not developable(surface, mask, max(s_u, s_v)):
         laid = _Index(np.zeros((1, 2), dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1))
     moves = np.array([[1, 0], [-1, 0], [0, 1], [0, -1]])
     frontier = np.zeros(1, dtype=np.int64)
@@ -377,18 +381,26 @@ class _Near:
         return ok
 
 
-def developable(surface: Surface, mask: np.ndarray) -> bool:
-    """Whether the region is developable: no angle deficit (``igl.gaussian_curvature``)
-    at a vertex inside it, so geodesic quadrilaterals close and columns stay apart.
-    Cached per (surface, mask)."""
+def developable(surface: Surface, mask: np.ndarray, step: float) -> bool:
+    """Whether the region is developable at the scale of a lattice step ``step`` (mm):
+    at every vertex inside it, the Gaussian curvature (angle deficit from
+    ``igl.gaussian_curvature`` over a third of the incident faces' area) times ``step**2``
+    is under ``_FLAT_CURVATURE``, so geodesic quadrilaterals close and columns stay one
+    step apart. Cached per (surface, mask, step)."""
     store = cache(surface)
-    key = ("developable", digest(mask))
+    key = ("developable", digest(mask), float(step))
     if key not in store:
         inner = np.ones(len(surface.vertices), dtype=bool)
         inner[surface.faces[~mask].ravel()] = False
         inner[np.setdiff1d(np.arange(len(inner)), surface.faces[mask].ravel())] = False
-        deficit = igl.gaussian_curvature(surface.vertices, surface.faces)[inner]
-        store[key] = bool(np.abs(deficit).max(initial=0.0) <= _FLAT_DEFICIT)
+        deficit = igl.gaussian_curvature(surface.vertices, surface.faces)
+        third = np.bincount(
+            surface.faces.ravel(),
+            np.repeat(surface.face_areas / 3.0, 3),
+            minlength=len(surface.vertices),
+        )
+        curvature = np.abs(deficit[inner]) / np.maximum(third[inner], 1e-300)
+        store[key] = bool(curvature.max(initial=0.0) * step**2 <= _FLAT_CURVATURE)
     return store[key]
 
 

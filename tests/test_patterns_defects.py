@@ -12,6 +12,7 @@ from functools import cache
 
 import numpy as np
 import pytest
+import trimesh
 from scipy.spatial import cKDTree
 
 import tabby_widget as tw
@@ -211,3 +212,22 @@ def test_a_refused_update_leaves_the_accepted_patterns_label(
         assert d.pattern.label() == before and d.log == log
     finally:
         d.undo()
+
+
+def test_a_part_read_from_stl_is_as_developable_as_the_sample() -> None:
+    """Developable regions take the plain lattice steps; the test asked for angle deficits
+    under 1e-9 rad, which float32 coordinates (every STL and 3MF) break at flat vertices
+    (3e-8 to 8e-8 rad), so a grip read from STL took the compass. It now asks whether the
+    curvature matters at the lattice's step."""
+    from tabby_widget.lattice import developable
+
+    m = tw.samples.cylinder_grip()
+    f32 = trimesh.Trimesh(m.vertices.astype(np.float32).astype(np.float64), m.faces)
+    for mesh in (m, f32):
+        s = tw.Surface(mesh)
+        side = np.abs(s.face_normals[:, 2]) < 0.01
+        assert developable(s, side, 5.0)
+    ball = tw.Surface(tw.samples.sphere())  # r = 20: K s^2 = 0.0625 at 5 mm
+    everywhere = np.ones(len(ball.faces), dtype=bool)
+    assert not developable(ball, everywhere, 5.0)
+    assert developable(ball, everywhere, 0.5)  # 6e-4: columns 0.5 mm apart stay so to 0.03%
