@@ -396,8 +396,14 @@ class Surface:
         The straightest geodesics potpourri3d traces (straight within a face, turned
         about each crossed edge onto the next face), for all rays in one numpy loop over
         barycentric coordinates; a ray that runs into a vertex leaves it with equal angles
-        on either side (:meth:`_leave_vertex`). A ray that starts on a vertex that is not
-        flat, runs along an edge or meets an open edge is left to the caller.
+        on either side (:meth:`_leave_vertex`). A ray that starts on a vertex heading out
+        of its start face across one edge at the vertex is unfolded across that edge like
+        any crossing (exact on a flat vertex; on a curved one, the continuation from the
+        given face's side), and from there on a vertex it meets counts as passed through.
+        Left to the caller (``ok`` False): rays that start on a vertex that is not flat
+        heading out across both its edges at once (the equal-angle rule has no incoming
+        side there), meet an open edge, are not finite, or cross more than
+        ``_MAX_CROSSINGS`` faces.
 
         Parameters
         ----------
