@@ -32,6 +32,10 @@ FEATURE_ANGLE = 40.0
 #: Faces a batched geodesic walk crosses before it hands its unfinished rays to potpourri3d.
 _MAX_CROSSINGS = 5_000
 
+#: Faces per block of the walk's table build (its temporaries, ~20 of (block, 3) floats,
+#: stay in cache).
+_WALK_BLOCK = 8192
+
 #: Faces a ray going on from a vertex turns past, at most (a vertex's valence bounds it).
 _MAX_FAN = 256
 
@@ -329,47 +333,70 @@ class Surface:
         slots : (2, 3 m) int8
           Column ``3 f + k``: the corners, in the face across edge ``k``, of corners
           ``k + 1`` and ``k + 2`` of ``f`` (the edge's ends).
+
+        Notes
+        -----
+        Built in blocks of :data:`_WALK_BLOCK` faces, component by component on
+        ``(block, 3)`` arrays (a column per edge ``k``) with the cross and dot products
+        written out, so that the temporaries stay in cache and no ``(m, 3, 3)`` gather or
+        ``np.cross`` temporary is made: at 1M faces several times faster than whole-array
+        3x3 algebra, and equal to it to rounding.
         """
-        faces = self.faces
-        tri = self.vertices[faces]
-        e0, e1 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
-        d00 = (e0 * e0).sum(axis=1)[:, None]
-        d01 = (e0 * e1).sum(axis=1)[:, None]
-        d11 = (e1 * e1).sum(axis=1)[:, None]
-        with np.errstate(divide="ignore", invalid="ignore"):  # degenerate faces: non-finite
-            den = d00 * d11 - d01 * d01
-            rv = (d11 * e0 - d01 * e1) / den
-            rw = (d00 * e1 - d01 * e0) / den
-        to_bary = np.stack([-rv - rw, rv, rw], axis=1)
-        g = self._across
-        g_or_f = np.where(g < 0, np.arange(len(g))[:, None], g)
-        axis = np.stack([tri[:, 2] - tri[:, 1], tri[:, 0] - tri[:, 2], tri[:, 1] - tri[:, 0]], 1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            axis /= np.linalg.norm(axis, axis=2, keepdims=True)
-        out_f = np.cross(axis, self.face_normals[:, None, :])
-        out_g = np.cross(axis, self.face_normals[g_or_f])
-        # unfold: keep the component along the edge, turn the one across it onto g's plane.
-        # With d = sum_j db_j p_j that is db -> to_bary[g] (axis (axis . d) + out_g (out_f . d)),
-        # the sum of two outer products (cheaper than stacked 3x3 matrix products)
-        hinge = np.empty((9, len(faces), 3))
-        for k in range(3):  # edge by edge: one (m, 3, 3) gather of g's table at a time
-            bary_g = to_bary[g_or_f[:, k]]
-            along_g = np.einsum("mij,mj->mi", bary_g, axis[:, k])
-            across_g = np.einsum("mij,mj->mi", bary_g, out_g[:, k])
-            along_f = np.einsum("mij,mj->mi", tri, axis[:, k])  # p_j . axis
-            across_f = np.einsum("mij,mj->mi", tri, out_f[:, k])
+        faces, g = self.faces, self._across
+        m = len(faces)
+        vt = self._vertices_t
+        normals = np.ascontiguousarray(self.face_normals.T)  # (3, m)
+        bary_t = np.empty((3, 3, m))  # to_bary component-major, for pass 2's gathers
+        blocks = [slice(lo, min(lo + _WALK_BLOCK, m)) for lo in range(0, m, _WALK_BLOCK)]
+        for b in blocks:  # pass 1: barycentric gradients (to_bary[f, i] . d: change of b_i)
+            p = vt[:, faces[b]]  # (3, block, 3): component c of corner j
+            e0, e1 = p[:, :, 1] - p[:, :, 0], p[:, :, 2] - p[:, :, 0]
+            d00, d01, d11 = (e0 * e0).sum(axis=0), (e0 * e1).sum(axis=0), (e1 * e1).sum(axis=0)
+            with np.errstate(divide="ignore", invalid="ignore"):  # degenerate faces: non-finite
+                den = d00 * d11 - d01 * d01
+                rv = (d11 * e0 - d01 * e1) / den
+                rw = (d00 * e1 - d01 * e0) / den
+            bary_t[0, :, b] = -rv - rw
+            bary_t[1, :, b] = rv
+            bary_t[2, :, b] = rw
+        to_bary = np.ascontiguousarray(bary_t.transpose(2, 0, 1))
+        hinge = np.empty((9, m, 3))
+        slots = np.empty((2, m, 3), dtype=np.int8)
+        for b in blocks:  # pass 2: the unfolding about each edge, and the edge's ends
+            f = faces[b]
+            gb = g[b]
+            g_or_f = np.where(gb < 0, np.arange(b.start, b.stop)[:, None], gb)  # (block, 3 k)
+            p = vt[:, f]
+            # unit edge directions: axis[c][:, k] = p[k + 2] - p[k + 1]
+            axis = p[:, :, [2, 0, 1]] - p[:, :, [1, 2, 0]]  # (3, block, 3 k)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                axis /= np.sqrt((axis * axis).sum(axis=0))
+            ax, ay, az = axis
+            # Unfold: keep the component along the edge, turn the one across it onto g's
+            # plane. With d = sum_j db_j p_j: db -> to_bary[g] (axis (axis . d) + out_g
+            # (out_f . d)), the sum of two outer products.
+            nx, ny, nz = (c[b, None] for c in normals)
+            out = (ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx)  # axis x n_f
+            pj = [p[:, :, j, None] for j in range(3)]
+            along_f = [q[0] * ax + q[1] * ay + q[2] * az for q in pj]  # p_j . axis
+            across_f = [q[0] * out[0] + q[1] * out[1] + q[2] * out[2] for q in pj]
+            nx, ny, nz = (c[g_or_f] for c in normals)
+            out = (ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx)  # axis x n_g
             for i in range(3):
+                r0, r1, r2 = (bary_t[i, c][g_or_f] for c in range(3))  # to_bary[g, i, c]
+                along_g = r0 * ax + r1 * ay + r2 * az
+                across_g = r0 * out[0] + r1 * out[1] + r2 * out[2]
                 for j in range(3):
-                    hinge[3 * i + j, :, k] = (
-                        along_g[:, i] * along_f[:, j] + across_g[:, i] * across_f[:, j]
-                    )
-        ends = faces[:, [[1, 2], [2, 0], [0, 1]]]  # (m, 3, 2): the ends of edge k
-        slots = np.argmax(faces[g_or_f][:, :, None, :] == ends[..., None], axis=3)
-        return (
-            to_bary,
-            hinge.reshape(9, -1),
-            np.ascontiguousarray(slots.reshape(-1, 2).T.astype(np.int8)),
-        )
+                    hinge[3 * i + j, b] = along_g * along_f[j] + across_g * across_f[j]
+            # the ends of edge k (corners k + 1, k + 2 of f) among the corners of g: the
+            # first corner that matches, as argmax would find it
+            there = faces[g_or_f]  # (block, 3 k, 3)
+            for s in (0, 1):
+                hit = there == f[:, [(1 + s) % 3, (2 + s) % 3, s], None]
+                slots[s, b] = np.where(
+                    hit[..., 0], 0, np.where(hit[..., 1], 1, np.where(hit[..., 2], 2, 0))
+                )
+        return to_bary, hinge.reshape(9, -1), slots.reshape(2, -1)
 
     @cached_property
     def _vertices_t(self) -> np.ndarray:
@@ -384,7 +411,7 @@ class Surface:
     @cached_property
     def _fans(self) -> tuple[np.ndarray, np.ndarray]:
         """``corner_angles (m, 3)`` and ``angle_sums (n,)`` (radians) for vertex crossings."""
-        angles = np.asarray(self.mesh.face_angles, dtype=np.float64)
+        angles = self.face_angles  # shared with corner_normals (trimesh's, uncached there)
         sums = np.bincount(self.faces.ravel(), angles.ravel(), minlength=len(self.vertices))
         return angles, sums
 

@@ -135,3 +135,41 @@ def test_rays_from_a_flat_vertex_agree_with_potpourri3d() -> None:
     vecs = 1.7 * (np.cos(turns)[:, None] * x + np.sin(turns)[:, None] * y)
     _, _, _, ok = _walk(surface, [(f, bary, vec, rim) for vec in vecs])
     assert 0 < ok.sum() < len(ok)  # the rays into the face itself are walked, the rest not
+
+
+def test_walk_tables_built_in_blocks_unfold_edges_isometrically(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The tables are built block by block: blocks that split the faces anywhere (a prime
+    size, so every block edge falls inside a strip of neighbours) give the same tables as one
+    block of all faces; and each hinge is an isometry that takes an edge's direction into
+    the face across it (barycentric directions sum to 0 and keep their 3D length)."""
+    from tabby_widget import surface as surface_module
+
+    mesh = tw.samples.get("lampshade")  # irregular faces of many shapes
+    monkeypatch.setattr(surface_module, "_WALK_BLOCK", 997)
+    split = tw.Surface(mesh)._walk
+    monkeypatch.setattr(surface_module, "_WALK_BLOCK", 10**9)
+    whole = tw.Surface(mesh)._walk
+    for a, b in zip(split, whole, strict=True):
+        assert a.dtype == b.dtype and a.shape == b.shape
+        assert np.array_equal(a, b, equal_nan=True)
+    s = tw.Surface(mesh)
+    to_bary, hinge, slots = s._walk
+    m = len(s.faces)
+    rng = np.random.default_rng(3)
+    f = rng.choice(m, size=200, replace=False)
+    k = rng.integers(0, 3, size=200)
+    tri = s.vertices[s.faces[f]]  # (n, 3, 3)
+    direction = tri[np.arange(200), (k + 2) % 3] - tri[np.arange(200), (k + 1) % 3]
+    db = np.einsum("nij,nj->ni", to_bary[f], direction)
+    h = hinge[:, 3 * f + k].T.reshape(-1, 3, 3)
+    moved = np.einsum("nij,nj->ni", h, db)
+    g = s._across[f, k]
+    inner = g >= 0
+    g_or_f = np.where(inner, g, f)
+    there = np.einsum("nij,ni->nj", s.vertices[s.faces[g_or_f]], moved)  # back to 3D
+    assert np.abs(moved.sum(axis=1)).max() < 1e-9
+    assert np.allclose(there[inner], direction[inner], rtol=0, atol=1e-9 * s.scale)
+    ends = s.faces[f][np.arange(200)[:, None], (k[:, None] + [1, 2]) % 3]
+    assert np.array_equal(s.faces[g_or_f][np.arange(200)[:, None], slots[:, 3 * f + k].T], ends)
