@@ -65,9 +65,11 @@ Every query returns a new :class:`Region`; nothing is mutated.
 from __future__ import annotations
 
 import contextlib
+import logging
 import math
 import threading
 import weakref
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
@@ -1797,32 +1799,93 @@ def selector(surface: Surface) -> RegionSelector:
     return cached
 
 
-def warm(surface: Surface) -> threading.Thread:
-    """Start building what a first placement needs in a daemon thread.
+logger = logging.getLogger(__name__)
 
-    That is ``surface``'s selector (:func:`selector`: the region precompute), then the
-    Surface's own caches a placement reads (corner normals, the closest-point tree, the
-    geodesic walk's tables), then the selector's :attr:`~RegionSelector.labels` (the
-    view's hover segmentation; a drop does not need it). Call it when the part is shown, so that the first placement finds
-    them built (or waits only for the rest: :func:`selector` waits for a build under
-    way). An error is not raised here: the call that needs the piece raises it.
+
+def built_labels(surface: Surface) -> np.ndarray | None:
+    """``selector(surface).labels`` if they are built already, else None (never waits).
+
+    What a view publishes at once; :func:`warm`'s ``on_labels`` hands it the rest.
+    """
+    sel = surface.__dict__.get("_region_selector")
+    return None if sel is None else sel._labels
+
+
+#: Threads :func:`warm` uses by default: the region precompute in one, the Surface's own
+#: caches (corner normals, closest-point tree, walk tables) in another. numpy releases the
+#: GIL in its large operations, so on two free cores the two overlap (see
+#: ``benchmarks/bench_large.py --warm-threads``).
+WARM_THREADS = 2
+
+
+def warm(
+    surface: Surface,
+    *,
+    on_labels: Callable[[np.ndarray], None] | None = None,
+    threads: int | None = None,
+) -> threading.Thread:
+    """Start building what a first placement needs in daemon threads.
+
+    That is ``surface``'s selector (:func:`selector`: the region precompute) and then its
+    :attr:`~RegionSelector.labels` (the view's hover segmentation; a drop does not need
+    it) in one thread, and the Surface's own caches a placement reads (corner normals,
+    the closest-point tree, the geodesic walk's tables) in a second one (or after the
+    selector, with ``threads=1``). Call it when the part is shown, so that the first
+    placement finds them built (or waits only for the rest: :func:`selector` and the
+    cached properties wait for a build under way). An error is not raised here: the call
+    that needs the piece raises it.
+
+    Parameters
+    ----------
+    surface : Surface
+    on_labels : callable, optional
+        Called in the warm-up thread with the ``(m,)`` labels once they are built (at
+        once if they were already): how a view publishes them without waiting. Not
+        called if the region precompute fails; an error it raises is logged.
+    threads : int, optional
+        1 or 2 (default :data:`WARM_THREADS`).
 
     Returns
     -------
     threading.Thread
-        Already started; ``join()`` it to wait.
+        Already started; ``join()`` it to wait for every piece (the labels included).
     """
+    if threads is None:
+        threads = WARM_THREADS
+    if threads not in (1, 2):
+        raise ValueError(f"threads must be 1 or 2, got {threads!r}")
 
-    def run() -> None:
-        # an error is raised again by the foreground call that needs the selector
-        with contextlib.suppress(Exception):
-            selector(surface)
+    def geometry() -> None:
         with contextlib.suppress(Exception):
             surface.corner_normals  # noqa: B018 -- a cached property, built here
             surface.closest(surface.vertices[:1])  # builds the closest-point tree
             surface._walk  # noqa: B018 -- the batched geodesic walk's tables (potpourri3d's tracer is built only for rays it hands back)
+
+    def run() -> None:
+        side = None
+        if threads == 2:
+            with contextlib.suppress(Exception):  # read by both: built once, here
+                surface.face_normals  # noqa: B018
+                surface._across  # noqa: B018 -- trimesh's face adjacency, and the walk's
+            side = threading.Thread(target=geometry, name="tabby-surface-warm", daemon=True)
+            side.start()
+        # an error is raised again by the foreground call that needs the selector
+        sel = None
         with contextlib.suppress(Exception):
-            selector(surface).labels  # noqa: B018 -- the hover segmentation, built here
+            sel = selector(surface)
+        if side is None:
+            geometry()
+        labels = None
+        if sel is not None:
+            with contextlib.suppress(Exception):
+                labels = sel.labels
+        if labels is not None and on_labels is not None:
+            try:
+                on_labels(labels)
+            except Exception:
+                logger.exception("tabby_widget: the warm-up's on_labels failed")
+        if side is not None:
+            side.join()
 
     thread = threading.Thread(target=run, name="tabby-regions-warm", daemon=True)
     thread.start()

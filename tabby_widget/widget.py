@@ -187,6 +187,8 @@ class TabbyWidget(anywidget.AnyWidget):
     _KEYWORDS = ("element", "height")
     _unsubscribe: Callable[[], None] | None = None
     _shown: tuple[int, Any] | None = None
+    #: The background warm-up started when the widget was made (join() it to wait).
+    _warm: threading.Thread | None = None
 
     def __init__(
         self,
@@ -221,8 +223,6 @@ class TabbyWidget(anywidget.AnyWidget):
         surface = design.surface
         super().__init__(height=height)
         self._design = design
-        # the part is about to be shown: build what the first drop needs meanwhile
-        regions.warm(surface)
         self._palette: dict[str, Element] = presets(surface.scale)
         self._shape_cache: dict[Element, dict[str, Any]] = {}
         self._element = self._palette["circle"]
@@ -243,6 +243,10 @@ class TabbyWidget(anywidget.AnyWidget):
         self.mesh_faces = u32(surface.faces)
         self._publishes = 0
         self._unsubscribe = design.subscribe(self._on_design_change)
+        # The part is about to be shown: build what the first drop needs meanwhile, and
+        # send the hover segmentation when it is ready (a drop before then waits in the
+        # kernel for what it needs; the view tints nothing until the labels come).
+        self._warm = regions.warm(surface, on_labels=self._labels_ready)
         self._publish()
 
     # ------------------------------------------------------------------ constructors
@@ -443,7 +447,25 @@ class TabbyWidget(anywidget.AnyWidget):
     # each is read with a guard, so that the view works, with less in it, without them.
 
     def _segment_labels(self) -> bytes:
-        labels = optional(self._design, "segment_labels")
+        """The design's labels if the warm-up has built them, else b"" (never waits).
+
+        Until then :meth:`_labels_ready` publishes them when the warm-up has them.
+        """
+        if regions.built_labels(self._design.surface) is None:
+            return b""
+        return self._labels_bytes(optional(self._design, "segment_labels"))
+
+    def _labels_ready(self, _labels: np.ndarray) -> None:
+        """The warm-up built the labels (called in its thread): publish them, one trait.
+
+        Read from the design (which returns them at once now), so that a design with its
+        own segmentation is shown as it says.
+        """
+        if self.comm is None or self.segment_labels:  # closed, or already published
+            return
+        self.segment_labels = self._labels_bytes(optional(self._design, "segment_labels"))
+
+    def _labels_bytes(self, labels: Any) -> bytes:
         if labels is None:
             return b""
         arr = np.asarray(labels).reshape(-1)

@@ -456,6 +456,33 @@ def test_warm_builds_the_selector_once_in_the_background(monkeypatch: pytest.Mon
     assert {"corner_normals", "_aabb", "_walk"} <= surface.__dict__.keys()
 
 
+@pytest.mark.parametrize("threads", [1, 2])
+def test_warm_hands_the_labels_over_when_built(threads: int) -> None:
+    """``on_labels`` gets the selector's labels once, in the warm-up thread; before that
+    ``built_labels`` says None without waiting, after it returns the same array."""
+    import threading
+
+    from tabby_widget.regions import built_labels
+
+    surface = tw.Surface(make("capped_cylinder", "clean")[0])
+    assert built_labels(surface) is None  # nothing built yet, and asking built nothing
+    assert "_region_selector" not in surface.__dict__
+    got: list[tuple[str, np.ndarray]] = []
+    thread = warm(
+        surface,
+        on_labels=lambda labels: got.append((threading.current_thread().name, labels)),
+        threads=threads,
+    )
+    thread.join(timeout=60)
+    assert not thread.is_alive() and len(got) == 1
+    name, labels = got[0]
+    assert name == "tabby-regions-warm" and labels is selector(surface).labels
+    assert built_labels(surface) is labels and labels.max() == 2  # side and two caps
+    assert {"corner_normals", "_aabb", "_walk"} <= surface.__dict__.keys()
+    with pytest.raises(ValueError, match="threads must be 1 or 2"):
+        warm(surface, threads=3)
+
+
 def test_warm_swallows_an_error_that_the_foreground_call_raises(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:

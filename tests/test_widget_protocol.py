@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 import re
+import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -70,6 +72,13 @@ class Harness:
             w.suggestion_vertices,
             w.suggestion_faces,
         )
+
+
+def wait_for_labels(w: TabbyWidget) -> None:
+    """Wait for the widget's warm-up, which publishes the segment labels when it has them."""
+    assert w._warm is not None
+    w._warm.join(timeout=120)
+    assert not w._warm.is_alive()
 
 
 def surface_point(surface: tw.Surface, xyz: tuple[float, float, float]) -> tuple[list[float], int]:
@@ -584,6 +593,7 @@ def suggestion_arrays(w: TabbyWidget) -> tuple[np.ndarray, np.ndarray]:
 
 def test_segment_labels_are_int32_per_face(fh: FakeHarness) -> None:
     w, m = fh.widget, len(fh.design.surface.faces)
+    wait_for_labels(w)
     assert isinstance(w.segment_labels, bytes) and len(w.segment_labels) == 4 * m
     labels = np.frombuffer(w.segment_labels, dtype="<i4")
     np.testing.assert_array_equal(labels, fh.design.segment_labels)
@@ -743,6 +753,7 @@ def test_failing_optional_pieces_are_logged_not_raised(
 
     design = Broken(grip)
     w = TabbyWidget(design)
+    wait_for_labels(w)
     assert w.segment_labels == b"" and "not one integer per face" in caplog.text
     design.place(tw.Element.circle(radius=1.0), at=(15.0, 0.0, 0.0))
     assert len(w.placements) == 1 and w.suggestions == [] and "suggestions failed" in caplog.text
@@ -751,6 +762,7 @@ def test_failing_optional_pieces_are_logged_not_raised(
 def test_the_real_core_suggests_and_accepts_through_messages(h: Harness) -> None:
     w = h.widget
     m = len(h.design.surface.faces)
+    wait_for_labels(w)
     assert len(w.segment_labels) == 4 * m  # int32 per face
     for i, (a, z) in enumerate(((-72.0, 0.0), (-52.0, 0.0), (-72.0, 10.0))):
         xyz = (15 * math.cos(math.radians(a)), 15 * math.sin(math.radians(a)), z)
@@ -1202,3 +1214,77 @@ def test_an_element_swap_keeps_the_place_and_is_one_move(h: Harness) -> None:
     reply = h.send({"type": "move", "target": 1, "element": "huge"})
     assert reply["type"] == "error" and "does not fit on the surface" in reply["message"]
     assert h.snapshot() == before
+
+
+def test_the_view_appears_before_the_region_build_and_gets_the_labels_after(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """On a part whose region build is slow (a large one), the widget is made at once and
+    sends the hover labels from the warm-up thread, as one state message of the trait,
+    when they are built; a drop before then waits in the kernel for the region it needs."""
+    from tabby_widget import regions
+
+    delay = 2.0
+    real_init = regions.RegionSelector.__init__
+
+    def slow_init(self: regions.RegionSelector, surface: tw.Surface) -> None:
+        time.sleep(delay)
+        real_init(self, surface)
+
+    monkeypatch.setattr(regions.RegionSelector, "__init__", slow_init)
+    surface = tw.Surface(tw.samples.get("cone"))  # a fresh surface: nothing built yet
+    m = len(surface.faces)
+    start = time.perf_counter()
+    h = Harness(surface)
+    made = time.perf_counter() - start
+    w = h.widget
+    assert made < delay / 4, f"the widget took {made:.2f} s: it waited for the region build"
+    assert w.segment_labels == b"" and w._warm is not None and w._warm.is_alive()
+    sent: list[tuple[str, set[str]]] = []
+    real_send = w.comm.send
+
+    def record(data: Any = None, *args: Any, **kwargs: Any) -> None:
+        if isinstance(data, dict) and data.get("method") == "update":
+            # binary traits travel as buffers, named by their buffer paths
+            keys = set(data["state"]) | {path[0] for path in data.get("buffer_paths", [])}
+            sent.append((threading.current_thread().name, keys))
+        real_send(data, *args, **kwargs)
+
+    monkeypatch.setattr(w.comm, "send", record)
+    # a drop while the region build is still running: placed once the build is done
+    point, face = surface_point(surface, (0.0, 0.0, 0.0))
+    reply = h.send(
+        {"type": "drop", "id": "early", "element": "circle", "point": point, "face": face}
+    )
+    assert reply["type"] == "ack", reply
+    assert time.perf_counter() - start >= delay  # it did wait for the selector
+    assert len(w.placements) == 1
+    region = np.frombuffer(w.region_mask, dtype=np.uint8)
+    assert len(region) == m and region[face] == 1
+    wait_for_labels(w)
+    labels = np.frombuffer(w.segment_labels, dtype="<i4")
+    np.testing.assert_array_equal(labels, regions.selector(surface).labels)
+    assert labels[face] >= 0 and region.astype(bool).sum() > 0
+    # published by the warm-up thread, in a message of its own
+    assert ("tabby-regions-warm", {"segment_labels"}) in sent
+    # a later publish does not send them again
+    before = len(sent)
+    h.design.undo()
+    assert all("segment_labels" not in keys for _, keys in sent[before:])
+
+
+def test_a_closed_widget_is_not_sent_the_labels(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A widget closed before its warm-up finishes is left alone (no trait set, no error)."""
+    from tabby_widget import regions
+
+    real_init = regions.RegionSelector.__init__
+
+    def slow_init(self: regions.RegionSelector, surface: tw.Surface) -> None:
+        time.sleep(0.5)
+        real_init(self, surface)
+
+    monkeypatch.setattr(regions.RegionSelector, "__init__", slow_init)
+    w = TabbyWidget(tw.Design(tw.Surface(tw.samples.get("cone"))))
+    w.close()
+    wait_for_labels(w)
+    assert w.segment_labels == b""
