@@ -12,14 +12,19 @@ Two paths, both from ``tw.Surface(mesh)`` of a generated mesh:
     placement pays for every precompute it needs (region features, closest-point tree,
     corner normals, the geodesic walk's tables).
 ``view``
-    what the widget does: ``Surface(mesh)``, then ``regions.warm(surface)`` (started when
-    the part is shown) and the drop once the warm-up is done (``drop ms``: what the
-    designer waits after the warm-up, which must be near nothing).
+    what a designer sees: ``Surface(mesh)``, then ``TabbyWidget(Design(surface))`` (the
+    view appears: ``shown``; the widget starts ``regions.warm`` and sends the hover labels
+    when they are built), the warm-up's end, and the drop once it is done (``place``: what
+    the designer waits after the warm-up, which must be near nothing).
 
 Columns (wall seconds unless named): ``surface`` (``tw.Surface``: repair and checks),
 ``place`` (the first ``place``), ``warm`` (the background warm-up, view path), ``total``
 (surface to the first placement returning), ``cpu`` (process CPU seconds of the same
-span), ``RSS GB`` (peak resident memory of the child, mesh generation included).
+span), ``RSS GB`` (peak resident memory of the child, mesh generation included),
+``shown`` (view path: the widget's construction, i.e. how long until the view can appear).
+
+``--warm-threads 1|2`` sets ``regions.WARM_THREADS`` in the children (trees that have it):
+the warm-up in one thread, or the region precompute and the Surface's caches in two.
 
 ``--ab TREE`` runs every row twice, alternating this tree's ``tabby_widget`` with TREE's
 (e.g. ``/work/main``), ``--repeat`` times each, and keeps the fastest of each timing and
@@ -27,7 +32,7 @@ the smallest peak; a ratio line (this tree / TREE) follows each size. The machin
 shared: the fastest of a few runs, alternated in one go, is what the ratios compare.
 
     python benchmarks/bench_large.py [--smoke] [--sizes 100k,1M] [--paths headless,view]
-        [--ab /work/main] [--repeat 2]
+        [--ab /work/main] [--repeat 2] [--warm-threads 2]
 
 ``--smoke`` (what CI runs, never as a pass/fail timing) takes a few seconds.
 """
@@ -54,8 +59,11 @@ def resolution(faces: int) -> float:
     return 0.5 * math.sqrt(_FACES_AT_HALF_MM / faces)
 
 
-def child(size: str, path: str) -> dict[str, float]:
-    """One measurement, in this (fresh) process; ``tabby_widget`` from ``sys.path``."""
+def child(size: str, path: str, threads: int = 0) -> dict[str, float]:
+    """One measurement, in this (fresh) process; ``tabby_widget`` from ``sys.path``.
+
+    ``threads`` (1, 2; 0: the tree's default) is the warm-up's ``regions.WARM_THREADS``.
+    """
     import resource
     import time
 
@@ -64,6 +72,8 @@ def child(size: str, path: str) -> dict[str, float]:
     import tabby_widget as tw
     from tabby_widget import regions
 
+    if threads and hasattr(regions, "WARM_THREADS"):
+        regions.WARM_THREADS = threads
     mesh = tw.samples.cylinder_grip(resolution=resolution(SIZES[size]))
     wall, cpu = time.perf_counter, time.process_time
     w0, c0 = wall(), cpu()
@@ -74,7 +84,13 @@ def child(size: str, path: str) -> dict[str, float]:
     at = tuple(np.array([0.2, 0.3, 0.5]) @ surface.vertices[surface.faces[face]])
     design = tw.Design(surface)
     if path == "view":
-        regions.warm(surface).join()
+        from tabby_widget.widget import TabbyWidget
+
+        widget = TabbyWidget(design)
+        out["shown"] = wall() - w1
+        warm = getattr(widget, "_warm", None)
+        # trees before the widget kept its warm-up thread: wait for the same pieces
+        (warm if warm is not None else regions.warm(surface)).join()
         out["warm"] = wall() - w1
     w2 = wall()
     design.place(tw.Element.circle(radius=2.0), at=at)
@@ -87,11 +103,12 @@ def child(size: str, path: str) -> dict[str, float]:
     return out
 
 
-def run(size: str, path: str, tree: Path) -> dict[str, float]:
-    """``child(size, path)`` in a fresh process importing ``tabby_widget`` from ``tree``."""
+def run(size: str, path: str, tree: Path, threads: int = 0) -> dict[str, float]:
+    """``child(size, path, threads)`` in a fresh process importing ``tabby_widget`` from
+    ``tree``."""
     env = dict(os.environ, PYTHONPATH=str(tree))
     proc = subprocess.run(
-        [sys.executable, str(Path(__file__).resolve()), "--child", size, path],
+        [sys.executable, str(Path(__file__).resolve()), "--child", size, path, str(threads)],
         env=env,
         capture_output=True,
         text=True,
@@ -109,16 +126,17 @@ def best(runs: list[dict[str, float]]) -> dict[str, float]:
 
 HEADER = (
     f"{'size':>5} {'faces':>9} {'path':>8} {'tree':>6} {'surface':>8} {'warm':>7} "
-    f"{'place':>8} {'total':>7} {'cpu':>7} {'RSS GB':>7}"
+    f"{'place':>8} {'total':>7} {'cpu':>7} {'RSS GB':>7} {'shown':>7}"
 )
 
 
 def row(size: str, path: str, tree: str, r: dict[str, float]) -> str:
     warm = f"{r['warm']:7.2f}" if "warm" in r else f"{'-':>7}"
     place = f"{r['place'] * 1e3:6.0f}ms"
+    shown = f"{r['shown']:7.2f}" if "shown" in r else f"{'-':>7}"
     return (
         f"{size:>5} {int(r['faces']):>9,} {path:>8} {tree:>6} {r['surface']:8.2f} {warm} "
-        f"{place:>8} {r['total']:7.2f} {r['cpu']:7.2f} {r['rss']:7.2f}"
+        f"{place:>8} {r['total']:7.2f} {r['cpu']:7.2f} {r['rss']:7.2f} {shown}"
     )
 
 
@@ -129,10 +147,14 @@ def main() -> None:
     ap.add_argument("--paths", default=",".join(PATHS), help="headless, view")
     ap.add_argument("--ab", type=Path, default=None, help="baseline tree, e.g. /work/main")
     ap.add_argument("--repeat", type=int, default=1, help="runs per row (fastest kept)")
-    ap.add_argument("--child", nargs=2, metavar=("SIZE", "PATH"), help=argparse.SUPPRESS)
+    ap.add_argument(
+        "--warm-threads", type=int, default=0, choices=(0, 1, 2), help="1 or 2 (0: default)"
+    )
+    ap.add_argument("--child", nargs=3, metavar=("SIZE", "PATH", "N"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
-        print(json.dumps(child(*args.child)))
+        size, path, threads = args.child
+        print(json.dumps(child(size, path, int(threads))))
         return
     sizes = ["20k"] if args.smoke else args.sizes.split(",")
     paths = args.paths.split(",")
@@ -146,7 +168,7 @@ def main() -> None:
             results: dict[str, list[dict[str, float]]] = {name: [] for name, _ in trees}
             for _ in range(max(1, args.repeat)):
                 for name, tree in trees:
-                    results[name].append(run(size, path, tree))
+                    results[name].append(run(size, path, tree, args.warm_threads))
             kept = {name: best(rs) for name, rs in results.items()}
             for name, _ in trees:
                 print(row(size, path, name, kept[name]), flush=True)
@@ -154,7 +176,7 @@ def main() -> None:
                 a, b = kept["this"], kept["base"]
                 ratios = "  ".join(
                     f"{k} {a[k] / b[k]:.2f}x"
-                    for k in ("surface", "warm", "place", "total", "cpu", "rss")
+                    for k in ("surface", "warm", "place", "total", "cpu", "rss", "shown")
                     if k in a and b.get(k)
                 )
                 print(f"{size:>5} {'':>9} {path:>8} {'ratio':>6}  {ratios}", flush=True)
