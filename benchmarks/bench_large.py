@@ -16,6 +16,9 @@ Two paths, both from ``tw.Surface(mesh)`` of a generated mesh:
     view appears: ``shown``; the widget starts ``regions.warm`` and sends the hover labels
     when they are built), the warm-up's end, and the drop once it is done (``place``: what
     the designer waits after the warm-up, which must be near nothing).
+``eager`` (not run by default)
+    the same, but the drop comes as soon as the view appears (``place``: the longest a
+    first drop waits; ``total``: from the mesh to that first placement, end to end).
 
 Columns (wall seconds unless named): ``surface`` (``tw.Surface``: repair and checks),
 ``place`` (the first ``place``), ``warm`` (the background warm-up, view path), ``total``
@@ -52,6 +55,7 @@ SIZES = {"20k": 20_000, "100k": 100_000, "1M": 1_000_000}
 #: faces of the grip at resolution 0.5 mm; the count goes as 1 / resolution**2
 _FACES_AT_HALF_MM = 98_992
 PATHS = ("headless", "view")
+OPTIONAL_PATHS = ("eager",)
 
 
 def resolution(faces: int) -> float:
@@ -83,15 +87,16 @@ def child(size: str, path: str, threads: int = 0) -> dict[str, float]:
     face = int(np.argmax(surface.face_normals[:, 0]))  # on the outer wall, facing +x
     at = tuple(np.array([0.2, 0.3, 0.5]) @ surface.vertices[surface.faces[face]])
     design = tw.Design(surface)
-    if path == "view":
+    if path in ("view", "eager"):
         from tabby_widget.widget import TabbyWidget
 
         widget = TabbyWidget(design)
         out["shown"] = wall() - w1
         warm = getattr(widget, "_warm", None)
-        # trees before the widget kept its warm-up thread: wait for the same pieces
-        (warm if warm is not None else regions.warm(surface)).join()
-        out["warm"] = wall() - w1
+        if path == "view":
+            # trees before the widget kept its warm-up thread: wait for the same pieces
+            (warm if warm is not None else regions.warm(surface)).join()
+            out["warm"] = wall() - w1
     w2 = wall()
     design.place(tw.Element.circle(radius=2.0), at=at)
     w3 = wall()
@@ -144,7 +149,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--smoke", action="store_true", help="one small row (CI)")
     ap.add_argument("--sizes", default="100k,1M", help="comma-separated: 20k, 100k, 1M")
-    ap.add_argument("--paths", default=",".join(PATHS), help="headless, view")
+    ap.add_argument("--paths", default=",".join(PATHS), help="headless, view, eager")
     ap.add_argument("--ab", type=Path, default=None, help="baseline tree, e.g. /work/main")
     ap.add_argument("--repeat", type=int, default=1, help="runs per row (fastest kept)")
     ap.add_argument(
@@ -159,8 +164,11 @@ def main() -> None:
     sizes = ["20k"] if args.smoke else args.sizes.split(",")
     paths = args.paths.split(",")
     for name in sizes + paths:
-        if name not in SIZES and name not in PATHS:
-            raise SystemExit(f"unknown size or path {name!r}: sizes {list(SIZES)}, paths {PATHS}")
+        if name not in SIZES and name not in PATHS + OPTIONAL_PATHS:
+            raise SystemExit(
+                f"unknown size or path {name!r}: sizes {list(SIZES)}, "
+                f"paths {PATHS + OPTIONAL_PATHS}"
+            )
     trees = [("this", ROOT)] + ([("base", args.ab.resolve())] if args.ab else [])
     print(HEADER)
     for size in sizes:
