@@ -1216,15 +1216,10 @@ def test_an_element_swap_keeps_the_place_and_is_one_move(h: Harness) -> None:
     assert h.snapshot() == before
 
 
-def test_the_view_appears_before_the_region_build_and_gets_the_labels_after(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    """On a part whose region build is slow (a large one), the widget is made at once and
-    sends the hover labels from the warm-up thread, as one state message of the trait,
-    when they are built; a drop before then waits in the kernel for the region it needs."""
+def slow_region_build(monkeypatch: pytest.MonkeyPatch, delay: float) -> None:
+    """Make every region precompute (``RegionSelector``) take ``delay`` s longer."""
     from tabby_widget import regions
 
-    delay = 2.0
     real_init = regions.RegionSelector.__init__
 
     def slow_init(self: regions.RegionSelector, surface: tw.Surface) -> None:
@@ -1232,14 +1227,10 @@ def test_the_view_appears_before_the_region_build_and_gets_the_labels_after(
         real_init(self, surface)
 
     monkeypatch.setattr(regions.RegionSelector, "__init__", slow_init)
-    surface = tw.Surface(tw.samples.get("cone"))  # a fresh surface: nothing built yet
-    m = len(surface.faces)
-    start = time.perf_counter()
-    h = Harness(surface)
-    made = time.perf_counter() - start
-    w = h.widget
-    assert made < delay / 4, f"the widget took {made:.2f} s: it waited for the region build"
-    assert w.segment_labels == b"" and w._warm is not None and w._warm.is_alive()
+
+
+def record_updates(monkeypatch: pytest.MonkeyPatch, w: TabbyWidget) -> list[tuple[str, set[str]]]:
+    """(thread name, trait names) of each state update the widget sends from now on."""
     sent: list[tuple[str, set[str]]] = []
     real_send = w.comm.send
 
@@ -1251,39 +1242,69 @@ def test_the_view_appears_before_the_region_build_and_gets_the_labels_after(
         real_send(data, *args, **kwargs)
 
     monkeypatch.setattr(w.comm, "send", record)
-    # a drop while the region build is still running: placed once the build is done
+    return sent
+
+
+def test_the_view_appears_before_the_region_build_and_gets_the_labels_after(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """On a part whose region build is slow (a large one), the widget is made at once and
+    the warm-up thread sends the hover labels, as a state update of that trait alone,
+    when they are built; a later publish does not send them again."""
+    from tabby_widget import regions
+
+    delay = 1.5
+    slow_region_build(monkeypatch, delay)
+    surface = tw.Surface(tw.samples.get("cone"))  # a fresh surface: nothing built yet
+    start = time.perf_counter()
+    h = Harness(surface)
+    made = time.perf_counter() - start
+    w = h.widget
+    assert made < delay / 3, f"the widget took {made:.2f} s: it waited for the region build"
+    assert w.segment_labels == b"" and w._warm is not None and w._warm.is_alive()
+    sent = record_updates(monkeypatch, w)
+    wait_for_labels(w)
+    assert time.perf_counter() - start >= delay
+    labels = np.frombuffer(w.segment_labels, dtype="<i4")
+    np.testing.assert_array_equal(labels, regions.selector(surface).labels)
+    assert sent == [("tabby-regions-warm", {"segment_labels"})]
+    demonstrate(h)  # two placements: two publishes, without the labels
+    assert len(w.placements) == 2 and len(sent) > 1
+    assert all("segment_labels" not in keys for _, keys in sent[1:])
+
+
+def test_a_drop_before_the_region_build_is_done_waits_for_it(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A drop while the warm-up still builds the regions is placed, in the region it
+    needs, once that build is done (the kernel waits; nothing is refused)."""
+    from tabby_widget import regions
+
+    delay = 1.0
+    slow_region_build(monkeypatch, delay)
+    surface = tw.Surface(tw.samples.get("cone"))
+    m = len(surface.faces)
+    start = time.perf_counter()
+    h = Harness(surface)
+    w = h.widget
     point, face = surface_point(surface, (0.0, 0.0, 0.0))
     reply = h.send(
         {"type": "drop", "id": "early", "element": "circle", "point": point, "face": face}
     )
     assert reply["type"] == "ack", reply
-    assert time.perf_counter() - start >= delay  # it did wait for the selector
-    assert len(w.placements) == 1
-    region = np.frombuffer(w.region_mask, dtype=np.uint8)
-    assert len(region) == m and region[face] == 1
+    assert time.perf_counter() - start >= delay  # it did wait for the region build
+    assert len(w.placements) == 1 and w.error == ""
+    region = np.frombuffer(w.region_mask, dtype=np.uint8).astype(bool)
+    assert len(region) == m and region[face]
     wait_for_labels(w)
     labels = np.frombuffer(w.segment_labels, dtype="<i4")
     np.testing.assert_array_equal(labels, regions.selector(surface).labels)
-    assert labels[face] >= 0 and region.astype(bool).sum() > 0
-    # published by the warm-up thread, in a message of its own
-    assert ("tabby-regions-warm", {"segment_labels"}) in sent
-    # a later publish does not send them again
-    before = len(sent)
-    h.design.undo()
-    assert all("segment_labels" not in keys for _, keys in sent[before:])
+    np.testing.assert_array_equal(region, h.design.region.mask)
 
 
 def test_a_closed_widget_is_not_sent_the_labels(monkeypatch: pytest.MonkeyPatch) -> None:
     """A widget closed before its warm-up finishes is left alone (no trait set, no error)."""
-    from tabby_widget import regions
-
-    real_init = regions.RegionSelector.__init__
-
-    def slow_init(self: regions.RegionSelector, surface: tw.Surface) -> None:
-        time.sleep(0.5)
-        real_init(self, surface)
-
-    monkeypatch.setattr(regions.RegionSelector, "__init__", slow_init)
+    slow_region_build(monkeypatch, 0.5)
     w = TabbyWidget(tw.Design(tw.Surface(tw.samples.get("cone"))))
     w.close()
     wait_for_labels(w)
