@@ -1864,9 +1864,9 @@ def warm(
     def run() -> None:
         side = None
         if threads == 2:
-            with contextlib.suppress(Exception):  # read by both: built once, here
+            with contextlib.suppress(Exception):  # read by both threads: built once, here
                 surface.face_normals  # noqa: B018
-                surface._across  # noqa: B018 -- trimesh's face adjacency, and the walk's
+                surface.face_adjacency  # noqa: B018 -- trimesh computes its edges with it
             side = threading.Thread(target=geometry, name="tabby-surface-warm", daemon=True)
             side.start()
         # an error is raised again by the foreground call that needs the selector
