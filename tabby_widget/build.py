@@ -37,6 +37,7 @@ from ._checks import number
 from .errors import BuildError, TabbyError
 from .geodesic import Patch, in_chart, log_coords, map_patch
 from .io import to_manifold
+from .triangulate import boundary_edges
 
 if TYPE_CHECKING:
     from .design import Placement
@@ -120,6 +121,7 @@ def footprints(
     patches: Sequence[Patch],
     min_gap: float,
     shapes: Sequence[shapely.Geometry | None] | None = None,
+    masks: Sequence[np.ndarray | None] | None = None,
 ) -> list[Footprint]:
     """Group placements whose footprints overlap or nearly touch, and unite each group.
 
@@ -131,8 +133,15 @@ def footprints(
     shapes : sequence of shapely geometry or None, optional
       Footprints that differ from the scaled element (clipped ones, :func:`clip_shape`),
       in each placement's own chart; None where the element is whole.
+    masks : sequence of (face_count,) bool or None, optional
+      The region each placement is clipped to (None: built whole). A group whose members
+      are all clipped is united whole, bent from its first member and then cut to their
+      regions on the surface (:func:`clip_patch`): the clipped outlines bent anew from a
+      point on the boundary would drift over it as a single one does.
     """
     shape_of = list(shapes) if shapes is not None else [None] * len(placements)
+    mask_of = list(masks) if masks is not None else [None] * len(placements)
+    regions: dict[tuple[int, ...], tuple[np.ndarray, RegionBoundary]] = {}  # by ids of masks
     n = len(placements)
     if n == 0:
         return []
@@ -161,7 +170,12 @@ def footprints(
             out.append(Footprint((members[0],), patches[members[0]]))
             continue
         anchor = placements[members[0]]
-        parts = [_geometry_in_chart(surface, anchor, placements[k], shape_of[k]) for k in members]
+        own = [mask_of[k] for k in members]
+        clipped = all(m is not None for m in own) and any(shape_of[k] is not None for k in members)
+        parts = [
+            _geometry_in_chart(surface, anchor, placements[k], None if clipped else shape_of[k])
+            for k in members
+        ]
         united = shapely.unary_union(parts)
         if min_gap > 0:  # close slots narrower than the gap
             united = united.buffer(min_gap / 2, join_style="mitre").buffer(
@@ -177,6 +191,17 @@ def footprints(
                 f"built as one footprint, which does not fit on the surface there: {exc}. "
                 "Move them apart."
             ) from exc
+        if clipped:
+            key = tuple(sorted({id(m) for m in own}))
+            if key not in regions:
+                region = np.logical_or.reduce([np.asarray(m) for m in own])
+                regions[key] = (region, region_boundary(surface, region))
+            region, boundary = regions[key]
+            cut = _cut_to_region(surface, patch, region, united, boundary)
+            if cut is not None:
+                if cut[0] is None:  # pragma: no cover - it holds its members' clipped parts
+                    raise BuildError(f"{_label(members)} lie outside their region")
+                patch = cut[0]
         out.append(Footprint(tuple(members), patch))
     return out
 
@@ -208,20 +233,27 @@ def _geometry_in_chart(
 
 
 # ---------------------------------------------------------------------- clipping
-def clip_shape(
+def clip_patch(
     surface: Surface,
     placement: Placement,
     patch: Patch,
     mask: np.ndarray,
     boundary: RegionBoundary | None = None,
-) -> shapely.Geometry | None:
-    """The part of a placed footprint inside a region, in the placement's own chart.
+) -> tuple[Patch | None, shapely.Geometry] | None:
+    """The part of a placed footprint inside a region: its patch, cut where it lies.
 
     The signed distance to the region's boundary (its edges between faces in and out of
-    ``mask``; positive inside) is evaluated at the patch vertices, and the footprint is
-    cut along its zero line, interpolated linearly over the patch triangles (exact where
-    the boundary is a straight crease: distances on both sides are linear in the
-    unfolded chart). The cut keeps :data:`CLIP_MARGIN` of the footprint's size inside.
+    ``mask``; positive inside) is evaluated at the patch vertices, and the patch's
+    triangles are cut along its zero line, interpolated linearly over each triangle
+    (exact where the boundary is a straight crease: distances on both sides are linear in
+    the unfolded chart). The cut keeps :data:`CLIP_MARGIN` of the footprint's size inside.
+
+    The mapped patch is cut, not the outline bent again: a cut point goes where its
+    triangle edge crosses the boundary (the boundary point nearest the edge's chord at
+    the crossing, exact at a straight crease), moved back along the edge by the margin,
+    onto a region face. Bending a clipped outline anew from a placement centred on the
+    boundary (or microns from it) sent geodesics along the boundary, where they drift
+    over it: the piece folded (refused) or reached onto the next face.
 
     Parameters
     ----------
@@ -233,38 +265,81 @@ def clip_shape(
 
     Returns
     -------
-    shapely geometry or None
-      None when the footprint lies wholly inside (nothing to clip); an empty geometry
-      when nothing of it is inside.
+    (Patch or None, shapely geometry) or None
+      None when the footprint lies wholly inside (nothing to clip); else the cut patch,
+      every vertex of it on a face of ``mask``, with its outline in the placement's
+      chart; ``(None, empty geometry)`` when nothing of it is inside.
     """
     geom = shapely.affinity.scale(
         placement.element.geometry, placement.scale, placement.scale, origin=(0.0, 0.0)
     )
+    return _cut_to_region(surface, patch, mask, geom, boundary)
+
+
+def _cut_to_region(
+    surface: Surface,
+    patch: Patch,
+    mask: np.ndarray,
+    geom: shapely.Geometry,
+    boundary: RegionBoundary | None = None,
+) -> tuple[Patch | None, shapely.Geometry] | None:
+    """:func:`clip_patch` of a patch whose plane footprint is ``geom`` (for its size)."""
     x0, y0, x1, y1 = geom.bounds
     size = max(x1 - x0, y1 - y0)
-    sd = _signed_boundary_distance(surface, mask, patch, boundary) - CLIP_MARGIN * size
+    if boundary is None:
+        boundary = region_boundary(surface, mask)
+    dist, near = _boundary_distance(surface, mask, patch, boundary)
+    sd = dist - CLIP_MARGIN * size
     if (sd > 0).all():
         return None
-    inside = sd > 0
-    tri = patch.triangles
-    full = inside[tri].all(axis=1)
-    pieces = [shapely.Polygon(t) for t in patch.uv[tri[full]]]
-    for t in tri[inside[tri].any(axis=1) & ~full]:
-        ring = _clip_triangle(patch.uv[t], sd[t])
-        if len(ring) >= 3:
-            pieces.append(shapely.Polygon(ring))
-    if not pieces:
-        return shapely.Polygon()
-    kept = shapely.make_valid(shapely.intersection(shapely.union_all(pieces), geom))
-    parts = [g for g in getattr(kept, "geoms", [kept]) if isinstance(g, shapely.Polygon)]
-    parts = [g for g in parts if g.area > 1e-4 * geom.area]
-    if not parts:
-        return shapely.Polygon()
-    return shapely.MultiPolygon(parts) if len(parts) > 1 else parts[0]
+    # no vertex closer to the cut than CLIP_SNAP: cut points never crowd a kept vertex
+    snap = CLIP_SNAP * size
+    sd = np.where(np.abs(sd) < snap, np.where(sd >= 0, snap, -snap), sd)
+    sd = np.clip(sd, -1e3 * size, 1e3 * size)  # finite where no boundary edge is in reach
+    tri, pairs = _cut_triangles(patch.triangles, sd > 0)
+    i, j = pairs[:, 0], pairs[:, 1]
+    t = sd[i] / (sd[i] - sd[j])
+    uv = np.concatenate([patch.uv, patch.uv[i] + t[:, None] * (patch.uv[j] - patch.uv[i])])
+    faces, bary = _cut_points(surface, mask, patch, dist, pairs, t, near)
+    tri = _large_components(uv, tri, 1e-4 * geom.area)
+    if len(tri) == 0:
+        return None, shapely.Polygon()
+    used, tri = np.unique(tri, return_inverse=True)
+    tri = tri.reshape(-1, 3)
+    n = len(patch.points)
+    new = used[used >= n] - n
+    old = used[used < n]
+    cut = Patch(
+        uv[used],
+        tri,
+        np.concatenate([patch.points[old], surface.points(faces[new], bary[new])]),
+        np.concatenate([patch.normals[old], surface.normals(faces[new], bary[new])]),
+        np.concatenate([patch.faces[old], faces[new]]),
+        boundary_edges(tri),
+        tri,
+    )
+    return cut, _outline(cut, geom.area)
+
+
+def clip_shape(
+    surface: Surface,
+    placement: Placement,
+    patch: Patch,
+    mask: np.ndarray,
+    boundary: RegionBoundary | None = None,
+) -> shapely.Geometry | None:
+    """The outline of :func:`clip_patch`'s cut in the placement's chart: None when the
+    footprint lies wholly inside ``mask``, an empty geometry when nothing of it does."""
+    out = clip_patch(surface, placement, patch, mask, boundary)
+    return None if out is None else out[1]
 
 
 #: How far inside the region a clipped footprint's cut lies, as a fraction of its size.
 CLIP_MARGIN = 1e-3
+#: A patch vertex this close to the cut line (a fraction of the footprint's size) is
+#: moved off it to this distance, so no cut point lands next to a vertex (a sliver the
+#: float32 snap cannot keep apart). Under :data:`CLIP_MARGIN`: kept vertices stay inside.
+CLIP_SNAP = 5e-4
 
 
 @dataclass(frozen=True, eq=False)
@@ -276,6 +351,8 @@ class RegionBoundary:
     ----------
     a, b : (k, 3) float
       The edges' end points.
+    inner : (k,) int
+      The region's face on each edge.
     tree : cKDTree or None
       Over the edges' midpoints (None when there are no edges).
     half : float
@@ -284,6 +361,7 @@ class RegionBoundary:
 
     a: np.ndarray
     b: np.ndarray
+    inner: np.ndarray
     tree: cKDTree | None
     half: float
 
@@ -293,11 +371,12 @@ def region_boundary(surface: Surface, mask: np.ndarray) -> RegionBoundary:
     adj = surface.face_adjacency
     cut = mask[adj[:, 0]] != mask[adj[:, 1]]
     edges = np.asarray(surface.mesh.face_adjacency_edges, dtype=np.int64)[cut]
+    inner = np.where(mask[adj[cut, 0]], adj[cut, 0], adj[cut, 1])
     a, b = surface.vertices[edges[:, 0]], surface.vertices[edges[:, 1]]
     if len(edges) == 0:
-        return RegionBoundary(a, b, None, 0.0)
+        return RegionBoundary(a, b, inner, None, 0.0)
     half = 0.5 * float(np.linalg.norm(b - a, axis=1).max())
-    return RegionBoundary(a, b, cKDTree(0.5 * (a + b)), half)
+    return RegionBoundary(a, b, inner, cKDTree(0.5 * (a + b)), half)
 
 
 def _signed_boundary_distance(
@@ -306,10 +385,19 @@ def _signed_boundary_distance(
     """(n,) distance of the patch vertices to the region boundary, negative outside."""
     if boundary is None:
         boundary = region_boundary(surface, mask)
+    return _boundary_distance(surface, mask, patch, boundary)[0]
+
+
+def _boundary_distance(
+    surface: Surface, mask: np.ndarray, patch: Patch, boundary: RegionBoundary
+) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """:func:`_signed_boundary_distance`, with the boundary edges within reach of the
+    patch (their ``a, b (k, 3)`` and ``inner (k,)``, as :class:`RegionBoundary`'s)."""
     pts = patch.points
     sign = np.where(mask[patch.faces], 1.0, -1.0)
+    none = (boundary.a[:0], boundary.b[:0], boundary.inner[:0])
     if boundary.tree is None:
-        return sign * np.inf
+        return sign * np.inf, none
     # only boundary edges within reach of the patch matter: those whose midpoint is
     # within reach plus half an edge are the candidates, then measured exactly
     centre = pts.mean(axis=0)
@@ -322,31 +410,142 @@ def _signed_boundary_distance(
     a, b = boundary.a[found], boundary.b[found]
     near = _segment_distance(centre[None, :], a, b)[0] <= 2.0 * reach
     if not near.any():
-        return sign * np.inf
-    dist = _segment_distance(pts, a[near], b[near]).min(axis=1)
-    return sign * dist
+        return sign * np.inf, none
+    a, b, inner = a[near], b[near], boundary.inner[found[near]]
+    return sign * _segment_distance(pts, a, b).min(axis=1), (a, b, inner)
 
 
 def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(n, k) distances of points ``p (n, 3)`` to segments ``a, b (k, 3)``."""
+    return np.linalg.norm(p[:, None, :] - _segment_points(p, a, b), axis=2)
+
+
+def _segment_points(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(n, k, 3) points of segments ``a, b (k, 3)`` nearest to points ``p (n, 3)``."""
     ab = b - a
     t = np.einsum("nkc,kc->nk", p[:, None, :] - a[None], ab) / np.maximum((ab * ab).sum(1), 1e-300)
-    q = a[None] + np.clip(t, 0.0, 1.0)[..., None] * ab[None]
-    return np.linalg.norm(p[:, None, :] - q, axis=2)
+    return a[None] + np.clip(t, 0.0, 1.0)[..., None] * ab[None]
 
 
-def _clip_triangle(uv: np.ndarray, sd: np.ndarray) -> list[tuple[float, float]]:
-    """The part of a triangle ``uv (3, 2)`` where the linear ``sd (3,)`` is positive."""
-    out: list[tuple[float, float]] = []
-    for k in range(3):
-        i, j = k, (k + 1) % 3
-        if sd[i] > 0:
-            out.append((float(uv[i, 0]), float(uv[i, 1])))
-        if (sd[i] > 0) != (sd[j] > 0):
-            t = sd[i] / (sd[i] - sd[j])
-            q = uv[i] + t * (uv[j] - uv[i])
-            out.append((float(q[0]), float(q[1])))
-    return out
+def _nearest_on_segments(
+    p: np.ndarray, a: np.ndarray, b: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The points ``(n, 3)`` of segments ``a, b (k, 3)`` nearest to ``p (n, 3)``, and the
+    segment ``(n,) int`` each is on."""
+    q = _segment_points(p, a, b)
+    k = np.argmin(np.linalg.norm(p[:, None, :] - q, axis=2), axis=1)
+    return q[np.arange(len(p)), k], k
+
+
+def _cut_triangles(triangles: np.ndarray, inside: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The triangles ``(m, 3)`` of the part of a triangulation where a linear field is
+    positive (``inside (n,) bool`` per vertex), and the edges it cuts.
+
+    Returns
+    -------
+    triangles : (t, 3) int
+      Counter-clockwise as given; indices ``n + c`` are the cut point of edge ``c``.
+    edges : (c, 2) int
+      The cut edges, ``(inside vertex, outside vertex)`` each, once (shared by the two
+      triangles on it, so the cut triangulation is conforming).
+    """
+    n = len(inside)
+    count = inside[triangles].sum(axis=1)
+    whole = triangles[count == 3]
+    # rotate so the odd vertex comes first: the one inside, or the one outside
+    one, two = triangles[count == 1], triangles[count == 2]
+    turn = np.arange(3)[None, :]
+    one = np.take_along_axis(one, (np.argmax(inside[one], axis=1)[:, None] + turn) % 3, axis=1)
+    two = np.take_along_axis(two, (np.argmin(inside[two], axis=1)[:, None] + turn) % 3, axis=1)
+    edges = np.concatenate([one[:, [0, 1]], one[:, [0, 2]], two[:, [1, 0]], two[:, [2, 0]]])
+    edges, index = np.unique(edges.reshape(-1, 2), axis=0, return_inverse=True)
+    index = index.reshape(-1) + n
+    m1, m2 = len(one), len(two)
+    ab, ca = index[:m1], index[m1 : 2 * m1]  # (a in, b, c out): the triangle a, ab, ca
+    ba, ac = index[2 * m1 : 2 * m1 + m2], index[2 * m1 + m2 :]  # (a out, b, c in): ab, b, c, ca
+    return (
+        np.concatenate(
+            [
+                whole,
+                np.stack([one[:, 0], ab, ca], axis=1),
+                np.stack([ba, two[:, 1], two[:, 2]], axis=1),
+                np.stack([ba, two[:, 2], ac], axis=1),
+            ]
+        ).astype(np.int64),
+        edges.astype(np.int64),
+    )
+
+
+def _cut_points(
+    surface: Surface,
+    mask: np.ndarray,
+    patch: Patch,
+    dist: np.ndarray,
+    edges: np.ndarray,
+    t: np.ndarray,
+    near: tuple[np.ndarray, np.ndarray, np.ndarray],
+) -> tuple[np.ndarray, np.ndarray]:
+    """Surface faces ``(c,)`` and barycentric coordinates ``(c, 3)`` of the cut points at
+    ``t (c,)`` along the patch edges ``edges (c, 2)`` (inside vertex first).
+
+    An edge that leaves the region crosses its boundary where the edge's chord meets the
+    boundary's nearest point (the fraction ``s`` of the distances, ``dist (n,)`` signed);
+    the cut point lies back along the bent edge from there, at ``t / s`` of the way from
+    the inside vertex. A cut point is put on the region face of the nearest boundary edge
+    (``near``: a, b, inner) if the surface's nearest face there is not in ``mask``.
+    """
+    i, j = edges[:, 0], edges[:, 1]
+    pi, pj = patch.points[i], patch.points[j]
+    q = pi + t[:, None] * (pj - pi)
+    a, b, inner = near
+    if len(a) == 0:
+        _, faces, bary = surface.closest(q)
+        return faces, bary
+    cross = (dist[j] < 0) & np.isfinite(dist[i]) & np.isfinite(dist[j])
+    if cross.any():
+        s = dist[i][cross] / (dist[i][cross] - dist[j][cross])
+        chord = pi[cross] + s[:, None] * (pj[cross] - pi[cross])
+        at, _ = _nearest_on_segments(chord, a, b)
+        q[cross] = pi[cross] + (t[cross] / s)[:, None] * (at - pi[cross])
+    _, faces, bary = surface.closest(q)
+    off = ~mask[faces]
+    if off.any():
+        _, k = _nearest_on_segments(q[off], a, b)
+        faces[off] = inner[k]
+        bary[off] = surface.barycentric(q[off], faces[off])
+    return faces, bary
+
+
+def _large_components(uv: np.ndarray, triangles: np.ndarray, least: float) -> np.ndarray:
+    """The triangles ``(m, 3)`` of the edge-connected pieces of a plane triangulation
+    ``uv (n, 2)`` whose area is at least ``least`` (a cut's crumbs are dropped)."""
+    if len(triangles) == 0:
+        return triangles
+    ring = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]]])
+    n = len(uv)
+    graph = coo_matrix((np.ones(len(ring)), (ring[:, 0], ring[:, 1])), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    piece = label[triangles[:, 0]]
+    area = np.bincount(piece, weights=_plane_areas(uv, triangles))
+    return triangles[area[piece] >= least]
+
+
+def _plane_areas(uv: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """(m,) signed areas of plane triangles ``uv (n, 2)``, ``triangles (m, 3)``."""
+    t = uv[triangles]
+    a, b = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
+    return 0.5 * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+
+
+def _outline(patch: Patch, area: float) -> shapely.Geometry:
+    """A patch's outline in its plane (the union of its triangles), without parts under
+    1e-4 of ``area`` (the whole footprint's)."""
+    united = shapely.make_valid(shapely.union_all(shapely.polygons(patch.uv[patch.triangles])))
+    parts = [g for g in getattr(united, "geoms", [united]) if isinstance(g, shapely.Polygon)]
+    parts = [g for g in parts if g.area > 1e-4 * area]
+    if not parts:
+        return shapely.Polygon()
+    return shapely.MultiPolygon(parts) if len(parts) > 1 else parts[0]
 
 
 # ---------------------------------------------------------------------- prisms
@@ -826,9 +1025,10 @@ def _build(
     texture: Texture,
     clip: Sequence[np.ndarray | None] | None,
 ) -> trimesh.Trimesh:
-    _, placements, patches, shapes = _clip_all(surface, placements, patches, clip)
+    keep, placements, patches, shapes = _clip_all(surface, placements, patches, clip)
+    masks = None if clip is None else [clip[i] for i in keep]
     progress.step("footprints", 0, 1)
-    prints = footprints(surface, placements, patches, texture.min_gap, shapes)
+    prints = footprints(surface, placements, patches, texture.min_gap, shapes, masks)
     progress.step("footprints", 1, 1)
     return combine(surface, texture, solids(surface, texture, prints))
 
@@ -855,13 +1055,14 @@ def _clip_all(
             if mask is not None:
                 if id(mask) not in boundaries:  # the mask is kept, so its id stays its own
                     boundaries[id(mask)] = (mask, region_boundary(surface, np.asarray(mask)))
-                shape = clip_shape(
+                cut = clip_patch(
                     surface, placements[i], patches[i], np.asarray(mask), boundaries[id(mask)][1]
                 )
-            if shape is not None:
-                if shape.is_empty:  # wholly outside its region: left out
-                    continue
-                patches[i] = _clipped_patch(surface, placements[i], shape)
+                if cut is not None:
+                    piece, shape = cut
+                    if piece is None:  # wholly outside its region: left out
+                        continue
+                    patches[i] = piece
             shapes[i] = shape
             keep.append(i)
         placements = [placements[i] for i in keep]
@@ -869,14 +1070,6 @@ def _clip_all(
         shapes = [shapes[i] for i in keep]
         progress.step("clipping", len(clip), len(clip))
     return keep, placements, patches, shapes
-
-
-def _clipped_patch(surface: Surface, placement: Placement, shape: shapely.Geometry) -> Patch:
-    x, y, _ = surface.tangent_frame(placement.at, placement.rotation)
-    try:
-        return map_patch(surface, placement.at, x, y, shape)
-    except TabbyError as exc:  # pragma: no cover - a part of a footprint that fitted
-        raise BuildError(f"the clipped footprint of a placement does not fit: {exc}") from exc
 
 
 if TYPE_CHECKING:
@@ -929,8 +1122,9 @@ def _build_layers(surface: Surface, groups: Sequence[Group]) -> trimesh.Trimesh:
     kinds: list[tuple[str, int, Placement]] = []
     for texture, numbers, placements, patches, clip in groups:
         keep, kept, kept_patches, shapes = _clip_all(surface, placements, patches, clip)
+        masks = None if clip is None else [clip[i] for i in keep]
         progress.step("footprints", 0, 1)
-        prints = footprints(surface, kept, kept_patches, texture.min_gap, shapes)
+        prints = footprints(surface, kept, kept_patches, texture.min_gap, shapes, masks)
         progress.step("footprints", 1, 1)
         index = [numbers[i] for i in keep]
         named = [Footprint(tuple(index[k] for k in fp.members), fp.patch) for fp in prints]
@@ -997,6 +1191,7 @@ __all__ = [
     "Texture",
     "build_layers",
     "build_solid",
+    "clip_patch",
     "clip_shape",
     "footprints",
     "prism",
