@@ -199,8 +199,8 @@ def footprints(
             region, boundary = regions[key]
             cut = _cut_to_region(surface, patch, region, united, boundary)
             if cut is not None:
-                if cut[0] is None:  # pragma: no cover - it holds its members' clipped parts
-                    raise BuildError(f"{_label(members)} lie outside their region")
+                if cut[0] is None:  # what is inside is crumbs of the united footprint
+                    continue
                 patch = cut[0]
         out.append(Footprint(tuple(members), patch))
     return out
