@@ -239,3 +239,27 @@ def test_a_region_holding_every_footprint_changes_no_byte(grip: tw.Surface) -> N
     clipped = build_solid(grip, dots, patches, BUMP, clip=[everything] * 3)
     assert np.array_equal(plain.vertices, clipped.vertices)
     assert np.array_equal(plain.faces, clipped.faces)
+
+
+@pytest.mark.parametrize(
+    ("kind", "params"), [("deboss", {"depth": 0.5}), ("hollow", {"thickness": 0.6})]
+)
+def test_cuts_centred_at_the_rim_measure_the_wall_under_their_piece(
+    grip: tw.Surface, side: np.ndarray, kind: str, params: dict[str, float]
+) -> None:
+    # re-bent, a piece put a vertex on the cap's edge, whose ray (down, along the side)
+    # measured a 0.11 mm wall: the deboss and the hollow were refused
+    design = tw.Design(grip)
+    dots = [
+        design.place(tw.Element.circle(radius=0.8), at=(15 * np.cos(a), 15 * np.sin(a), RIM - dz))
+        for a, dz in [(0.0, 0.0), (0.5, 1.5e-3), (1.0, -1.5e-3)]
+    ]
+    patches = [design.patch(p) for p in dots]
+    texture = Texture.make(kind, **params)
+    solid = build_solid(grip, dots, patches, texture, clip=[side] * 3)
+    _solid_ok(solid)
+    if kind == "deboss":  # each pocket its piece deep, narrowing inwards on the radius 15
+        pieces = [_piece(grip, p, patch, side)[0] for p, patch in zip(dots, patches, strict=True)]
+        depth = params["depth"]
+        removed = sum(piece.area for piece in pieces) * depth * (1 - depth / 30.0)
+        assert grip.mesh.volume - solid.volume == pytest.approx(removed, rel=3e-3)
