@@ -39,6 +39,7 @@ INDIRECT = {
     "networkx": "trimesh.repair (fix_normals, fill_holes) and trimesh's 3MF loader",
     "lxml": "trimesh's 3MF loader",
     "ipywidgets": "anywidget.AnyWidget's base; the view needs ipywidgets 8's comm protocol",
+    "xxhash": "trimesh's cache hashes (blake2b without it: 0.29 vs 0.06 s at 1M faces)",
 }
 
 
