@@ -712,28 +712,21 @@ def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str
                 return problem
         return None
 
-    # two checkers take the chunks in turn: decoding is the largest stage, and numpy's
-    # parser releases the interpreter lock
-    checkers: list[_Worker[tuple[bytes, tuple[str, int, int]], str | None]] = [
-        _Worker(check, f"check-{k}") for k in range(_CHECKERS)
-    ]
+    checker: _Worker[tuple[bytes, tuple[str, int, int]], str | None] = _Worker(check, "check")
     packer: _Worker[bytes, bytes] | None = None
     if suffix == ".3mf":
         zip64 = _model_may_exceed_zip32(v, f)
         packer = _Worker(lambda model: _package(model, zip64), "deflate")
     text_parts: list[bytes] = []
     try:
-        turn = 0
         for text, rows in _text_pieces(v, f, suffix):
             if found.is_set():
                 break
             (text_parts.append if packer is None else packer.put)(text)
             if rows is not None:
-                checkers[turn % _CHECKERS].put((text, rows))
-                turn += 1
+                checker.put((text, rows))
     except BaseException:
-        for worker in checkers:
-            worker.abandon()
+        checker.abandon()
         if packer is not None:
             packer.abandon()
         raise
@@ -741,30 +734,10 @@ def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str
         problem = solid_problem(v, f)
     finally:
         try:
-            text_problems = _close_all(checkers)
-        finally:  # the packer ends too when a checker raised
+            text_problem = checker.close()
+        finally:  # the packer ends too when the checker raised
             data = b"".join(text_parts) if packer is None else packer.close()
-    text_problem = next((p for p in text_problems if p is not None), None)
     return data, problem or text_problem  # a fault of the mesh says more than the text's
-
-
-#: Threads that decode and compare the text's chunks.
-_CHECKERS = 2
-
-
-def _close_all(workers: list[_Worker[Any, _Out]]) -> list[_Out]:
-    """Close every worker (all of them, even when one raises), then raise the first
-    error or return their results."""
-    results: list[_Out] = []
-    error: BaseException | None = None
-    for worker in workers:
-        try:
-            results.append(worker.close())
-        except BaseException as exc:
-            error = error or exc
-    if error is not None:
-        raise error
-    return results
 
 
 _In = TypeVar("_In")

@@ -221,7 +221,7 @@ def test_a_failing_checker_thread_still_ends_the_packer(monkeypatch: pytest.Monk
     with pytest.raises(MemoryError, match="no room to decode"):
         export.checked_bytes(float32_sphere(), ".3mf")
     assert threading.active_count() == before
-    assert not [t for t in threading.enumerate() if t.name.startswith(("check", "deflate"))]
+    assert not [t for t in threading.enumerate() if t.name in ("check", "deflate")]
 
 
 def test_equal_hashes_fall_back_to_comparing_rows(monkeypatch: pytest.MonkeyPatch) -> None:
