@@ -622,6 +622,36 @@ class _Features:
         return self._cut
 
 
+#: rows per block of the pairwise loops below: a block's gathered ``(b, 3)`` rows and
+#: products stay in cache (at 1M faces, whole-array temporaries of 1.5M rows are fresh
+#: pages every time, what most of the time went to)
+_BLOCK = 1 << 15
+
+
+def _pair_dots(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``(len(a),)`` row dot products ``x[a[k]] . x[b[k]]`` of ``x`` ``(n, 3)``, by blocks.
+
+    The same arithmetic, row by row, as ``np.einsum("ij,ij->i", x[a], x[b])``.
+    """
+    out = np.empty(len(a))
+    for s in range(0, len(a), _BLOCK):
+        e = s + _BLOCK
+        np.einsum("ij,ij->i", x[a[s:e]], x[b[s:e]], out=out[s:e])
+    return out
+
+
+def _pair_distances(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``(len(a),)`` ``|x[a[k]] - x[b[k]]|`` of points ``x`` ``(n, 3)``, by blocks.
+
+    The same arithmetic, row by row, as ``np.linalg.norm(x[a] - x[b], axis=1)``.
+    """
+    out = np.empty(len(a))
+    for s in range(0, len(a), _BLOCK):
+        e = s + _BLOCK
+        out[s:e] = np.linalg.norm(x[a[s:e]] - x[b[s:e]], axis=1)
+    return out
+
+
 def _oriented_edges(faces: np.ndarray, pairs: np.ndarray, edges: np.ndarray) -> np.ndarray:
     """The shared edge of each pair, as ``(a, b)`` with ``a -> b`` in the first face's winding."""
     f0 = faces[pairs[:, 0]]
@@ -759,7 +789,7 @@ def _features(surface: Surface) -> _Features:
     edge_len = np.sqrt(np.einsum("ij,ij->i", ev, ev))
     edge_dir = ev / np.maximum(edge_len, 1e-300)[:, None]
     centers = surface.face_centers
-    dist = np.linalg.norm(centers[i] - centers[j], axis=1)
+    dist = _pair_distances(centers, i, j)
     raw = surface.face_normals
     fac = _facets(pairs, raw, area, centers, edge_len)
     of = fac.of_face
@@ -792,11 +822,11 @@ def _features(surface: Surface) -> _Features:
     )
     n = fac.normals.copy()
     for _ in range(_FILTER_ITERATIONS):
-        cos = np.einsum("ij,ij->i", n[fi], n[fj])
+        cos = _pair_dots(n, fi, fj)
         w = np.exp(-(1.0 - cos) / _FILTER_RANGE**2)
         acc = f_area[:, None] * n + fgraph.matrix(w[fgraph.pair] * into) @ n
         n = acc / np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
-    f_cos = np.clip(np.einsum("ij,ij->i", n[fi], n[fj]), -1.0, 1.0)
+    f_cos = np.clip(_pair_dots(n, fi, fj), -1.0, 1.0)
     f_sharp = f_cos < math.cos(math.radians(SHARP_ANGLE))
     # a fold of 75 degrees or more is a crease whatever the filter made of it
     sharp = surface.dihedral_angles > math.radians(75.0)
@@ -805,8 +835,12 @@ def _features(surface: Surface) -> _Features:
     # the bend between two facets, once per facet pair: the sine of a face pair's bend is
     # the facet pair's normal cross product along the shared edge, signed by which
     # side face i is on; inside a facet, and across creases, nothing bends
-    axis = np.cross(n[fi], n[fj])
-    sin = np.einsum("ij,ij->i", axis[fac.of_pair[ki]], edge_dir[ki])
+    sin = np.empty(len(ki))
+    for s in range(0, len(ki), _BLOCK):
+        kb = ki[s : s + _BLOCK]
+        pb = fac.of_pair[kb]
+        axis = np.cross(n[fi[pb]], n[fj[pb]])
+        np.einsum("ij,ij->i", axis, edge_dir[kb], out=sin[s : s + _BLOCK])
     beta = np.zeros(len(pairs))
     beta[ki] = np.arctan2(np.where(low, sin, -sin), f_cos[fac.of_pair[ki]])
     beta[sharp] = 0.0
@@ -904,27 +938,30 @@ def _normal_cycle_tensor(
     ``xx, xy, xz, yy, yz, zz``; the tensor bends *along* edges, so its eigenvectors are
     the principal directions swapped.
     """
-    count = len(area)
-    a_, b_ = of_face[pairs[:, 0]], of_face[pairs[:, 1]]
-    a, b = [0, 0, 0, 1, 1, 2], [0, 1, 2, 1, 2, 2]
-    outer = edge_dir[:, a] * edge_dir[:, b]  # (k, 6): xx, xy, xz, yy, yz, zz
-    per_pair = (beta * edge_len / 2.0)[:, None] * outer  # (k, 6) symmetric tensor entries
-    inc = _incidence(np.column_stack([a_, b_]), count)
-    tensor = inc @ per_pair
+    count, k = len(area), len(pairs)
+    scale = beta * edge_len / 2.0
+    # the (count, k) incidence (1 where a facet holds a face of pair p) has column p =
+    # [of_face[pairs[p, 0]], of_face[pairs[p, 1]]]: built as CSC it needs no sort, and
+    # its product adds each facet's pairs in ascending order, the very sums of the CSR
+    # product of scipy's (row, col) sorted incidence (a pair inside a facet adds 0 twice:
+    # beta is 0 there). One tensor entry at a time (xx, xy, xz, yy, yz, zz, each
+    # written out), so no (k, 6) temporary is made.
+    inc = sp.csc_matrix(
+        (np.ones(2 * k), of_face[pairs.ravel()], np.arange(0, 2 * k + 1, 2, dtype=np.int64)),
+        shape=(count, k),
+    )
+    tensor = np.empty((count, 6))
+    entry = np.empty(k)
+    for c, (p, q) in enumerate(((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))):
+        np.multiply(edge_dir[:, p], edge_dir[:, q], out=entry)
+        entry *= scale
+        tensor[:, c] = inc @ entry
     smooth = fgraph.matrix(weights[fgraph.pair])
     acc_a = area.copy()
     for _ in range(2):
         tensor = tensor + smooth @ tensor
         acc_a = acc_a + smooth @ acc_a
     return tensor / acc_a[:, None]
-
-
-def _incidence(pairs: np.ndarray, m: int) -> sp.csr_matrix:
-    """(m, k) face-pair incidence matrix: 1 where face f is in pair p."""
-    k = len(pairs)
-    rows = np.r_[pairs[:, 0], pairs[:, 1]]
-    cols = np.r_[np.arange(k), np.arange(k)]
-    return sp.csr_matrix((np.ones(2 * k), (rows, cols)), shape=(m, k))
 
 
 def _normal_gradient(
