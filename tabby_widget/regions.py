@@ -679,6 +679,9 @@ class _Facets:
     centers: np.ndarray  # (count, 3) area-weighted centroids
     normals: np.ndarray  # (count, 3)
     border: np.ndarray  # (kf,) length of the shared border
+    #: (n_plain,) the face pair of each of the first ``n_plain`` facet pairs: two lone
+    #: faces, whose facet centres are their face centres
+    plain: np.ndarray
 
 
 def _facets(
@@ -689,12 +692,13 @@ def _facets(
     i, j = pairs[:, 0], pairs[:, 1]
     # the facets are few and most faces are their own: only coplanar faces are joined,
     # and only facet pairs that touch a joined facet need de-duplicating (a sort)
-    same = np.einsum("ij,ij->i", raw[i], raw[j]) > 1.0 - 0.5 * COPLANAR_ANGLE**2
+    same = _pair_dots(raw, i, j) > 1.0 - 0.5 * COPLANAR_ANGLE**2
     if not same.any():  # no coplanar neighbours: the facets are the faces
         count, of_face = m, np.arange(m, dtype=np.int64)
         f_pairs = pairs
         of_pair = np.arange(len(pairs), dtype=np.int64)
         inter = np.ones(len(pairs), dtype=bool)
+        plain_pairs = of_pair
     else:
         si, sj = i[same], j[same]
         nodes, local = np.unique(np.r_[si, sj], return_inverse=True)
@@ -712,16 +716,18 @@ def _facets(
         plain = inter & ~touch  # two lone faces share one edge: a facet pair of its own
         key = np.minimum(fi, fj)[touch] * count + np.maximum(fi, fj)[touch]
         uk, inv = np.unique(key, return_inverse=True)
-        n_plain = int(plain.sum())
+        plain_pairs = np.flatnonzero(plain)
+        n_plain = len(plain_pairs)
         f_pairs = np.concatenate(
             [np.column_stack([fi[plain], fj[plain]]), np.column_stack([uk // count, uk % count])]
         ).astype(np.int64)
         of_pair = np.full(len(pairs), -1, dtype=np.int64)
-        of_pair[plain] = np.arange(n_plain)
+        of_pair[plain_pairs] = np.arange(n_plain)
         of_pair[touch] = n_plain + inv
     # a lone face is its own facet; joined facets average their faces by area
-    f_area, f_centers, f_normals = area.copy(), np.array(centers), np.array(raw)
-    if count < m:
+    if count == m:
+        f_area, f_centers, f_normals = area.copy(), np.array(centers), np.array(raw)
+    else:
         f_area, f_centers, f_normals = (
             np.empty(count),
             np.empty((count, 3)),
@@ -753,6 +759,7 @@ def _facets(
         centers=f_centers,
         normals=f_normals,
         border=np.bincount(of_pair[inter], weights=edge_len[inter], minlength=len(f_pairs)),
+        plain=plain_pairs,
     )
 
 
@@ -796,7 +803,11 @@ def _features(surface: Surface) -> _Features:
     fgraph = graph if fac.count == m else _FaceGraph(fac.pairs, fac.count)
     fi, fj = fac.pairs[:, 0], fac.pairs[:, 1]
     f_area = fac.area
-    f_dist = np.linalg.norm(fac.centers[fi] - fac.centers[fj], axis=1)
+    # a facet pair of two lone faces is that face pair: its distance is known
+    n_plain = len(fac.plain)
+    f_dist = np.empty(len(fac.pairs))
+    f_dist[:n_plain] = dist[fac.plain]
+    f_dist[n_plain:] = _pair_distances(fac.centers, fi[n_plain:], fj[n_plain:])
     rho = float(np.median(fac.border)) if len(fac.border) else 1.0
     # spatial weight of a neighbour: large facets far away (CAD) barely mix
     w_space = np.exp(-((f_dist / max(rho, 1e-300)) ** 2))
@@ -824,7 +835,8 @@ def _features(surface: Surface) -> _Features:
     for _ in range(_FILTER_ITERATIONS):
         cos = _pair_dots(n, fi, fj)
         w = np.exp(-(1.0 - cos) / _FILTER_RANGE**2)
-        acc = f_area[:, None] * n + fgraph.matrix(w[fgraph.pair] * into) @ n
+        acc = fgraph.matrix(w[fgraph.pair] * into) @ n
+        acc += f_area[:, None] * n
         n = acc / np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
     f_cos = np.clip(_pair_dots(n, fi, fj), -1.0, 1.0)
     f_sharp = f_cos < math.cos(math.radians(SHARP_ANGLE))
