@@ -1063,30 +1063,51 @@ def _normal_gradient(
 
 
 def _tangent_basis(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(m, 3) unit ``u``, ``v`` with ``u x v = n`` spanning each face's tangent plane."""
-    helper = np.where(np.abs(normals[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    u = np.cross(helper, normals)
-    u /= np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-300)
-    return u, np.cross(normals, u)
+    """(m, 3) unit ``u``, ``v`` with ``u x v = n`` spanning each face's tangent plane.
+
+    Computed in cache-sized blocks of rows (row by row the same arithmetic).
+    """
+    u, v = np.empty_like(normals, dtype=float), np.empty_like(normals, dtype=float)
+    for s in range(0, len(normals), _BLOCK):
+        nb = normals[s : s + _BLOCK]
+        helper = np.where(np.abs(nb[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+        ub = np.cross(helper, nb)
+        ub /= np.maximum(np.linalg.norm(ub, axis=1, keepdims=True), 1e-300)
+        u[s : s + _BLOCK] = ub
+        v[s : s + _BLOCK] = np.cross(nb, ub)
+    return u, v
 
 
 def _in_plane(t6: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """(m, 3) ``(uu, uv, vv)`` entries of symmetric tensors ``(m, 6)`` in the basis u, v."""
-    xx, xy, xz, yy, yz, zz = t6.T
+    """(m, 3) ``(uu, uv, vv)`` entries of symmetric tensors ``(m, 6)`` in the basis u, v.
 
-    def quad(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-        px, py, pz = p.T
-        qx, qy, qz = q.T
-        return (
-            xx * px * qx
-            + yy * py * qy
-            + zz * pz * qz
-            + xy * (px * qy + py * qx)
-            + xz * (px * qz + pz * qx)
-            + yz * (py * qz + pz * qy)
+    Computed in cache-sized blocks of rows (row by row the same arithmetic).
+    """
+    out = np.empty((len(t6), 3))
+    for s in range(0, len(t6), _BLOCK):
+        e = s + _BLOCK
+        tb, ub, vb = t6[s:e], u[s:e], v[s:e]
+        out[s:e, 0], out[s:e, 1], out[s:e, 2] = (
+            _quad(tb, ub, ub),
+            _quad(tb, ub, vb),
+            _quad(tb, vb, vb),
         )
+    return out
 
-    return np.column_stack([quad(u, u), quad(u, v), quad(v, v)])
+
+def _quad(t6: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """(m,) ``p^T T q`` of symmetric tensors ``t6`` ``(m, 6)`` and vectors ``(m, 3)``."""
+    xx, xy, xz, yy, yz, zz = t6.T
+    px, py, pz = p.T
+    qx, qy, qz = q.T
+    return (
+        xx * px * qx
+        + yy * py * qy
+        + zz * pz * qz
+        + xy * (px * qy + py * qx)
+        + xz * (px * qz + pz * qx)
+        + yz * (py * qz + pz * qy)
+    )
 
 
 def _bending(shape2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
