@@ -653,12 +653,35 @@ def _pair_distances(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _oriented_edges(faces: np.ndarray, pairs: np.ndarray, edges: np.ndarray) -> np.ndarray:
-    """The shared edge of each pair, as ``(a, b)`` with ``a -> b`` in the first face's winding."""
-    f0 = faces[pairs[:, 0]]
-    p0 = np.argmax(f0 == edges[:, :1], axis=1)
-    p1 = np.argmax(f0 == edges[:, 1:], axis=1)
-    forward = p1 == (p0 + 1) % 3
-    return np.where(forward[:, None], edges, edges[:, ::-1])
+    """The shared edge of each pair, as ``(a, b)`` with ``a -> b`` in the first face's winding.
+
+    ``(k, 2)`` int, computed in cache-sized blocks of pairs.
+    """
+    out = np.empty_like(edges)
+    for s in range(0, len(pairs), _BLOCK):
+        eb = edges[s : s + _BLOCK]
+        f0 = faces[pairs[s : s + _BLOCK, 0]]
+        p0 = np.argmax(f0 == eb[:, :1], axis=1)
+        p1 = np.argmax(f0 == eb[:, 1:], axis=1)
+        out[s : s + _BLOCK] = np.where((p1 == (p0 + 1) % 3)[:, None], eb, eb[:, ::-1])
+    return out
+
+
+def _edge_vectors(verts: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(k,)`` lengths and ``(k, 3)`` unit directions of ``edges`` ``(k, 2)``, by blocks.
+
+    Row by row the arithmetic of ``ev = verts[b] - verts[a]``, ``sqrt(ev . ev)``,
+    ``ev / max(length, 1e-300)``.
+    """
+    k = len(edges)
+    length, direction = np.empty(k), np.empty((k, 3))
+    for s in range(0, k, _BLOCK):
+        eb = edges[s : s + _BLOCK]
+        ev = verts[eb[:, 1]] - verts[eb[:, 0]]
+        lb = np.sqrt(np.einsum("ij,ij->i", ev, ev))
+        length[s : s + _BLOCK] = lb
+        np.divide(ev, np.maximum(lb, 1e-300)[:, None], out=direction[s : s + _BLOCK])
+    return length, direction
 
 
 @dataclass
@@ -792,9 +815,7 @@ def _features(surface: Surface) -> _Features:
     graph = _FaceGraph(pairs, m)
     i, j = pairs[:, 0], pairs[:, 1]
     e = _oriented_edges(faces, pairs, np.asarray(mesh.face_adjacency_edges, dtype=np.int64))
-    ev = verts[e[:, 1]] - verts[e[:, 0]]
-    edge_len = np.sqrt(np.einsum("ij,ij->i", ev, ev))
-    edge_dir = ev / np.maximum(edge_len, 1e-300)[:, None]
+    edge_len, edge_dir = _edge_vectors(verts, e)
     centers = surface.face_centers
     dist = _pair_distances(centers, i, j)
     raw = surface.face_normals
@@ -952,22 +973,19 @@ def _normal_cycle_tensor(
     """
     count, k = len(area), len(pairs)
     scale = beta * edge_len / 2.0
-    # the (count, k) incidence (1 where a facet holds a face of pair p) has column p =
-    # [of_face[pairs[p, 0]], of_face[pairs[p, 1]]]: built as CSC it needs no sort, and
-    # its product adds each facet's pairs in ascending order, the very sums of the CSR
-    # product of scipy's (row, col) sorted incidence (a pair inside a facet adds 0 twice:
-    # beta is 0 there). One tensor entry at a time (xx, xy, xz, yy, yz, zz, each
-    # written out), so no (k, 6) temporary is made.
-    inc = sp.csc_matrix(
-        (np.ones(2 * k), of_face[pairs.ravel()], np.arange(0, 2 * k + 1, 2, dtype=np.int64)),
-        shape=(count, k),
-    )
+    # each pair adds its entry to both its facets: a bincount over the pairs' facets
+    # interleaved (a0, b0, a1, b1, ...) adds each facet's pairs in ascending order from
+    # 0, the very sums of the product with scipy's (row, col) sorted (count, k) incidence
+    # (a pair inside a facet adds 0 twice: beta is 0 there), without building it. One
+    # tensor entry at a time (xx, xy, xz, yy, yz, zz, each written out): no (k, 6)
+    # temporary is made.
+    ends = of_face[pairs.ravel()]
     tensor = np.empty((count, 6))
     entry = np.empty(k)
     for c, (p, q) in enumerate(((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))):
         np.multiply(edge_dir[:, p], edge_dir[:, q], out=entry)
         entry *= scale
-        tensor[:, c] = inc @ entry
+        tensor[:, c] = np.bincount(ends, weights=np.repeat(entry, 2), minlength=count)
     smooth = fgraph.matrix(weights[fgraph.pair])
     acc_a = area.copy()
     for _ in range(2):

@@ -1,9 +1,10 @@
 """The region features computed by blocks equal the whole-array arithmetic, bit for bit.
 
 ``regions._features`` gathers pairwise rows, builds tangent bases and rotates tensors in
-cache-sized blocks (``regions._BLOCK`` rows), and sums the normal-cycle tensor through a
-CSC incidence matrix. These tests run it with blocks of a few rows (thousands of blocks)
-and compare with the default blocks and with the whole-array forms.
+cache-sized blocks (``regions._BLOCK`` rows), and sums the normal-cycle tensor with a
+bincount in the order of a sorted incidence matrix. These tests run it with blocks of a
+few rows (thousands of blocks) and compare with the default blocks and with the
+whole-array forms.
 """
 
 from __future__ import annotations
@@ -97,7 +98,7 @@ def test_block_helpers_are_the_whole_array_arithmetic(monkeypatch: pytest.Monkey
 def test_normal_cycle_tensor_sums_as_a_sorted_csr_incidence_does(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    """The CSC incidence adds each facet's pairs in the order of scipy's sorted CSR one."""
+    """The bincount adds each facet's pairs in the order of scipy's sorted CSR incidence."""
     seen: dict[str, Any] = {}
     real = regions._normal_cycle_tensor
 
