@@ -741,9 +741,11 @@ def _facets(
         uk, inv = np.unique(key, return_inverse=True)
         plain_pairs = np.flatnonzero(plain)
         n_plain = len(plain_pairs)
-        f_pairs = np.concatenate(
-            [np.column_stack([fi[plain], fj[plain]]), np.column_stack([uk // count, uk % count])]
-        ).astype(np.int64)
+        f_pairs = np.empty((n_plain + len(uk), 2), dtype=np.int64)
+        np.take(fi, plain_pairs, out=f_pairs[:n_plain, 0])
+        np.take(fj, plain_pairs, out=f_pairs[:n_plain, 1])
+        np.floor_divide(uk, count, out=f_pairs[n_plain:, 0])
+        np.remainder(uk, count, out=f_pairs[n_plain:, 1])
         of_pair = np.full(len(pairs), -1, dtype=np.int64)
         of_pair[plain_pairs] = np.arange(n_plain)
         of_pair[touch] = n_plain + inv
@@ -756,10 +758,10 @@ def _facets(
             np.empty((count, 3)),
             np.empty((count, 3)),
         )
-        alone = of_face >= joined
-        f_area[joined:] = area[alone]
-        f_centers[joined:] = centers[alone]
-        f_normals[joined:] = raw[alone]
+        lone = np.flatnonzero(of_face >= joined)  # in facet order: joined + arange
+        np.take(area, lone, out=f_area[joined:])
+        np.take(centers, lone, axis=0, out=f_centers[joined:])
+        np.take(raw, lone, axis=0, out=f_normals[joined:])
         sub = of_face[nodes]
         a_sub = area[nodes]
         f_area[:joined] = np.bincount(sub, weights=a_sub, minlength=joined)
