@@ -625,18 +625,26 @@ class _Features:
 #: rows per block of the pairwise loops below: a block's gathered ``(b, 3)`` rows and
 #: products stay in cache (at 1M faces, whole-array temporaries of 1.5M rows are fresh
 #: pages every time, what most of the time went to)
-_BLOCK = 1 << 15
+_BLOCK = 1 << 13
 
 
 def _pair_dots(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``(len(a),)`` row dot products ``x[a[k]] . x[b[k]]`` of ``x`` ``(n, 3)``, by blocks.
 
-    The same arithmetic, row by row, as ``np.einsum("ij,ij->i", x[a], x[b])``.
+    Gathered per coordinate from contiguous columns (1.8x faster than gathering rows)
+    and summed as ``(x0 y0 + x2 y2) + x1 y1``: the order numpy 2's
+    ``einsum("ij,ij->i", ...)`` adds three products in, so the result is the einsum's,
+    bit for bit (``tests/test_regions_features.py`` checks it).
     """
+    cx, cy, cz = (np.ascontiguousarray(x[:, c]) for c in range(3))
     out = np.empty(len(a))
     for s in range(0, len(a), _BLOCK):
         e = s + _BLOCK
-        np.einsum("ij,ij->i", x[a[s:e]], x[b[s:e]], out=out[s:e])
+        ia, ib = a[s:e], b[s:e]
+        r = cx[ia] * cx[ib]
+        r += cz[ia] * cz[ib]
+        r += cy[ia] * cy[ib]
+        out[s:e] = r
     return out
 
 

@@ -78,7 +78,12 @@ def test_block_helpers_are_the_whole_array_arithmetic(monkeypatch: pytest.Monkey
     x = rng.normal(size=(101, 3))
     a, b = rng.integers(0, 101, size=(2, 250))
     monkeypatch.setattr(regions, "_BLOCK", 16)
+    # written out per coordinate in the einsum's order of addition: its very result
     assert np.array_equal(regions._pair_dots(x, a, b), np.einsum("ij,ij->i", x[a], x[b]))
+    assert not np.array_equal(
+        regions._pair_dots(x, a, b),
+        x[a, 0] * x[b, 0] + x[a, 1] * x[b, 1] + x[a, 2] * x[b, 2],
+    )  # (the order matters: left to right rounds differently)
     assert np.array_equal(regions._pair_distances(x, a, b), np.linalg.norm(x[a] - x[b], axis=1))
     n = x / np.linalg.norm(x, axis=1, keepdims=True)
     u, v = regions._tangent_basis(n)
