@@ -85,6 +85,7 @@ def test_block_helpers_are_the_whole_array_arithmetic(monkeypatch: pytest.Monkey
         x[a, 0] * x[b, 0] + x[a, 1] * x[b, 1] + x[a, 2] * x[b, 2],
     )  # (the order matters: left to right rounds differently)
     assert np.array_equal(regions._pair_distances(x, a, b), np.linalg.norm(x[a] - x[b], axis=1))
+    assert np.array_equal(regions._row_norms(x), np.linalg.norm(x, axis=1))
     n = x / np.linalg.norm(x, axis=1, keepdims=True)
     u, v = regions._tangent_basis(n)
     assert np.allclose(np.einsum("ij,ij->i", u, n), 0.0, atol=1e-15)
