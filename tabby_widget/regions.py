@@ -622,13 +622,87 @@ class _Features:
         return self._cut
 
 
+#: rows per block of the pairwise loops below: a block's gathered ``(b, 3)`` rows and
+#: products stay in cache (at 1M faces, whole-array temporaries of 1.5M rows are fresh
+#: pages every time, what most of the time went to)
+_BLOCK = 1 << 13
+
+
+def _pair_dots(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``(len(a),)`` row dot products ``x[a[k]] . x[b[k]]`` of ``x`` ``(n, 3)``, by blocks.
+
+    Gathered per coordinate from contiguous columns (1.8x faster than gathering rows)
+    and summed as ``(x0 y0 + x2 y2) + x1 y1``: the order numpy 2's
+    ``einsum("ij,ij->i", ...)`` adds three products in, so the result is the einsum's,
+    bit for bit (``tests/test_regions_features.py`` checks it).
+    """
+    cx, cy, cz = (np.ascontiguousarray(x[:, c]) for c in range(3))
+    out = np.empty(len(a))
+    for s in range(0, len(a), _BLOCK):
+        e = s + _BLOCK
+        ia, ib = a[s:e], b[s:e]
+        r = cx[ia] * cx[ib]
+        r += cz[ia] * cz[ib]
+        r += cy[ia] * cy[ib]
+        out[s:e] = r
+    return out
+
+
+def _row_norms(x: np.ndarray) -> np.ndarray:
+    """``(n,)`` lengths of the rows of ``x`` ``(n, 3)``.
+
+    Written out on the columns, ``sqrt((x0 x0 + x1 x1) + x2 x2)``: the arithmetic of
+    ``np.linalg.norm(x, axis=1)`` (a sequential reduce of the squares) at a fifth of its
+    time.
+    """
+    r = x[:, 0] * x[:, 0]
+    r += x[:, 1] * x[:, 1]
+    r += x[:, 2] * x[:, 2]
+    return np.sqrt(r, out=r)
+
+
+def _pair_distances(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``(len(a),)`` ``|x[a[k]] - x[b[k]]|`` of points ``x`` ``(n, 3)``, by blocks.
+
+    The same arithmetic, row by row, as ``np.linalg.norm(x[a] - x[b], axis=1)``.
+    """
+    out = np.empty(len(a))
+    for s in range(0, len(a), _BLOCK):
+        e = s + _BLOCK
+        out[s:e] = _row_norms(x[a[s:e]] - x[b[s:e]])
+    return out
+
+
 def _oriented_edges(faces: np.ndarray, pairs: np.ndarray, edges: np.ndarray) -> np.ndarray:
-    """The shared edge of each pair, as ``(a, b)`` with ``a -> b`` in the first face's winding."""
-    f0 = faces[pairs[:, 0]]
-    p0 = np.argmax(f0 == edges[:, :1], axis=1)
-    p1 = np.argmax(f0 == edges[:, 1:], axis=1)
-    forward = p1 == (p0 + 1) % 3
-    return np.where(forward[:, None], edges, edges[:, ::-1])
+    """The shared edge of each pair, as ``(a, b)`` with ``a -> b`` in the first face's winding.
+
+    ``(k, 2)`` int, computed in cache-sized blocks of pairs.
+    """
+    out = np.empty_like(edges)
+    for s in range(0, len(pairs), _BLOCK):
+        eb = edges[s : s + _BLOCK]
+        f0 = faces[pairs[s : s + _BLOCK, 0]]
+        p0 = np.argmax(f0 == eb[:, :1], axis=1)
+        p1 = np.argmax(f0 == eb[:, 1:], axis=1)
+        out[s : s + _BLOCK] = np.where((p1 == (p0 + 1) % 3)[:, None], eb, eb[:, ::-1])
+    return out
+
+
+def _edge_vectors(verts: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(k,)`` lengths and ``(k, 3)`` unit directions of ``edges`` ``(k, 2)``, by blocks.
+
+    Row by row the arithmetic of ``ev = verts[b] - verts[a]``, ``sqrt(ev . ev)``,
+    ``ev / max(length, 1e-300)``.
+    """
+    k = len(edges)
+    length, direction = np.empty(k), np.empty((k, 3))
+    for s in range(0, k, _BLOCK):
+        eb = edges[s : s + _BLOCK]
+        ev = verts[eb[:, 1]] - verts[eb[:, 0]]
+        lb = np.sqrt(np.einsum("ij,ij->i", ev, ev))
+        length[s : s + _BLOCK] = lb
+        np.divide(ev, np.maximum(lb, 1e-300)[:, None], out=direction[s : s + _BLOCK])
+    return length, direction
 
 
 @dataclass
@@ -649,6 +723,9 @@ class _Facets:
     centers: np.ndarray  # (count, 3) area-weighted centroids
     normals: np.ndarray  # (count, 3)
     border: np.ndarray  # (kf,) length of the shared border
+    #: (n_plain,) the face pair of each of the first ``n_plain`` facet pairs: two lone
+    #: faces, whose facet centres are their face centres
+    plain: np.ndarray
 
 
 def _facets(
@@ -659,12 +736,13 @@ def _facets(
     i, j = pairs[:, 0], pairs[:, 1]
     # the facets are few and most faces are their own: only coplanar faces are joined,
     # and only facet pairs that touch a joined facet need de-duplicating (a sort)
-    same = np.einsum("ij,ij->i", raw[i], raw[j]) > 1.0 - 0.5 * COPLANAR_ANGLE**2
+    same = _pair_dots(raw, i, j) > 1.0 - 0.5 * COPLANAR_ANGLE**2
     if not same.any():  # no coplanar neighbours: the facets are the faces
         count, of_face = m, np.arange(m, dtype=np.int64)
         f_pairs = pairs
         of_pair = np.arange(len(pairs), dtype=np.int64)
         inter = np.ones(len(pairs), dtype=bool)
+        plain_pairs = of_pair
     else:
         si, sj = i[same], j[same]
         nodes, local = np.unique(np.r_[si, sj], return_inverse=True)
@@ -682,25 +760,29 @@ def _facets(
         plain = inter & ~touch  # two lone faces share one edge: a facet pair of its own
         key = np.minimum(fi, fj)[touch] * count + np.maximum(fi, fj)[touch]
         uk, inv = np.unique(key, return_inverse=True)
-        n_plain = int(plain.sum())
-        f_pairs = np.concatenate(
-            [np.column_stack([fi[plain], fj[plain]]), np.column_stack([uk // count, uk % count])]
-        ).astype(np.int64)
+        plain_pairs = np.flatnonzero(plain)
+        n_plain = len(plain_pairs)
+        f_pairs = np.empty((n_plain + len(uk), 2), dtype=np.int64)
+        np.take(fi, plain_pairs, out=f_pairs[:n_plain, 0])
+        np.take(fj, plain_pairs, out=f_pairs[:n_plain, 1])
+        np.floor_divide(uk, count, out=f_pairs[n_plain:, 0])
+        np.remainder(uk, count, out=f_pairs[n_plain:, 1])
         of_pair = np.full(len(pairs), -1, dtype=np.int64)
-        of_pair[plain] = np.arange(n_plain)
+        of_pair[plain_pairs] = np.arange(n_plain)
         of_pair[touch] = n_plain + inv
     # a lone face is its own facet; joined facets average their faces by area
-    f_area, f_centers, f_normals = area.copy(), np.array(centers), np.array(raw)
-    if count < m:
+    if count == m:
+        f_area, f_centers, f_normals = area.copy(), np.array(centers), np.array(raw)
+    else:
         f_area, f_centers, f_normals = (
             np.empty(count),
             np.empty((count, 3)),
             np.empty((count, 3)),
         )
-        alone = of_face >= joined
-        f_area[joined:] = area[alone]
-        f_centers[joined:] = centers[alone]
-        f_normals[joined:] = raw[alone]
+        lone = np.flatnonzero(of_face >= joined)  # in facet order: joined + arange
+        np.take(area, lone, out=f_area[joined:])
+        np.take(centers, lone, axis=0, out=f_centers[joined:])
+        np.take(raw, lone, axis=0, out=f_normals[joined:])
         sub = of_face[nodes]
         a_sub = area[nodes]
         f_area[:joined] = np.bincount(sub, weights=a_sub, minlength=joined)
@@ -723,6 +805,7 @@ def _facets(
         centers=f_centers,
         normals=f_normals,
         border=np.bincount(of_pair[inter], weights=edge_len[inter], minlength=len(f_pairs)),
+        plain=plain_pairs,
     )
 
 
@@ -755,18 +838,20 @@ def _features(surface: Surface) -> _Features:
     graph = _FaceGraph(pairs, m)
     i, j = pairs[:, 0], pairs[:, 1]
     e = _oriented_edges(faces, pairs, np.asarray(mesh.face_adjacency_edges, dtype=np.int64))
-    ev = verts[e[:, 1]] - verts[e[:, 0]]
-    edge_len = np.sqrt(np.einsum("ij,ij->i", ev, ev))
-    edge_dir = ev / np.maximum(edge_len, 1e-300)[:, None]
+    edge_len, edge_dir = _edge_vectors(verts, e)
     centers = surface.face_centers
-    dist = np.linalg.norm(centers[i] - centers[j], axis=1)
+    dist = _pair_distances(centers, i, j)
     raw = surface.face_normals
     fac = _facets(pairs, raw, area, centers, edge_len)
     of = fac.of_face
     fgraph = graph if fac.count == m else _FaceGraph(fac.pairs, fac.count)
     fi, fj = fac.pairs[:, 0], fac.pairs[:, 1]
     f_area = fac.area
-    f_dist = np.linalg.norm(fac.centers[fi] - fac.centers[fj], axis=1)
+    # a facet pair of two lone faces is that face pair: its distance is known
+    n_plain = len(fac.plain)
+    f_dist = np.empty(len(fac.pairs))
+    f_dist[:n_plain] = dist[fac.plain]
+    f_dist[n_plain:] = _pair_distances(fac.centers, fi[n_plain:], fj[n_plain:])
     rho = float(np.median(fac.border)) if len(fac.border) else 1.0
     # spatial weight of a neighbour: large facets far away (CAD) barely mix
     w_space = np.exp(-((f_dist / max(rho, 1e-300)) ** 2))
@@ -792,11 +877,13 @@ def _features(surface: Surface) -> _Features:
     )
     n = fac.normals.copy()
     for _ in range(_FILTER_ITERATIONS):
-        cos = np.einsum("ij,ij->i", n[fi], n[fj])
+        cos = _pair_dots(n, fi, fj)
         w = np.exp(-(1.0 - cos) / _FILTER_RANGE**2)
-        acc = f_area[:, None] * n + fgraph.matrix(w[fgraph.pair] * into) @ n
-        n = acc / np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
-    f_cos = np.clip(np.einsum("ij,ij->i", n[fi], n[fj]), -1.0, 1.0)
+        acc = fgraph.matrix(w[fgraph.pair] * into) @ n
+        acc += f_area[:, None] * n
+        acc /= np.maximum(_row_norms(acc), 1e-300)[:, None]
+        n = acc
+    f_cos = np.clip(_pair_dots(n, fi, fj), -1.0, 1.0)
     f_sharp = f_cos < math.cos(math.radians(SHARP_ANGLE))
     # a fold of 75 degrees or more is a crease whatever the filter made of it
     sharp = surface.dihedral_angles > math.radians(75.0)
@@ -805,8 +892,12 @@ def _features(surface: Surface) -> _Features:
     # the bend between two facets, once per facet pair: the sine of a face pair's bend is
     # the facet pair's normal cross product along the shared edge, signed by which
     # side face i is on; inside a facet, and across creases, nothing bends
-    axis = np.cross(n[fi], n[fj])
-    sin = np.einsum("ij,ij->i", axis[fac.of_pair[ki]], edge_dir[ki])
+    sin = np.empty(len(ki))
+    for s in range(0, len(ki), _BLOCK):
+        kb = ki[s : s + _BLOCK]
+        pb = fac.of_pair[kb]
+        axis = np.cross(n[fi[pb]], n[fj[pb]])
+        np.einsum("ij,ij->i", axis, edge_dir[kb], out=sin[s : s + _BLOCK])
     beta = np.zeros(len(pairs))
     beta[ki] = np.arctan2(np.where(low, sin, -sin), f_cos[fac.of_pair[ki]])
     beta[sharp] = 0.0
@@ -904,27 +995,27 @@ def _normal_cycle_tensor(
     ``xx, xy, xz, yy, yz, zz``; the tensor bends *along* edges, so its eigenvectors are
     the principal directions swapped.
     """
-    count = len(area)
-    a_, b_ = of_face[pairs[:, 0]], of_face[pairs[:, 1]]
-    a, b = [0, 0, 0, 1, 1, 2], [0, 1, 2, 1, 2, 2]
-    outer = edge_dir[:, a] * edge_dir[:, b]  # (k, 6): xx, xy, xz, yy, yz, zz
-    per_pair = (beta * edge_len / 2.0)[:, None] * outer  # (k, 6) symmetric tensor entries
-    inc = _incidence(np.column_stack([a_, b_]), count)
-    tensor = inc @ per_pair
+    count, k = len(area), len(pairs)
+    scale = beta * edge_len / 2.0
+    # each pair adds its entry to both its facets: a bincount over the pairs' facets
+    # interleaved (a0, b0, a1, b1, ...) adds each facet's pairs in ascending order from
+    # 0, the very sums of the product with scipy's (row, col) sorted (count, k) incidence
+    # (a pair inside a facet adds 0 twice: beta is 0 there), without building it. One
+    # tensor entry at a time (xx, xy, xz, yy, yz, zz, each written out): no (k, 6)
+    # temporary is made.
+    ends = of_face[pairs.ravel()]
+    tensor = np.empty((count, 6))
+    entry = np.empty(k)
+    for c, (p, q) in enumerate(((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))):
+        np.multiply(edge_dir[:, p], edge_dir[:, q], out=entry)
+        entry *= scale
+        tensor[:, c] = np.bincount(ends, weights=np.repeat(entry, 2), minlength=count)
     smooth = fgraph.matrix(weights[fgraph.pair])
     acc_a = area.copy()
     for _ in range(2):
         tensor = tensor + smooth @ tensor
         acc_a = acc_a + smooth @ acc_a
     return tensor / acc_a[:, None]
-
-
-def _incidence(pairs: np.ndarray, m: int) -> sp.csr_matrix:
-    """(m, k) face-pair incidence matrix: 1 where face f is in pair p."""
-    k = len(pairs)
-    rows = np.r_[pairs[:, 0], pairs[:, 1]]
-    cols = np.r_[np.arange(k), np.arange(k)]
-    return sp.csr_matrix((np.ones(2 * k), (rows, cols)), shape=(m, k))
 
 
 def _normal_gradient(
@@ -1014,30 +1105,51 @@ def _normal_gradient(
 
 
 def _tangent_basis(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(m, 3) unit ``u``, ``v`` with ``u x v = n`` spanning each face's tangent plane."""
-    helper = np.where(np.abs(normals[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    u = np.cross(helper, normals)
-    u /= np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-300)
-    return u, np.cross(normals, u)
+    """(m, 3) unit ``u``, ``v`` with ``u x v = n`` spanning each face's tangent plane.
+
+    Computed in cache-sized blocks of rows (row by row the same arithmetic).
+    """
+    u, v = np.empty_like(normals, dtype=float), np.empty_like(normals, dtype=float)
+    for s in range(0, len(normals), _BLOCK):
+        nb = normals[s : s + _BLOCK]
+        helper = np.where(np.abs(nb[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+        ub = np.cross(helper, nb)
+        ub /= np.maximum(_row_norms(ub), 1e-300)[:, None]
+        u[s : s + _BLOCK] = ub
+        v[s : s + _BLOCK] = np.cross(nb, ub)
+    return u, v
 
 
 def _in_plane(t6: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """(m, 3) ``(uu, uv, vv)`` entries of symmetric tensors ``(m, 6)`` in the basis u, v."""
-    xx, xy, xz, yy, yz, zz = t6.T
+    """(m, 3) ``(uu, uv, vv)`` entries of symmetric tensors ``(m, 6)`` in the basis u, v.
 
-    def quad(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-        px, py, pz = p.T
-        qx, qy, qz = q.T
-        return (
-            xx * px * qx
-            + yy * py * qy
-            + zz * pz * qz
-            + xy * (px * qy + py * qx)
-            + xz * (px * qz + pz * qx)
-            + yz * (py * qz + pz * qy)
+    Computed in cache-sized blocks of rows (row by row the same arithmetic).
+    """
+    out = np.empty((len(t6), 3))
+    for s in range(0, len(t6), _BLOCK):
+        e = s + _BLOCK
+        tb, ub, vb = t6[s:e], u[s:e], v[s:e]
+        out[s:e, 0], out[s:e, 1], out[s:e, 2] = (
+            _quad(tb, ub, ub),
+            _quad(tb, ub, vb),
+            _quad(tb, vb, vb),
         )
+    return out
 
-    return np.column_stack([quad(u, u), quad(u, v), quad(v, v)])
+
+def _quad(t6: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """(m,) ``p^T T q`` of symmetric tensors ``t6`` ``(m, 6)`` and vectors ``(m, 3)``."""
+    xx, xy, xz, yy, yz, zz = t6.T
+    px, py, pz = p.T
+    qx, qy, qz = q.T
+    return (
+        xx * px * qx
+        + yy * py * qy
+        + zz * pz * qz
+        + xy * (px * qy + py * qx)
+        + xz * (px * qz + pz * qx)
+        + yz * (py * qz + pz * qy)
+    )
 
 
 def _bending(shape2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
