@@ -30,7 +30,7 @@ import trimesh
 from . import progress
 from ._checks import shown
 from .errors import MeshError
-from .io import to_manifold
+from .io import drop_degenerate_faces, to_manifold
 from .limits import limits
 
 #: Fewest triangles a target may ask for (a tetrahedron).
@@ -129,12 +129,7 @@ def closed_solid(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Tri
     mesh.merge_vertices()
     if len(mesh.vertices) < n:
         report.append(f"merged {n - len(mesh.vertices)} duplicate vertices")
-    n = len(mesh.faces)
-    mesh.update_faces(mesh.nondegenerate_faces(height=1e-12 * max(float(mesh.scale), 1e-300)))
-    mesh.update_faces(mesh.unique_faces())
-    mesh.remove_unreferenced_vertices()
-    if len(mesh.faces) < n:
-        report.append(f"dropped {n - len(mesh.faces)} degenerate or duplicate faces")
+    drop_degenerate_faces(mesh, report)
     problem = _not_manifold(mesh) if len(mesh.faces) else "NoTriangles"
     if problem is not None:
         raise MeshError(

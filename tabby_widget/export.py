@@ -78,17 +78,26 @@ _MODEL_PART = "3D/3dmodel.model"
 
 
 # ---------------------------------------------------------------------- encoding
+def _export_arrays(mesh: trimesh.Trimesh, suffix: str) -> tuple[str, np.ndarray, np.ndarray]:
+    """The lower-case suffix (checked), ``vertices (n, 3) float32`` and ``faces (m, 3)
+    int64`` that every format writes."""
+    suffix = suffix.lower()
+    if suffix not in EXPORT_SUFFIXES:
+        raise ExportError(f"cannot export {suffix!r}; use one of {', '.join(EXPORT_SUFFIXES)}")
+    return (
+        suffix,
+        np.asarray(mesh.vertices, dtype=np.float32),
+        np.asarray(mesh.faces, dtype=np.int64),
+    )
+
+
 def encode(mesh: trimesh.Trimesh, suffix: str) -> bytes:
     """Deterministic file bytes of a mesh for ``suffix`` (.stl, .3mf, .obj).
 
     Coordinates are written as float32 values in every format (9 significant digits in
     the text formats, which give every float32 value back exactly).
     """
-    suffix = suffix.lower()
-    if suffix not in EXPORT_SUFFIXES:
-        raise ExportError(f"cannot export {suffix!r}; use one of {', '.join(EXPORT_SUFFIXES)}")
-    v = np.asarray(mesh.vertices, dtype=np.float32)
-    f = np.asarray(mesh.faces, dtype=np.int64)
+    suffix, v, f = _export_arrays(mesh, suffix)
     if suffix == ".stl":
         return _encode_stl(v, f)
     pieces = (text for text, _ in _text_pieces(v, f, suffix))
@@ -661,11 +670,7 @@ def checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str = "the file") ->
     ExportError
         If the file would not read back as a closed, outward-wound solid.
     """
-    suffix = suffix.lower()
-    if suffix not in EXPORT_SUFFIXES:
-        raise ExportError(f"cannot export {suffix!r}; use one of {', '.join(EXPORT_SUFFIXES)}")
-    v = np.asarray(mesh.vertices, dtype=np.float32)
-    f = np.asarray(mesh.faces, dtype=np.int64)
+    suffix, v, f = _export_arrays(mesh, suffix)
     if suffix == ".stl":
         progress.step("encode", 0, 1)
         data = _encode_stl(v, f)

@@ -85,6 +85,17 @@ def read_mesh(
     return small, [*report, done.describe()]
 
 
+def drop_degenerate_faces(mesh: trimesh.Trimesh, report: list[str]) -> None:
+    """Drop zero-area (below 1e-12 of the mesh's size) and duplicate faces and the
+    vertices left unused, in place, noting how many faces went in ``report``."""
+    n_faces = len(mesh.faces)
+    mesh.update_faces(mesh.nondegenerate_faces(height=1e-12 * max(float(mesh.scale), 1e-300)))
+    mesh.update_faces(mesh.unique_faces())
+    mesh.remove_unreferenced_vertices()
+    if len(mesh.faces) < n_faces:
+        report.append(f"dropped {n_faces - len(mesh.faces)} degenerate or duplicate faces")
+
+
 def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh, list[str]]:
     """Make a mesh a closed, outward-wound volume, or raise :class:`MeshError`.
 
@@ -142,12 +153,7 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
             f"removed {int(walls.sum()) // 2} pairs of back-to-back triangles "
             f"(bodies touching face to face)"
         )
-    n_faces = len(m.faces)
-    m.update_faces(m.nondegenerate_faces(height=1e-12 * max(float(m.scale), 1e-300)))
-    m.update_faces(m.unique_faces())
-    m.remove_unreferenced_vertices()
-    if len(m.faces) < n_faces:
-        report.append(f"dropped {n_faces - len(m.faces)} degenerate or duplicate faces")
+    drop_degenerate_faces(m, report)
     if len(m.faces) == 0:
         raise MeshError(f"{name} has only degenerate (zero-area) triangles")
 
