@@ -188,8 +188,8 @@ def footprints(
         except TabbyError as exc:
             raise BuildError(
                 f"{_label(members)} overlap (or come closer than {min_gap:g} mm) and are "
-                f"built as one footprint, which does not fit on the surface there: {exc}. "
-                "Move them apart."
+                f"built as one footprint, which does not fit on the surface there: "
+                f"{str(exc).rstrip('.')}. Move them apart."
             ) from exc
         if clipped:
             key = tuple(sorted({id(m) for m in own}))
@@ -206,9 +206,12 @@ def footprints(
     return out
 
 
-def _label(members: Sequence[int]) -> str:
-    """'element #3' or 'elements #1, #2' (1-based placement numbers)."""
-    names = ", ".join(f"#{k + 1}" for k in members)
+def _label(members: Sequence[int], most: int = 8) -> str:
+    """'element #3', 'elements #1, #2' or, past ``most``, 'elements #1, #2, ... #8 and
+    1,355 more' (1-based placement numbers)."""
+    names = ", ".join(f"#{k + 1}" for k in members[:most])
+    if len(members) > most:
+        names += f" and {len(members) - most:,} more"
     return ("elements " if len(members) > 1 else "element ") + names
 
 

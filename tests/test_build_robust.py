@@ -305,3 +305,22 @@ def test_a_library_failure_inside_the_build_is_a_build_error(
     with pytest.raises(tw.BuildError, match="inside a geometry library") as info:
         design.build()
     assert isinstance(info.value.__cause__, KeyError)
+
+
+def test_a_merged_footprint_error_names_a_few_members_and_how_many_more() -> None:
+    """Dots that all merge into one footprint that cannot be bent (a ring round the grip)
+    were all listed by number (1,410 of them for a fine grid), and the message ended in
+    '.. Move them apart.'"""
+    s = tw.Surface(tw.samples.cylinder_grip())
+    d = tw.Design(s)
+    a = d.place(tw.Element.circle(radius=0.9), at=(15, 0, 5))
+    x, y, _ = s.tangent_frame(a.at)
+    d.paste(at=s.exp_map(a.at, x, y, np.array([[2.0, 0.0]]))[0][0])
+    d.accept()
+    n = len(d.placements)
+    assert n > 40 and d.pattern.label().startswith(f"row of {n} around")
+    with pytest.raises(tw.BuildError) as info:
+        d.build()
+    message = str(info.value)
+    assert message.startswith(f"elements #1, #2, #3, #4, #5, #6, #7, #8 and {n - 8:,} more ")
+    assert len(message) < 500 and ".." not in message and message.endswith(" Move them apart.")
