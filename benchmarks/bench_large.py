@@ -20,6 +20,10 @@ Two paths, both from ``tw.Surface(mesh)`` of a generated mesh:
     the same, but the drop comes as soon as the view appears (``place``: the longest a
     first drop waits; ``total``: from the mesh to that first placement, end to end).
 
+On the view paths the drop is what the view sends: the picked point with its face (the
+view raycasts its own copy of the mesh), made a surface point as the widget does, so no
+closest-point query is needed; headless ``place`` snaps a 3D point.
+
 Columns (wall seconds unless named): ``surface`` (``tw.Surface``: repair and checks),
 ``place`` (the first ``place``), ``warm`` (the background warm-up, view path), ``total``
 (surface to the first placement returning), ``cpu`` (process CPU seconds of the same
@@ -97,8 +101,12 @@ def child(size: str, path: str, threads: int = 0) -> dict[str, float]:
             # trees before the widget kept its warm-up thread: wait for the same pieces
             (warm if warm is not None else regions.warm(surface)).join()
             out["warm"] = wall() - w1
+    if path in ("view", "eager"):
+        # what a drop from the view hands over: the picked point and its face (the view
+        # raycasts its own copy of the mesh), so no closest-point query is needed
+        picked = widget._surface_point(np.asarray(at), face)
     w2 = wall()
-    design.place(tw.Element.circle(radius=2.0), at=at)
+    design.place(tw.Element.circle(radius=2.0), at=picked if path != "headless" else at)
     w3 = wall()
     out["place"] = w3 - w2
     out["total"] = w3 - w0

@@ -673,6 +673,21 @@ def _pair_distances(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
+def _folded(normals: np.ndarray, a: np.ndarray, b: np.ndarray, angle: float) -> np.ndarray:
+    """``(len(a),)`` bool: the angle between unit normals ``a[k]`` and ``b[k]`` (rows of
+    ``normals`` ``(m, 3)``) is over ``angle`` radians.
+
+    ``arccos(clip(n_a . n_b))`` > ``angle``, decided on the dot product (arccos is
+    decreasing) and, within 1e-12 of ``cos(angle)``, by that arccos itself: the very
+    decision at a tenth of the time of every pair's arccos.
+    """
+    cos = _pair_dots(normals, a, b)
+    out = cos < math.cos(angle)
+    near = np.flatnonzero(np.abs(cos - math.cos(angle)) <= 1e-12)
+    out[near] = np.arccos(np.clip(cos[near], -1.0, 1.0)) > angle
+    return out
+
+
 def _oriented_edges(faces: np.ndarray, pairs: np.ndarray, edges: np.ndarray) -> np.ndarray:
     """The shared edge of each pair, as ``(a, b)`` with ``a -> b`` in the first face's winding.
 
@@ -886,7 +901,7 @@ def _features(surface: Surface) -> _Features:
     f_cos = np.clip(_pair_dots(n, fi, fj), -1.0, 1.0)
     f_sharp = f_cos < math.cos(math.radians(SHARP_ANGLE))
     # a fold of 75 degrees or more is a crease whatever the filter made of it
-    sharp = surface.dihedral_angles > math.radians(75.0)
+    sharp = _folded(raw, i, j, math.radians(75.0))
     sharp[inter] |= f_sharp[fac.of_pair[inter]]
 
     # the bend between two facets, once per facet pair: the sine of a face pair's bend is
@@ -1924,9 +1939,9 @@ def built_labels(surface: Surface) -> np.ndarray | None:
 
 
 #: Threads :func:`warm` uses by default: the region precompute in one, the Surface's own
-#: caches (corner normals, closest-point tree, walk tables) in another. numpy releases the
-#: GIL in its large operations, so on two free cores the two overlap (see
-#: ``benchmarks/bench_large.py --warm-threads``).
+#: caches a first drop reads (corner normals, the walk's face-to-face table) in another.
+#: numpy releases the GIL in its large operations, so on two free cores the two overlap
+#: (see ``benchmarks/bench_large.py --warm-threads``).
 WARM_THREADS = 2
 
 
@@ -1936,13 +1951,16 @@ def warm(
     on_labels: Callable[[np.ndarray], None] | None = None,
     threads: int | None = None,
 ) -> threading.Thread:
-    """Start building what a first placement needs in daemon threads.
+    """Start building what a first placement needs in daemon threads, then the rest.
 
-    That is ``surface``'s selector (:func:`selector`: the region precompute) and then its
-    :attr:`~RegionSelector.labels` (the view's hover segmentation; a drop does not need
-    it) in one thread, and the Surface's own caches a placement reads (corner normals,
-    the closest-point tree, the geodesic walk's tables) in a second one (or after the
-    selector, with ``threads=1``). Call it when the part is shown, so that the first
+    First what a drop from the view waits for: ``surface``'s selector (:func:`selector`:
+    the region precompute) in one thread and the Surface's caches a placement reads
+    (corner normals, the geodesic walk's face-to-face table) in a second one (or after
+    the selector, with ``threads=1``). Then, once both are built, what comes after a
+    first drop: the selector's :attr:`~RegionSelector.labels` (the view's hover
+    segmentation), the closest-point tree (snapping 3D points: pattern suggestions, the
+    build) and the rest of the walk's per-face tables (a placement builds the blocks of
+    faces it crosses itself). Call it when the part is shown, so that the first
     placement finds them built (or waits only for the rest: :func:`selector` and the
     cached properties wait for a build under way). An error is not raised here: the call
     that needs the piece raises it.
@@ -1970,8 +1988,15 @@ def warm(
     def geometry() -> None:
         with contextlib.suppress(Exception):
             surface.corner_normals  # noqa: B018 -- a cached property, built here
+            surface._across  # noqa: B018 -- what the geodesic walk and its tables read
+            surface._normals_t  # noqa: B018
+
+    def after_drop() -> None:
+        # an error is raised again by the foreground call that needs the piece
+        with contextlib.suppress(Exception):
             surface.closest(surface.vertices[:1])  # builds the closest-point tree
-            surface._walk  # noqa: B018 -- the batched geodesic walk's tables (potpourri3d's tracer is built only for rays it hands back)
+        with contextlib.suppress(Exception):
+            surface._walk_tables.complete()
 
     def run() -> None:
         side = None
@@ -1981,7 +2006,6 @@ def warm(
                 surface.face_adjacency  # noqa: B018 -- trimesh computes its edges with it
             side = threading.Thread(target=geometry, name="tabby-surface-warm", daemon=True)
             side.start()
-        # an error is raised again by the foreground call that needs the selector
         sel = None
         with contextlib.suppress(Exception):
             sel = selector(surface)
@@ -1998,6 +2022,7 @@ def warm(
                 logger.exception("tabby_widget: the warm-up's on_labels failed")
         if side is not None:
             side.join()
+        after_drop()
 
     thread = threading.Thread(target=run, name="tabby-regions-warm", daemon=True)
     thread.start()

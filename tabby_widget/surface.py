@@ -23,6 +23,7 @@ import potpourri3d as pp3d
 import trimesh
 
 from .errors import MeshError, PlacementError
+from .walk_tables import WalkTables
 
 #: Faces whose normals differ by more than this many degrees meet at a sharp edge; normals
 #: are not averaged across it.
@@ -32,9 +33,9 @@ FEATURE_ANGLE = 40.0
 #: Faces a batched geodesic walk crosses before it hands its unfinished rays to potpourri3d.
 _MAX_CROSSINGS = 5_000
 
-#: Faces per block of the walk's table build (its temporaries, ~20 of (block, 3) floats,
-#: stay in cache).
-_WALK_BLOCK = 8192
+#: Faces per block of the per-face arrays computed from gathered triangles (a block's
+#: ``(b, 3, 3)`` corners and temporaries stay in cache).
+_FACE_BLOCK = 8192
 
 #: Faces a ray going on from a vertex turns past, at most (a vertex's valence bounds it).
 _MAX_FAN = 256
@@ -229,14 +230,25 @@ class Surface:
     def face_angles(self) -> np.ndarray:
         """(m, 3) float: the angle (radians) at each corner of each face.
 
-        trimesh's ``face_angles``, without caching the mesh's ``(m, 3, 3)`` triangles.
+        trimesh's ``face_angles``, without caching the mesh's ``(m, 3, 3)`` triangles:
+        computed a block of faces at a time (row by row the same arithmetic), so the
+        triangles gathered stay in cache.
         """
-        return trimesh.triangles.angles(self.vertices[self.faces])
+        return self._per_face_block(trimesh.triangles.angles)
 
     @cached_property
     def face_centers(self) -> np.ndarray:
         """(m, 3) float: face centroids (trimesh's ``triangles_center``, likewise)."""
-        return self.vertices[self.faces].mean(axis=1)
+        return self._per_face_block(lambda tri: tri.mean(axis=1))
+
+    def _per_face_block(self, fn: Any) -> np.ndarray:
+        """``fn(triangles)`` (``(b, 3, 3)`` -> ``(b, 3)``) of every face, by blocks of
+        :data:`_FACE_BLOCK` faces."""
+        v, f = self.vertices, self.faces
+        out = np.empty((len(f), 3))
+        for lo in range(0, len(f), _FACE_BLOCK):
+            out[lo : lo + _FACE_BLOCK] = fn(v[f[lo : lo + _FACE_BLOCK]])
+        return out
 
     @cached_property
     def corner_normals(self) -> np.ndarray:
@@ -318,85 +330,23 @@ class Surface:
         return out
 
     @cached_property
+    def _walk_tables(self) -> WalkTables:
+        """The walk's per-face tables, built a block of faces at a time as walks reach
+        them (:class:`~tabby_widget.walk_tables.WalkTables`)."""
+        return WalkTables(self)
+
+    @cached_property
     def _walk(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Per-face tables for :meth:`_trace_many`, computed once.
+        """The walk's tables, every block built: ``to_bary (m, 3, 3)``, ``hinge (9, 3 m)``,
+        ``slots (2, 3 m)`` (see :class:`~tabby_widget.walk_tables.WalkTables`)."""
+        tables = self._walk_tables
+        tables.complete()
+        return tables.to_bary, tables.hinge, tables.slots
 
-        Returns
-        -------
-        to_bary : (m, 3, 3) float
-          A 3D vector in face ``f``'s plane -> its barycentric components (summing to 0).
-        hinge : (9, 3 m) float
-          Column ``3 f + k`` is the 3x3 matrix (row-major) taking a barycentric direction
-          of face ``f`` across the edge opposite corner ``k`` into the face there (the
-          unfolding about that edge, an isometry), in that face's barycentrics.
-          Component-major, so that a batch gathers contiguous rows.
-        slots : (2, 3 m) int8
-          Column ``3 f + k``: the corners, in the face across edge ``k``, of corners
-          ``k + 1`` and ``k + 2`` of ``f`` (the edge's ends).
-
-        Notes
-        -----
-        Built in blocks of :data:`_WALK_BLOCK` faces, component by component on
-        ``(block, 3)`` arrays (a column per edge ``k``) with the cross and dot products
-        written out, so that the temporaries stay in cache and no ``(m, 3, 3)`` gather or
-        ``np.cross`` temporary is made: at 1M faces several times faster than whole-array
-        3x3 algebra, and equal to it to rounding.
-        """
-        faces, g = self.faces, self._across
-        m = len(faces)
-        vt = self._vertices_t
-        normals = np.ascontiguousarray(self.face_normals.T)  # (3, m)
-        bary_t = np.empty((3, 3, m))  # to_bary component-major, for pass 2's gathers
-        blocks = [slice(lo, min(lo + _WALK_BLOCK, m)) for lo in range(0, m, _WALK_BLOCK)]
-        for b in blocks:  # pass 1: barycentric gradients (to_bary[f, i] . d: change of b_i)
-            p = vt[:, faces[b]]  # (3, block, 3): component c of corner j
-            e0, e1 = p[:, :, 1] - p[:, :, 0], p[:, :, 2] - p[:, :, 0]
-            d00, d01, d11 = (e0 * e0).sum(axis=0), (e0 * e1).sum(axis=0), (e1 * e1).sum(axis=0)
-            with np.errstate(divide="ignore", invalid="ignore"):  # degenerate faces: non-finite
-                den = d00 * d11 - d01 * d01
-                rv = (d11 * e0 - d01 * e1) / den
-                rw = (d00 * e1 - d01 * e0) / den
-            bary_t[0, :, b] = -rv - rw
-            bary_t[1, :, b] = rv
-            bary_t[2, :, b] = rw
-        to_bary = np.ascontiguousarray(bary_t.transpose(2, 0, 1))
-        hinge = np.empty((9, m, 3))
-        slots = np.empty((2, m, 3), dtype=np.int8)
-        for b in blocks:  # pass 2: the unfolding about each edge, and the edge's ends
-            f = faces[b]
-            gb = g[b]
-            g_or_f = np.where(gb < 0, np.arange(b.start, b.stop)[:, None], gb)  # (block, 3 k)
-            p = vt[:, f]
-            # unit edge directions: axis[c][:, k] = p[k + 2] - p[k + 1]
-            axis = p[:, :, [2, 0, 1]] - p[:, :, [1, 2, 0]]  # (3, block, 3 k)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                axis /= np.sqrt((axis * axis).sum(axis=0))
-            ax, ay, az = axis
-            # Unfold: keep the component along the edge, turn the one across it onto g's
-            # plane. With d = sum_j db_j p_j: db -> to_bary[g] (axis (axis . d) + out_g
-            # (out_f . d)), the sum of two outer products.
-            nx, ny, nz = (c[b, None] for c in normals)
-            out = (ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx)  # axis x n_f
-            pj = [p[:, :, j, None] for j in range(3)]
-            along_f = [q[0] * ax + q[1] * ay + q[2] * az for q in pj]  # p_j . axis
-            across_f = [q[0] * out[0] + q[1] * out[1] + q[2] * out[2] for q in pj]
-            nx, ny, nz = (c[g_or_f] for c in normals)
-            out = (ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx)  # axis x n_g
-            for i in range(3):
-                r0, r1, r2 = (bary_t[i, c][g_or_f] for c in range(3))  # to_bary[g, i, c]
-                along_g = r0 * ax + r1 * ay + r2 * az
-                across_g = r0 * out[0] + r1 * out[1] + r2 * out[2]
-                for j in range(3):
-                    hinge[3 * i + j, b] = along_g * along_f[j] + across_g * across_f[j]
-            # the ends of edge k (corners k + 1, k + 2 of f) among the corners of g: the
-            # first corner that matches, as argmax would find it
-            there = faces[g_or_f]  # (block, 3 k, 3)
-            for s in (0, 1):
-                hit = there == f[:, [(1 + s) % 3, (2 + s) % 3, s], None]
-                slots[s, b] = np.where(
-                    hit[..., 0], 0, np.where(hit[..., 1], 1, np.where(hit[..., 2], 2, 0))
-                )
-        return to_bary, hinge.reshape(9, -1), slots.reshape(2, -1)
+    @cached_property
+    def _normals_t(self) -> np.ndarray:
+        """(3, m) float: :attr:`face_normals` component-major, for batched gathers."""
+        return np.ascontiguousarray(self.face_normals.T)
 
     @cached_property
     def _vertices_t(self) -> np.ndarray:
@@ -458,15 +408,18 @@ class Surface:
         vx, vy, vz = np.asarray(vecs, dtype=np.float64).T
         length = np.sqrt(vx * vx + vy * vy + vz * vz)
         live = np.flatnonzero(length > 0.0)
-        to_bary, hinge, slots = self._walk
+        tables = self._walk_tables
         across = self._across.ravel()
         f = end_faces[live]
         left = length[live]
         # component-major state: b[i], db[i] (3, n) are contiguous rows
         b = np.take(end_bary, live, axis=1)
-        m = to_bary[f]
+        tables.need_bary(f)
+        bt = tables.bary_t
         u = [c[live] / left for c in (vx, vy, vz)]
-        db = np.stack([m[:, i, 0] * u[0] + m[:, i, 1] * u[1] + m[:, i, 2] * u[2] for i in range(3)])
+        db = np.stack(
+            [bt[i, 0][f] * u[0] + bt[i, 1][f] * u[1] + bt[i, 2][f] * u[2] for i in range(3)]
+        )
         moved = np.zeros(len(live), dtype=bool)  # crossed an edge yet (not at its start)
         eps = 1e-9
         for _ in range(_MAX_CROSSINGS):
@@ -496,14 +449,15 @@ class Surface:
             go = np.flatnonzero(~done & ~bad & ~corner)
             at = np.flatnonzero(~done & ~bad & corner)
             # across an edge: the exit point's two barycentrics move to the edge's ends in g
+            tables.need_hinge(f[go])
             fk, kk, tg, dg = fk[go], k[go], tk[go], np.take(db, go, axis=1)
             q = np.take(b, go, axis=1) + tg * dg
-            s0, s1 = np.take(slots, fk, axis=1)
+            s0, s1 = np.take(tables.slots, fk, axis=1)
             qa, qb = np.choose((kk + 1) % 3, q), np.choose((kk + 2) % 3, q)
             nb = np.stack([np.where(s0 == c, qa, np.where(s1 == c, qb, 0.0)) for c in range(3)])
             np.clip(nb, 0.0, None, out=nb)
             nb /= nb.sum(axis=0)
-            h = np.take(hinge, fk, axis=1)  # (9, n)
+            h = np.take(tables.hinge, fk, axis=1)  # (9, n)
             ndb = np.stack(
                 [h[3 * i] * dg[0] + h[3 * i + 1] * dg[1] + h[3 * i + 2] * dg[2] for i in range(3)]
             )
@@ -602,7 +556,9 @@ class Surface:
         out = np.cos(phi)[:, None] * first + np.sin(phi)[:, None] * side
         eps = 1e-9
         ok &= (phi > eps) & (phi < angles[face, corner] - eps) & np.isfinite(phi)
-        return face, corner, np.einsum("nij,nj->ni", self._walk[0][face], out), ok
+        tables = self._walk_tables
+        tables.need_bary(face)
+        return face, corner, np.einsum("nij,nj->ni", tables.to_bary[face], out), ok
 
     def closest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Closest surface points.

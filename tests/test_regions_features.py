@@ -150,3 +150,26 @@ def test_lone_face_facet_pairs_are_their_face_pairs() -> None:
     # and every other facet pair touches a facet of several faces
     rest = fac.pairs[n_plain:]
     assert ((faces_in[rest[:, 0]] > 1) | (faces_in[rest[:, 1]] > 1)).all()
+
+
+def test_folded_is_the_arccos_test_of_every_pair() -> None:
+    """``_folded`` decides by the dot product what ``arccos(dot) > angle`` decides, also
+    for pairs right at the angle (normals turned by it, and by it plus or minus an ulp)."""
+    rng = np.random.default_rng(4)
+    n = rng.normal(size=(4000, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    angle = np.radians(75.0)
+    # pairs exactly at the angle: each normal turned by angle (+- a few ulps) about a
+    # perpendicular axis
+    axis = np.cross(n[:1000], rng.normal(size=(1000, 3)))
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    turned = []
+    for t in (angle, np.nextafter(angle, 0.0), np.nextafter(angle, 4.0)):
+        turned.append(np.cos(t) * n[:1000] + np.sin(t) * np.cross(axis, n[:1000]))
+    x = np.concatenate([n, *turned])
+    a = np.r_[rng.integers(0, 4000, 6000), np.tile(np.arange(1000), 3)]
+    b = np.r_[rng.integers(0, 4000, 6000), 4000 + np.arange(3000)]
+    want = np.arccos(np.clip(regions._pair_dots(x, a, b), -1.0, 1.0)) > angle
+    got = regions._folded(x, a, b, angle)
+    assert np.array_equal(got, want)
+    assert 0 < got[6000:].sum() < 3000  # the threshold pairs fall either way

@@ -144,12 +144,12 @@ def test_walk_tables_built_in_blocks_unfold_edges_isometrically(
     size, so every block edge falls inside a strip of neighbours) give the same tables as one
     block of all faces; and each hinge is an isometry that takes an edge's direction into
     the face across it (barycentric directions sum to 0 and keep their 3D length)."""
-    from tabby_widget import surface as surface_module
+    from tabby_widget import walk_tables
 
     mesh = tw.samples.get("lampshade")  # irregular faces of many shapes
-    monkeypatch.setattr(surface_module, "_WALK_BLOCK", 997)
+    monkeypatch.setattr(walk_tables, "BLOCK", 997)
     split = tw.Surface(mesh)._walk
-    monkeypatch.setattr(surface_module, "_WALK_BLOCK", 10**9)
+    monkeypatch.setattr(walk_tables, "BLOCK", 10**9)
     whole = tw.Surface(mesh)._walk
     for a, b in zip(split, whole, strict=True):
         assert a.dtype == b.dtype and a.shape == b.shape
@@ -173,3 +173,35 @@ def test_walk_tables_built_in_blocks_unfold_edges_isometrically(
     assert np.allclose(there[inner], direction[inner], rtol=0, atol=1e-9 * s.scale)
     ends = s.faces[f][np.arange(200)[:, None], (k[:, None] + [1, 2]) % 3]
     assert np.array_equal(s.faces[g_or_f][np.arange(200)[:, None], slots[:, 3 * f + k].T], ends)
+
+
+def test_walk_tables_are_built_on_demand_and_equal_a_full_build(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A walk builds only the blocks of faces it reaches (a short ray: its start block
+    and the blocks across its edges), walks exactly as with every block built, and
+    blocks built on demand, in any order, equal a full build bit for bit."""
+    from tabby_widget import walk_tables
+
+    monkeypatch.setattr(walk_tables, "BLOCK", 257)
+    mesh = tw.samples.get("lampshade")
+    full = tw.Surface(mesh)
+    tables_full = full._walk
+    lazy = tw.Surface(mesh)
+    tables = lazy._walk_tables
+    m = len(lazy.faces)
+    rng = np.random.default_rng(11)
+    f = rng.choice(m, size=6, replace=False)
+    bary = rng.dirichlet([3.0, 3.0, 3.0], size=6)
+    x, y, _ = lazy.tangent_frames(f, np.zeros(6))
+    vecs = 3.0 * float(np.mean(lazy.mesh.edges_unique_length)) * (x + 0.5 * y)
+    got = lazy._trace_many(f, bary, vecs)
+    built = tables._has_hinge.sum()
+    assert 0 < built < len(tables._has_hinge) // 2  # a few blocks, not the mesh
+    want = full._trace_many(f, bary, vecs)
+    for a, b in zip(got, want, strict=True):
+        assert np.array_equal(a, b)
+    tables.complete()
+    assert tables.complete_
+    for a, b in zip(lazy._walk, tables_full, strict=True):
+        assert np.array_equal(a, b, equal_nan=True)
