@@ -5,7 +5,7 @@ own) on ``samples.cylinder_grip`` at the resolution that gives about the row's f
 and drops a 2 mm circle on a generic point of the outer wall (inside a face, not on a
 vertex: rays from a vertex are handed to potpourri3d, which a real drop rarely meets).
 
-Two paths, both from ``tw.Surface(mesh)`` of a generated mesh:
+Three paths, all from ``tw.Surface(mesh)`` of a generated mesh:
 
 ``headless``
     ``Surface(mesh)``, ``Design(surface)``, ``design.place(...)``: the cold first
@@ -14,11 +14,14 @@ Two paths, both from ``tw.Surface(mesh)`` of a generated mesh:
 ``view``
     what a designer sees: ``Surface(mesh)``, then ``TabbyWidget(Design(surface))`` (the
     view appears: ``shown``; the widget starts ``regions.warm`` and sends the hover labels
-    when they are built), the warm-up's end, and the drop once it is done (``place``: what
-    the designer waits after the warm-up, which must be near nothing).
-``eager`` (not run by default)
+    when they are built), the warm-up's end (``warm``: every piece, those built after a
+    first drop included: labels, closest-point tree, all of the walk's tables), and the
+    drop once it is done (``place``: what the designer waits after the warm-up, which
+    must be near nothing).
+``eager``
     the same, but the drop comes as soon as the view appears (``place``: the longest a
-    first drop waits; ``total``: from the mesh to that first placement, end to end).
+    first drop waits; ``total``: from the mesh to that first placement, end to end: what
+    issue 9's "under 5 s" is measured on).
 
 On the view paths the drop is what the view sends: the picked point with its face (the
 view raycasts its own copy of the mesh), made a surface point as the widget does, so no
@@ -38,7 +41,7 @@ the warm-up in one thread, or the region precompute and the Surface's caches in 
 the smallest peak; a ratio line (this tree / TREE) follows each size. The machine is
 shared: the fastest of a few runs, alternated in one go, is what the ratios compare.
 
-    python benchmarks/bench_large.py [--smoke] [--sizes 100k,1M] [--paths headless,view]
+    python benchmarks/bench_large.py [--smoke] [--sizes 100k,1M] [--paths headless,view,eager]
         [--ab /work/main] [--repeat 2] [--warm-threads 2]
 
 ``--smoke`` (what CI runs, never as a pass/fail timing) takes a few seconds.
@@ -58,8 +61,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SIZES = {"20k": 20_000, "100k": 100_000, "1M": 1_000_000}
 #: faces of the grip at resolution 0.5 mm; the count goes as 1 / resolution**2
 _FACES_AT_HALF_MM = 98_992
-PATHS = ("headless", "view")
-OPTIONAL_PATHS = ("eager",)
+PATHS = ("headless", "view", "eager")
+OPTIONAL_PATHS: tuple[str, ...] = ()
 
 
 def resolution(faces: int) -> float:

@@ -1028,7 +1028,9 @@ def _normal_cycle_tensor(
     smooth = fgraph.matrix(weights[fgraph.pair])
     acc_a = area.copy()
     for _ in range(2):
-        tensor = tensor + smooth @ tensor
+        step = smooth @ tensor  # tensor + smooth @ tensor, summed in place (a + b == b + a)
+        step += tensor
+        tensor = step
         acc_a = acc_a + smooth @ acc_a
     return tensor / acc_a[:, None]
 

@@ -72,7 +72,7 @@ def test_bench_autosave_smoke() -> None:
 
 def test_bench_large_smoke() -> None:
     rows = [line.split() for line in smoke("bench_large.py") if line.startswith("  20k")]
-    assert [r[2] for r in rows] == ["headless", "view"]
+    assert [r[2] for r in rows] == ["headless", "view", "eager"]
     for r in rows:
         faces = int(r[1].replace(",", ""))
         assert 15_000 < faces < 30_000  # the grip at the resolution for about 20k faces
