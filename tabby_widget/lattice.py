@@ -39,7 +39,6 @@ from .walks import both_ways
 
 __all__ = ["Grown", "developable", "grow"]
 
-_NO_LIMIT = 2**63 - 1
 #: A region is developable for a lattice when its Gaussian curvature times the square of
 #: the lattice's step stays under this everywhere: geodesic columns one step apart then
 #: converge or spread by well under 0.1% of the step (about K s^2 / 2), far below what the
@@ -135,7 +134,7 @@ def grow(
     if v_angle is None:
         return _row(surface, mask, face, bary, u, s_u, reach, bounds[:2], max_nodes, refuse)
     phi = float(v_angle)
-    trace = surface.tracer.bound_tracer.trace_geodesic_from_face
+    trace = surface.geodesic_polylines
     normals = surface.face_normals
     i_lo, i_hi, j_lo, j_hi = bounds
     bary0 = np.asarray(bary, dtype=np.float64)
@@ -405,21 +404,23 @@ def developable(surface: Surface, mask: np.ndarray, step: float) -> bool:
 
 
 def _tails(
-    trace: Callable[..., np.ndarray], faces: np.ndarray, bary: np.ndarray, vecs: np.ndarray
+    trace: Callable[[np.ndarray, np.ndarray, np.ndarray], list[np.ndarray]],
+    faces: np.ndarray,
+    bary: np.ndarray,
+    vecs: np.ndarray,
 ) -> np.ndarray:
     """(3, k, 3): the last three points of the geodesics ``vecs (k, 3)`` traced from
-    ``(faces[k], bary[k])`` (the start repeated where a trace has fewer points)."""
+    ``(faces[k], bary[k])`` (the start repeated where a trace has fewer points) by
+    ``trace`` (:meth:`Surface.geodesic_polylines`)."""
     tail = np.empty((3, len(vecs), 3))
-    fl = np.asarray(faces).tolist()
-    for k in range(len(vecs)):
-        poly = trace(fl[k], bary[k], vecs[k], _NO_LIMIT)
+    for k, poly in enumerate(trace(faces, bary, vecs)):
         tail[:, k] = poly[-3:] if len(poly) > 2 else poly[[0, 0, -1]]
     return tail
 
 
 def _compass(
     surface: Surface,
-    trace: Callable[..., np.ndarray],
+    trace: Callable[[np.ndarray, np.ndarray, np.ndarray], list[np.ndarray]],
     column: tuple[np.ndarray, np.ndarray, np.ndarray],
     row: tuple[np.ndarray, np.ndarray, np.ndarray],
     tail: np.ndarray,
@@ -440,7 +441,7 @@ def _compass(
     ----------
     surface : Surface
     trace : callable
-      potpourri3d's ``trace_geodesic_from_face``.
+      The surface's :meth:`~tabby_widget.Surface.geodesic_polylines`.
     column : (faces (k,), bary (k, 3), vec (k, 3))
       The column parents ``B`` and the plain column steps from them (as long as the
       column spacing).

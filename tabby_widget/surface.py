@@ -23,6 +23,7 @@ import potpourri3d as pp3d
 import trimesh
 
 from .errors import MeshError, PlacementError
+from .traces import Geodesics, Recorder
 from .walk_tables import WalkTables
 
 #: Faces whose normals differ by more than this many degrees meet at a sharp edge; normals
@@ -36,6 +37,10 @@ _MAX_CROSSINGS = 5_000
 #: Faces per block of the per-face arrays computed from gathered triangles (a block's
 #: ``(b, 3, 3)`` corners and temporaries stay in cache).
 _FACE_BLOCK = 8192
+
+#: Parts of this many faces or more trace their patterns' geodesics with the batched walk,
+#: not potpourri3d (see :meth:`Surface.geodesic_polylines`).
+WALKED_PATTERN_FACES = 400_000
 
 #: Faces a ray going on from a vertex turns past, at most (a vertex's valence bounds it).
 _MAX_FAN = 256
@@ -366,7 +371,11 @@ class Surface:
         return angles, sums
 
     def _trace_many(
-        self, faces: np.ndarray, bary: np.ndarray, vecs: np.ndarray
+        self,
+        faces: np.ndarray,
+        bary: np.ndarray,
+        vecs: np.ndarray,
+        record: Recorder | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Geodesic ends of many rays at once, walked face to face and unfolded at edges.
 
@@ -390,6 +399,9 @@ class Surface:
           Start points in them.
         vecs : (n, 3) float
           Directions in the start faces' planes, as long as the geodesics.
+        record : Recorder, optional
+          Where to write each ray's barycentric direction at its end and (if it asks for
+          paths) every edge or vertex crossing, as the walk goes.
 
         Returns
         -------
@@ -441,6 +453,8 @@ class Surface:
                 np.clip(q, 0.0, None, out=q)
                 end_faces[live[idx]] = f[idx]
                 end_bary[:, live[idx]] = q / q.sum(axis=0)
+                if record is not None:
+                    record.end_db[:, live[idx]] = np.take(db, idx, axis=1)
             fk = f * 3 + k
             g = across[fk]
             corner = second - tk <= eps * np.maximum(left, 1.0)  # through a vertex, not an edge
@@ -475,6 +489,8 @@ class Surface:
                 go = np.r_[go, at]
                 g_go = np.r_[g_go, hf]
                 nb, ndb = np.c_[nb, hb], np.c_[ndb, hdb.T]
+            if record is not None and record.paths:
+                record.cross(live[go], g_go, nb)
             live, f, b, db, left = live[go], g_go, nb, ndb, left[go] - tk[go]
             moved = np.ones(len(live), dtype=bool)
         else:  # rays still walking after so many faces (or circling an edge): potpourri3d
@@ -855,3 +871,115 @@ class Surface:
             return self.point(origin)
         trace = self.tracer.bound_tracer.trace_geodesic_from_face
         return np.asarray(trace(origin.face, np.asarray(origin.bary), vec, 2**62)[-1])
+
+    def geodesic_polylines(
+        self, faces: np.ndarray, bary: np.ndarray, vecs: np.ndarray
+    ) -> list[np.ndarray]:
+        """The polylines of geodesics: ray ``r`` from ``(faces[r], bary[r])`` along
+        ``vecs[r]``, as ``(q_r, 3)`` points (its start, every edge crossing, its end).
+
+        What the pattern code traces with. On a part of fewer than
+        :data:`WALKED_PATTERN_FACES` faces, potpourri3d's tracer a ray at a time (~15 us a
+        ray once built); on a larger part, one batched walk
+        (:meth:`trace_geodesics`), because building potpourri3d's tracer takes ~4 us per
+        face and holds the interpreter lock all along (4.3 s at 1M faces: the kernel
+        would freeze at the first suggestion), while the walk builds its tables only where
+        it goes, at ~0.15 ms per face crossed per batch. Which one is used depends on the
+        part alone, so a design replays the same.
+        """
+        faces = np.asarray(faces, dtype=np.int64).reshape(-1)
+        bary = np.asarray(bary, dtype=np.float64).reshape(-1, 3)
+        vecs = np.asarray(vecs, dtype=np.float64).reshape(-1, 3)
+        if len(self.faces) < WALKED_PATTERN_FACES:
+            trace = self.tracer.bound_tracer.trace_geodesic_from_face
+            return [
+                np.asarray(trace(f, bary[k], vecs[k], 2**63 - 1))
+                for k, f in enumerate(faces.tolist())
+            ]
+        g = self.trace_geodesics(faces, bary, vecs, paths=True)
+        assert g.path_points is not None and g.path_offsets is not None
+        return np.split(g.path_points, g.path_offsets[1:-1])
+
+    def trace_geodesics(
+        self, faces: np.ndarray, bary: np.ndarray, vecs: np.ndarray, *, paths: bool = False
+    ) -> Geodesics:
+        """Trace many geodesics at once: their ends, arrival directions and, if asked,
+        their polylines.
+
+        The batched walk of :meth:`_trace_many` (the straightest geodesics potpourri3d
+        traces, one numpy loop for all rays); a ray it hands back (starting on a curved
+        vertex, running along an edge, meeting an open edge) is traced by potpourri3d, its
+        end snapped to the surface.
+
+        Parameters
+        ----------
+        faces : (n,) int
+          Start faces.
+        bary : (n, 3) float
+          Start points in them.
+        vecs : (n, 3) float
+          Directions in the start faces' planes, as long as the geodesics.
+        paths : bool
+          Also return each geodesic's polyline (start, every edge and vertex crossing,
+          end) and the face of each of its segments.
+
+        Returns
+        -------
+        Geodesics
+        """
+        faces = np.asarray(faces, dtype=np.int64).reshape(-1)
+        bary = np.asarray(bary, dtype=np.float64).reshape(-1, 3)
+        vecs = np.asarray(vecs, dtype=np.float64).reshape(-1, 3)
+        n = len(faces)
+        record = Recorder(n, paths)
+        ends, end_faces, end_bary, ok = self._trace_many(faces, bary, vecs, record)
+        corners = self.vertices[self.faces[end_faces]]
+        dirs = np.einsum("in,nij->nj", record.end_db, corners)
+        dirs /= np.maximum(np.linalg.norm(dirs, axis=1, keepdims=True), 1e-300)
+        missed = np.flatnonzero(~ok)
+        polys: dict[int, np.ndarray] = {}
+        if len(missed):
+            trace = self.tracer.bound_tracer.trace_geodesic_from_face
+            for i in missed.tolist():
+                polys[i] = np.asarray(trace(int(faces[i]), bary[i], vecs[i], 2**62))
+            tip, tip_f, tip_b = self.closest(np.array([polys[i][-1] for i in polys]))
+            ends[missed], end_faces[missed], end_bary[missed] = tip, tip_f, tip_b
+            for k, i in enumerate(polys):
+                dirs[i] = self._arrival(polys[i], int(tip_f[k]), vecs[i])
+        if not paths:
+            return Geodesics(ends, end_faces, end_bary, dirs)
+        rays, cross_f, cross_b = record.crossings()
+        keep = ok[rays]
+        rays, cross_f, cross_b = rays[keep], cross_f[keep], cross_b[keep]
+        walked = np.bincount(rays, minlength=n)  # crossings of each walked ray
+        count = walked + 2
+        for i, poly in polys.items():
+            count[i] = max(len(poly), 2)
+        offsets = np.r_[0, np.cumsum(count)]
+        pts = np.empty((offsets[-1], 3))
+        pfs = np.empty(offsets[-1], dtype=np.int64)
+        pts[offsets[:-1]], pfs[offsets[:-1]] = self.points(faces, bary), faces
+        pts[offsets[1:] - 1], pfs[offsets[1:] - 1] = ends, end_faces
+        first = np.cumsum(walked) - walked  # each ray's first crossing in ``rays``
+        at = offsets[rays] + 1 + np.arange(len(rays)) - first[rays]
+        pts[at], pfs[at] = self.points(cross_f, cross_b), cross_f
+        for i, poly in polys.items():
+            a, b = offsets[i], offsets[i + 1]
+            if len(poly) >= 2:
+                pts[a:b] = poly
+                mid = 0.5 * (poly[1:] + poly[:-1])
+                pfs[a : b - 1] = self.closest(mid)[1]
+            pfs[b - 1] = end_faces[i]
+        return Geodesics(ends, end_faces, end_bary, dirs, pts, pfs, offsets)
+
+    def _arrival(self, poly: np.ndarray, face: int, vec: np.ndarray) -> np.ndarray:
+        """(3,) unit direction of travel at the end of a traced polyline ``poly (q, 3)``,
+        in the plane of its end face: its last segment that is not (nearly) a point, else
+        ``vec (3,)``."""
+        seg = np.diff(poly, axis=0)[::-1]
+        tiny = 1e-12 * float(vec @ vec)
+        long = np.flatnonzero((seg * seg).sum(axis=1) > tiny)
+        d = seg[long[0]] if len(long) else vec
+        nrm = self.face_normals[face]
+        d = d - (d @ nrm) * nrm
+        return d / max(float(np.linalg.norm(d)), 1e-300)

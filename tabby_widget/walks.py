@@ -100,17 +100,13 @@ def walks(
     clear = boundary_clearance(surface, mask, starts, _GUESS_STEPS * spacing, face)
     chunk = np.minimum(np.floor(clear / spacing) + 2, limits).astype(np.int64)
     done_steps = np.zeros(len(face), dtype=np.int64)
-    trace = surface.tracer.bound_tracer.trace_geodesic_from_face
     active = np.flatnonzero(limits > 0)
     parts: list[tuple[np.ndarray, ...]] = []
     while len(active):
         n = chunk[active]
-        polys = [
-            np.asarray(
-                trace(int(face[w]), bary[w], unit[w] * (spacing * (chunk[w] + 0.5)), _NO_LIMIT)
-            )
-            for w in active
-        ]
+        polys = surface.geodesic_polylines(
+            face[active], bary[active], unit[active] * (spacing * (n + 0.5))[:, None]
+        )
         pts, tan, local, step = polyline_samples(polys, spacing, n)
         pts, fcs, bar = surface.closest(pts)
         out = ~mask[fcs]
