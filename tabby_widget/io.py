@@ -15,6 +15,7 @@ import manifold3d as m3d
 import numpy as np
 import trimesh
 
+from .clean import clean_solid, signed_volume
 from .errors import MeshError
 from .export import EXPORT_SUFFIXES, checked_bytes, decode, encode, solid_problem, write_solid
 from .files import read_mesh_file
@@ -139,6 +140,9 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
             f"{name} has a face that refers to vertex {bad}, but the mesh has only "
             f"{len(v):,} vertices (numbered 0 to {len(v) - 1:,})"
         )
+    clean = clean_solid(v, f)
+    if clean is not None:  # nothing to repair: the same result, without the repairs' work
+        return clean, report
     m = trimesh.Trimesh(v, f, process=False)
     n_before = len(m.vertices)
     m.merge_vertices(merge_tex=True, merge_norm=True)
@@ -237,26 +241,6 @@ def _body_count(mesh: trimesh.Trimesh) -> int:
     return int(labels.max()) + 1 if len(labels) else 0
 
 
-def signed_volume(mesh: trimesh.Trimesh) -> float:
-    """The volume enclosed by a closed mesh, negative when it is wound inside out.
-
-    The sum of signed tetrahedra to the bounding box centre: only the volume, where
-    ``mesh.volume`` integrates every mass property (inertia included) to get it.
-    """
-    v = np.asarray(mesh.vertices, dtype=np.float64)
-    f = np.asarray(mesh.faces, dtype=np.int64)
-    if len(f) == 0:
-        return 0.0
-    v = v - (v.min(axis=0) + v.max(axis=0)) / 2.0
-    x, y, z = (np.ascontiguousarray(v[:, k]) for k in range(3))
-    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = (
-        (c[f[:, 0]], c[f[:, 1]], c[f[:, 2]]) for c in (x, y, z)
-    )
-    # a . (b x c), coordinate arrays (np.cross on (m, 3) rows is several times slower)
-    det = x0 * (y1 * z2 - z1 * y2) + y0 * (z1 * x2 - x1 * z2) + z0 * (x1 * y2 - y1 * x2)
-    return float(det.sum()) / 6.0
-
-
 def _check_manifold(mesh: trimesh.Trimesh, name: str) -> m3d.Manifold:
     man = to_manifold(mesh)
     if man.status() != m3d.Error.NoError:
@@ -326,6 +310,7 @@ __all__ = [
     "from_manifold",
     "prepare",
     "read_mesh",
+    "signed_volume",
     "solid_problem",
     "to_manifold",
     "write_solid",

@@ -62,22 +62,62 @@ def edge_census(faces: np.ndarray) -> EdgeCensus:
     One sort of the ``3 m`` half-edges answers what trimesh's ``is_watertight`` and
     ``is_winding_consistent`` and :func:`nonmanifold_edges` would each sort for.
     """
+    return _sorted_half_edges(np.asarray(faces, dtype=np.int64))[0]
+
+
+def edge_pairs(faces: np.ndarray) -> tuple[EdgeCensus, np.ndarray, np.ndarray]:
+    """:func:`edge_census`, and the edges of ``faces (m, 3) int`` used by exactly two triangles.
+
+    Returns
+    -------
+    census : EdgeCensus
+    halves : (k, 2) int64
+      The two half-edges of each such edge; half-edge ``3 i + j`` runs from corner ``j``
+      of face ``i`` to corner ``j + 1`` (trimesh's ``edges`` and ``edges_face`` order).
+    edges : (k, 2) int64
+      Their vertices, smaller first (rows of trimesh's ``edges_sorted``).
+
+    The rows come in the order of trimesh's ``grouping.group_rows`` (by the larger vertex,
+    then the smaller: the order of its packed row keys while vertex numbers are below
+    ``2**31 - 1``), so that ``np.sort(halves // 3, axis=1)`` is trimesh's ``face_adjacency``
+    and ``edges`` its ``face_adjacency_edges`` wherever no face meets itself (a repeated
+    vertex).
+    """
     f = np.asarray(faces, dtype=np.int64)
+    census, order, pair, low, high = _sorted_half_edges(f)
+    halves = np.column_stack((order[pair], order[pair + 1]))
+    first = halves[:, 0]
+    return census, halves, np.column_stack((low[first], high[first]))
+
+
+def _sorted_half_edges(
+    f: np.ndarray,
+) -> tuple[EdgeCensus, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The census of ``f (m, 3) int64`` and what :func:`edge_pairs` builds on.
+
+    Returns the census, the ``(3 m,)`` half-edges in edge order, the positions in that
+    order where an edge of exactly two half-edges starts, and the ``(3 m,)`` smaller and
+    larger vertex of each half-edge.
+    """
     if len(f) == 0:
-        return EdgeCensus(0, 0, True)
+        none = np.zeros(0, dtype=np.int64)
+        return EdgeCensus(0, 0, True), none, none, none, none
     a, b = f.ravel(), f[:, [1, 2, 0]].ravel()
     n = int(f.max()) + 1
-    order = np.argsort(np.minimum(a, b) * n + np.maximum(a, b), kind="stable")
-    keys = (np.minimum(a, b) * n + np.maximum(a, b))[order]
+    low, high = np.minimum(a, b), np.maximum(a, b)
+    keys = high * n + low
+    order = np.argsort(keys, kind="stable")
+    keys = keys[order]
     starts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1], True])
     counts = np.diff(starts)
     pair = starts[:-1][counts == 2]
     forward = (a < b)[order]
-    return EdgeCensus(
+    census = EdgeCensus(
         nonmanifold=int((counts > 2).sum()),
         open=int((counts == 1).sum()),
         consistent=bool((forward[pair] != forward[pair + 1]).all()),
     )
+    return census, order, pair, low, high
 
 
 def pinched_vertices(faces: np.ndarray) -> int:

@@ -1,0 +1,278 @@
+"""prepare's clean-solid path gives what its general path gives, bit for bit.
+
+Every mesh is prepared twice: as ``prepare`` does it (the clean path where it applies)
+and with the clean path switched off (the repairs of the general path). The two must
+agree on the mesh arrays, the report, the error, and every trimesh cache left on the
+result (face adjacency, normals, areas, bounds).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+import trimesh
+from real_parts import (
+    boxes_sharing_a_face,
+    boxes_sharing_a_vertex,
+    boxes_sharing_an_edge,
+    chess_piece,
+    joined,
+    with_fin,
+)
+
+import tabby_widget as tw
+from tabby_widget import clean, io
+from tabby_widget.errors import MeshError
+from tabby_widget.touching import edge_pairs
+
+
+def _general(mesh: trimesh.Trimesh, monkeypatch: pytest.MonkeyPatch) -> object:
+    with monkeypatch.context() as patch:
+        patch.setattr(io, "clean_solid", lambda v, f: None)
+        return _outcome(mesh)
+
+
+def _outcome(mesh: trimesh.Trimesh) -> object:
+    """Everything a caller can see of ``prepare(mesh)``: arrays, caches, report, or error."""
+    try:
+        out, report = io.prepare(mesh, name="part")
+    except MeshError as e:
+        return ("error", str(e))
+    cache = {k: _frozen(v) for k, v in out._cache.cache.items()}
+    return (report, _frozen(np.asarray(out.vertices)), _frozen(np.asarray(out.faces)), cache)
+
+
+def _frozen(value: object) -> object:
+    """``value`` compared by its bits (arrays: dtype, shape and bytes, also inside a
+    dataclass such as trimesh's MassProperties)."""
+    if isinstance(value, np.ndarray):
+        return (value.dtype.str, value.shape, value.tobytes())
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return tuple(_frozen(getattr(value, f.name)) for f in dataclasses.fields(value))
+    return value
+
+
+def _takes_clean_path(mesh: trimesh.Trimesh) -> bool:
+    v, f = np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64)
+    return clean.clean_solid(v, f) is not None
+
+
+def _grip() -> trimesh.Trimesh:
+    return tw.samples.cylinder_grip(resolution=2.0)
+
+
+def _box() -> trimesh.Trimesh:
+    return trimesh.creation.box(extents=(3.0, 4.0, 5.0))
+
+
+def _with(mesh: trimesh.Trimesh, v: np.ndarray | None = None, f: np.ndarray | None = None):
+    return trimesh.Trimesh(
+        mesh.vertices if v is None else v, mesh.faces if f is None else f, process=False
+    )
+
+
+def _shuffled() -> trimesh.Trimesh:
+    """The grip with its vertices and faces renumbered at random (clean, another order)."""
+    m = _grip()
+    rng = np.random.default_rng(3)
+    new = rng.permutation(len(m.vertices))
+    v = np.empty_like(m.vertices)
+    v[new] = m.vertices
+    return _with(m, v, new[m.faces][rng.permutation(len(m.faces))])
+
+
+def _near_duplicate_vertex() -> trimesh.Trimesh:
+    """An extra copy of a vertex 1e-10 away, used by one face: merged onto the grid point."""
+    m = _grip()
+    v = np.vstack([m.vertices, m.vertices[m.faces[0, 0]] + 1e-10])
+    f = m.faces.copy()
+    f[0, 0] = len(m.vertices)
+    return _with(m, v, f)
+
+
+def _unused_vertex() -> trimesh.Trimesh:
+    m = _box()
+    return _with(m, np.vstack([m.vertices, [[9.0, 9.0, 9.0]]]))
+
+
+def _degenerate_face() -> trimesh.Trimesh:
+    """A sliver: a face whose third vertex is on the line of the other two, added on top."""
+    m = _grip()
+    a, b = m.faces[0, :2]
+    v = np.vstack([m.vertices, (m.vertices[a] + m.vertices[b]) / 2.0])
+    return _with(m, v, np.vstack([m.faces, [[a, b, len(m.vertices)]]]))
+
+
+def _repeated_index_face() -> trimesh.Trimesh:
+    m = _grip()
+    return _with(m, f=np.vstack([m.faces, [[m.faces[5, 0], m.faces[5, 0], m.faces[5, 1]]]]))
+
+
+def _duplicate_face() -> trimesh.Trimesh:
+    m = _grip()
+    return _with(m, f=np.vstack([m.faces, m.faces[7:8]]))
+
+
+def _back_to_back_face() -> trimesh.Trimesh:
+    m = _grip()
+    return _with(m, f=np.vstack([m.faces, m.faces[7:8, ::-1]]))
+
+
+def _one_face_flipped() -> trimesh.Trimesh:
+    m = _grip()
+    f = m.faces.copy()
+    f[11] = f[11, ::-1]
+    return _with(m, f=f)
+
+
+def _inside_out() -> trimesh.Trimesh:
+    m = _grip()
+    return _with(m, f=m.faces[:, ::-1])
+
+
+def _two_bodies() -> trimesh.Trimesh:
+    a = _box()
+    b = trimesh.creation.icosphere(subdivisions=2).apply_translation([10.0, 0.0, 0.0])
+    return joined([a, b])
+
+
+def _cavity() -> trimesh.Trimesh:
+    outer = trimesh.creation.icosphere(subdivisions=2, radius=5.0)
+    inner = trimesh.creation.icosphere(subdivisions=1, radius=2.0)
+    return joined([outer, inner])
+
+
+def _hole() -> trimesh.Trimesh:
+    m = _grip()
+    return _with(m, f=m.faces[1:])
+
+
+def _big_hole() -> trimesh.Trimesh:
+    m = trimesh.creation.icosphere(subdivisions=3)
+    return _with(m, f=m.faces[m.triangles_center[:, 2] < 0.5])
+
+
+def _pillow() -> trimesh.Trimesh:
+    """Two faces on the same three vertices, wound each way: closed, but no volume."""
+    return trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 1]], process=False)
+
+
+def _box_and_pillow() -> trimesh.Trimesh:
+    return joined([_box(), _pillow()])
+
+
+def _soup() -> trimesh.Trimesh:
+    """The grip as an STL triangle soup: three vertices of its own per face."""
+    m = _grip()
+    return trimesh.Trimesh(
+        m.triangles.reshape(-1, 3), np.arange(3 * len(m.faces)).reshape(-1, 3), process=False
+    )
+
+
+def _pinched() -> trimesh.Trimesh:
+    """Two cubes meeting at a corner, numbered as one vertex there (a pinch)."""
+    m = boxes_sharing_a_vertex().mesh.copy()
+    m.merge_vertices()
+    return m
+
+
+CLEAN: dict[str, Callable[[], trimesh.Trimesh]] = {
+    **{name: (lambda name=name: tw.samples.get(name)) for name in tw.samples.names()},
+    "box": _box,
+    "box far away": lambda: _box().apply_translation([1e6, -2e6, 3e5]),
+    "tiny icosphere": lambda: trimesh.creation.icosphere(subdivisions=3, radius=1e-4),
+    "shuffled grip": _shuffled,
+}
+
+DIRTY: dict[str, Callable[[], trimesh.Trimesh]] = {
+    "near-duplicate vertex": _near_duplicate_vertex,
+    "unused vertex": _unused_vertex,
+    "sliver face": _degenerate_face,
+    "face repeating a vertex": _repeated_index_face,
+    "duplicate face": _duplicate_face,
+    "back-to-back face": _back_to_back_face,
+    "one face flipped": _one_face_flipped,
+    "inside out": _inside_out,
+    "two bodies": _two_bodies,
+    "cavity": _cavity,
+    "one face missing": _hole,
+    "open dome": _big_hole,
+    "pillow": _pillow,
+    "box and pillow": _box_and_pillow,
+    "triangle soup": _soup,
+    "shared edge": lambda: boxes_sharing_an_edge().mesh,
+    "shared vertex": lambda: boxes_sharing_a_vertex().mesh,
+    "pinched": _pinched,
+    "shared face": lambda: boxes_sharing_a_face(same_triangles=True).mesh,
+    "chess piece": lambda: chess_piece().mesh,
+    "fin": with_fin,
+}
+
+
+@pytest.mark.parametrize("make", CLEAN.values(), ids=CLEAN.keys())
+def test_a_clean_solid_takes_the_clean_path_to_the_same_result(
+    make: Callable[[], trimesh.Trimesh], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    mesh = make()
+    assert _takes_clean_path(mesh)
+    fast = _outcome(mesh)
+    assert fast[0] == []  # type: ignore[index]
+    assert fast == _general(mesh, monkeypatch)
+
+
+@pytest.mark.parametrize("make", DIRTY.values(), ids=DIRTY.keys())
+def test_a_mesh_with_something_to_repair_is_repaired_as_before(
+    make: Callable[[], trimesh.Trimesh], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    mesh = make()
+    assert not _takes_clean_path(mesh)
+    assert _outcome(mesh) == _general(mesh, monkeypatch)
+
+
+def test_the_blocks_do_not_change_a_bit(monkeypatch: pytest.MonkeyPatch) -> None:
+    mesh = tw.samples.get("blob")
+    whole = _outcome(mesh)
+    for block in (1, 7, 13, 4096):
+        monkeypatch.setattr(clean, "BLOCK", block)
+        assert _outcome(mesh) == whole
+        assert io.signed_volume(mesh) == pytest.approx(mesh.volume, rel=1e-12)
+
+
+def test_the_result_shares_no_memory_with_the_input() -> None:
+    mesh = _box()
+    out, _ = io.prepare(mesh)
+    assert not np.shares_memory(out.vertices, mesh.vertices)
+    assert not np.shares_memory(out.faces, mesh.faces)
+    before = out.vertices.copy()
+    mesh.vertices[0] += 1.0
+    assert np.array_equal(out.vertices, before)
+
+
+@pytest.mark.parametrize(
+    "rows",
+    [
+        [[0.0, 0.0, 0.0], [-0.0, 0.0, 0.0]],  # the same grid point
+        [[1.0, 2.0, 3.0], [1.0 + 4e-9, 2.0, 3.0]],  # rounds onto the same 1e-8 step
+    ],
+)
+def test_rows_on_one_grid_point_are_not_distinct(rows: list[list[float]]) -> None:
+    assert not clean._distinct_on_merge_grid(np.array(rows))
+    assert clean._distinct_on_merge_grid(np.array([rows[0], [1.0, 2.0, 3.0 + 2e-8]]))
+
+
+@pytest.mark.parametrize(
+    "make",
+    [_grip, _shuffled, _hole, _big_hole, _one_face_flipped, lambda: boxes_sharing_an_edge().mesh],
+    ids=["grip", "shuffled", "one face missing", "open dome", "one face flipped", "shared edge"],
+)
+def test_edge_pairs_are_trimesh_face_adjacency(make: Callable[[], trimesh.Trimesh]) -> None:
+    mesh = make()
+    mesh.merge_vertices()
+    _, halves, edges = edge_pairs(mesh.faces)
+    adjacency = np.sort(halves // 3, axis=1)
+    assert adjacency.dtype == mesh.face_adjacency.dtype
+    assert np.array_equal(adjacency, mesh.face_adjacency)
+    assert np.array_equal(edges, mesh.face_adjacency_edges)
