@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from .touching import edge_pairs
+from .touching import face_adjacency
 
 #: Faces (or vertices) per block of per-row arithmetic: its temporaries stay in cache.
 BLOCK = 8192
@@ -82,10 +82,9 @@ def clean_solid(v: np.ndarray, f: np.ndarray) -> trimesh.Trimesh | None:
             return None
         crosses[s : s + BLOCK] = c
         areas[s : s + BLOCK] = a
-    census, halves, edges = edge_pairs(f)
+    census, adjacency, edges = face_adjacency(f)
     if not (census.closed and census.consistent) or (2 * n - m) % 4 == 2:
         return None
-    adjacency = np.sort(halves // 3, axis=1)  # no face repeats a vertex: none meets itself
     labels = trimesh.graph.connected_component_labels(adjacency, node_count=m)
     if labels.max() != 0:
         return None

@@ -31,6 +31,8 @@ MAX_SEPARATION = 0.01
 #: The separation is at least this many float32 steps at the part's largest coordinate
 #: (measured: 1e-7 of the size, about one step, is the least a float32 STL keeps apart).
 MIN_FLOAT32_STEPS = 64
+#: Faces per block where per-face work is written out (temporaries stay in cache).
+_BLOCK = 8192
 
 
 def nonmanifold_edges(faces: np.ndarray) -> int:
@@ -62,62 +64,106 @@ def edge_census(faces: np.ndarray) -> EdgeCensus:
     One sort of the ``3 m`` half-edges answers what trimesh's ``is_watertight`` and
     ``is_winding_consistent`` and :func:`nonmanifold_edges` would each sort for.
     """
-    return _sorted_half_edges(np.asarray(faces, dtype=np.int64))[0]
+    return _edge_groups(np.asarray(faces, dtype=np.int64))[0]
 
 
-def edge_pairs(faces: np.ndarray) -> tuple[EdgeCensus, np.ndarray, np.ndarray]:
-    """:func:`edge_census`, and the edges of ``faces (m, 3) int`` used by exactly two triangles.
+def face_adjacency(faces: np.ndarray) -> tuple[EdgeCensus, np.ndarray, np.ndarray]:
+    """:func:`edge_census`, and trimesh's face adjacency of ``faces (m, 3) int``, from one sort.
 
     Returns
     -------
     census : EdgeCensus
-    halves : (k, 2) int64
-      The two half-edges of each such edge; half-edge ``3 i + j`` runs from corner ``j``
-      of face ``i`` to corner ``j + 1`` (trimesh's ``edges`` and ``edges_face`` order).
+    adjacency : (k, 2) int64
+      Pairs of faces sharing an edge that no other face uses, smaller face first, in the
+      order of trimesh's ``grouping.group_rows`` (by the larger vertex of the edge, then
+      the smaller: the order of its packed row keys while vertex numbers are below
+      ``2**31 - 1``); a face using an edge twice (a repeated vertex) is not its own
+      neighbour. ``Trimesh.face_adjacency``, bit for bit.
     edges : (k, 2) int64
-      Their vertices, smaller first (rows of trimesh's ``edges_sorted``).
-
-    The rows come in the order of trimesh's ``grouping.group_rows`` (by the larger vertex,
-    then the smaller: the order of its packed row keys while vertex numbers are below
-    ``2**31 - 1``), so that ``np.sort(halves // 3, axis=1)`` is trimesh's ``face_adjacency``
-    and ``edges`` its ``face_adjacency_edges`` wherever no face meets itself (a repeated
-    vertex).
+      The shared edges, smaller vertex first: ``Trimesh.face_adjacency_edges``.
     """
     f = np.asarray(faces, dtype=np.int64)
-    census, order, pair, low, high = _sorted_half_edges(f)
-    halves = np.column_stack((order[pair], order[pair + 1]))
-    first = halves[:, 0]
-    return census, halves, np.column_stack((low[first], high[first]))
+    census, key, a, b = _edge_groups(f)
+    n = int(f.max()) + 1 if len(f) else 1
+    adjacency = np.column_stack((a, b))
+    edges = np.column_stack((key % n, key // n))
+    keep = a != b
+    if not keep.all():
+        adjacency, edges = adjacency[keep], edges[keep]
+    return census, adjacency, edges
 
 
-def _sorted_half_edges(
-    f: np.ndarray,
-) -> tuple[EdgeCensus, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The census of ``f (m, 3) int64`` and what :func:`edge_pairs` builds on.
+def _edge_groups(f: np.ndarray) -> tuple[EdgeCensus, np.ndarray, np.ndarray, np.ndarray]:
+    """Sort the half-edges of ``f (m, 3) int64`` by edge, and read the census off the runs.
 
-    Returns the census, the ``(3 m,)`` half-edges in edge order, the positions in that
-    order where an edge of exactly two half-edges starts, and the ``(3 m,)`` smaller and
-    larger vertex of each half-edge.
+    Returns the census and, for each edge used by exactly two half-edges, ``(k,)`` int64
+    arrays: its key ``larger vertex * n + smaller`` (``n = f.max() + 1``) and its two
+    faces, smaller first.
+
+    Each half-edge is packed into one ``uint64`` (edge key, face, whether it runs from
+    the smaller vertex), so one in-place sort orders them by edge, then face; a mesh too
+    large to pack (more than about 2.3M faces on one closed body) takes a stable argsort
+    of the keys instead, which gives the same groups in the same order.
     """
-    if len(f) == 0:
-        none = np.zeros(0, dtype=np.int64)
-        return EdgeCensus(0, 0, True), none, none, none, none
-    a, b = f.ravel(), f[:, [1, 2, 0]].ravel()
+    m = len(f)
+    if m == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return EdgeCensus(0, 0, True), empty, empty, empty
     n = int(f.max()) + 1
-    low, high = np.minimum(a, b), np.maximum(a, b)
-    keys = high * n + low
-    order = np.argsort(keys, kind="stable")
-    keys = keys[order]
-    starts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1], True])
+    shift = max(m - 1, 1).bit_length() + 1  # the face and the direction below the key
+    if n * n <= 1 << (64 - shift):
+        packed = _sorted_half_edges(f, n, shift)
+        key = packed >> np.uint64(shift)
+        mask = np.uint64((1 << shift) - 1)
+
+        def face_and_direction(at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            low = (packed[at] & mask).view(np.int64)
+            return low >> 1, (low & 1).astype(bool)
+
+    else:
+        a, b = f.ravel(), f[:, [1, 2, 0]].ravel()
+        keys = np.maximum(a, b) * n + np.minimum(a, b)
+        order = np.argsort(keys, kind="stable")
+        key = keys[order]
+
+        def face_and_direction(at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            half = order[at]
+            return half // 3, a[half] < b[half]
+
+    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1], True])
     counts = np.diff(starts)
     pair = starts[:-1][counts == 2]
-    forward = (a < b)[order]
+    face_a, forward_a = face_and_direction(pair)
+    face_b, forward_b = face_and_direction(pair + 1)
     census = EdgeCensus(
         nonmanifold=int((counts > 2).sum()),
         open=int((counts == 1).sum()),
-        consistent=bool((forward[pair] != forward[pair + 1]).all()),
+        consistent=bool((forward_a != forward_b).all()),
     )
-    return census, order, pair, low, high
+    return census, key[pair].astype(np.int64), face_a, face_b
+
+
+def _sorted_half_edges(f: np.ndarray, n: int, shift: int) -> np.ndarray:
+    """``(3 m,)`` uint64 ``key << shift | face << 1 | forward`` of every half-edge, sorted.
+
+    Written by blocks of faces (``key = larger vertex * n + smaller``, ``forward``: the
+    half-edge runs from the smaller vertex) and sorted in place: by edge, then face.
+    """
+    m = len(f)
+    packed = np.empty((m, 3), dtype=np.uint64)
+    rows = np.arange(_BLOCK, dtype=np.uint64)[:, None] << np.uint64(1)
+    for s in range(0, m, _BLOCK):
+        a = f[s : s + _BLOCK]
+        b = a[:, [1, 2, 0]]
+        k = np.maximum(a, b) * n
+        k += np.minimum(a, b)
+        out = packed[s : s + _BLOCK]
+        np.left_shift(k.view(np.uint64), np.uint64(shift), out=out)
+        out |= rows[: len(a)] + np.uint64(2 * s)
+        out |= a < b
+    flat = packed.reshape(-1)
+    flat.sort()
+    return flat
 
 
 def pinched_vertices(faces: np.ndarray) -> int:

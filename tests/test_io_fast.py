@@ -24,9 +24,9 @@ from real_parts import (
 )
 
 import tabby_widget as tw
-from tabby_widget import clean, io
+from tabby_widget import clean, io, touching
 from tabby_widget.errors import MeshError
-from tabby_widget.touching import edge_pairs
+from tabby_widget.touching import face_adjacency
 
 
 def _general(mesh: trimesh.Trimesh, monkeypatch: pytest.MonkeyPatch) -> object:
@@ -268,11 +268,35 @@ def test_rows_on_one_grid_point_are_not_distinct(rows: list[list[float]]) -> Non
     [_grip, _shuffled, _hole, _big_hole, _one_face_flipped, lambda: boxes_sharing_an_edge().mesh],
     ids=["grip", "shuffled", "one face missing", "open dome", "one face flipped", "shared edge"],
 )
-def test_edge_pairs_are_trimesh_face_adjacency(make: Callable[[], trimesh.Trimesh]) -> None:
+def test_face_adjacency_is_trimesh_s(make: Callable[[], trimesh.Trimesh]) -> None:
     mesh = make()
     mesh.merge_vertices()
-    _, halves, edges = edge_pairs(mesh.faces)
-    adjacency = np.sort(halves // 3, axis=1)
+    _, adjacency, edges = face_adjacency(mesh.faces)
     assert adjacency.dtype == mesh.face_adjacency.dtype
     assert np.array_equal(adjacency, mesh.face_adjacency)
     assert np.array_equal(edges, mesh.face_adjacency_edges)
+
+
+@pytest.mark.parametrize("offset", [0, 2**30], ids=["packed sort", "argsort"])
+@pytest.mark.parametrize(
+    "faces",
+    [
+        lambda: _shuffled().faces,
+        lambda: _hole().faces,
+        lambda: boxes_sharing_an_edge().mesh.faces,
+        lambda: np.vstack([_box().faces, [[0, 0, 1], [2, 2, 2]]]),  # faces meeting themselves
+    ],
+    ids=["shuffled", "one face missing", "unmerged", "repeated vertices"],
+)
+def test_both_sorts_give_trimesh_s_adjacency(
+    faces: Callable[[], np.ndarray], offset: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    f = np.asarray(faces(), dtype=np.int64)
+    watertight = trimesh.Trimesh(np.zeros((int(f.max()) + 1, 3)), f, process=False).is_watertight
+    if offset:  # vertex numbers past 2**30 leave no room to pack a half-edge in 64 bits
+        f = f + offset
+        monkeypatch.setattr(touching, "_sorted_half_edges", None)
+    census, adjacency, edges = face_adjacency(f)
+    expected, expected_edges = trimesh.graph.face_adjacency(f, return_edges=True)
+    assert np.array_equal(adjacency, expected) and np.array_equal(edges, expected_edges)
+    assert census.closed == watertight
