@@ -71,24 +71,23 @@ def clean_solid(v: np.ndarray, f: np.ndarray) -> trimesh.Trimesh | None:
         return None
     mesh = trimesh.Trimesh(v.copy(), f.copy(), process=False)
     v, f = mesh.vertices.view(np.ndarray), mesh.faces.view(np.ndarray)
-    crosses = np.empty((m, 3))
-    areas = np.empty(m)
+    # Trimesh.bounds' own reductions (over the used vertices: all of them), shared with
+    # the signed volume's centre; extents and scale then come from trimesh
+    low, high = v.min(axis=0), v.max(axis=0)
+    mesh._cache["referenced_vertices"] = used
+    mesh._cache["bounds"] = np.array([low, high])
     height = 1e-12 * max(float(mesh.scale), 1e-300)  # drop_degenerate_faces' threshold
-    for s in range(0, m, BLOCK):
-        tri = v[f[s : s + BLOCK]]
-        c = trimesh.triangles.cross(tri)
-        a = trimesh.triangles.area(crosses=c)
-        if not trimesh.triangles.nondegenerate(tri, areas=a, height=height).all():
-            return None
-        crosses[s : s + BLOCK] = c
-        areas[s : s + BLOCK] = a
+    geometry = _face_geometry(v, f, (low + high) / 2.0, height)
+    if geometry is None:
+        return None
+    crosses, areas, volume = geometry
+    if not volume > 0:
+        return None
     census, adjacency, edges = face_adjacency(f)
     if not (census.closed and census.consistent) or (2 * n - m) % 4 == 2:
         return None
     labels = trimesh.graph.connected_component_labels(adjacency, node_count=m)
     if labels.max() != 0:
-        return None
-    if not signed_volume(mesh) > 0:
         return None
     mesh._cache["face_adjacency"] = adjacency
     mesh._cache["face_adjacency_edges"] = edges
@@ -110,18 +109,93 @@ def signed_volume(mesh: trimesh.Trimesh) -> float:
     if len(f) == 0:
         return 0.0
     v = v - (v.min(axis=0) + v.max(axis=0)) / 2.0
-    x, y, z = (np.ascontiguousarray(v[:, k]) for k in range(3))
+    cols = [np.ascontiguousarray(v[:, k]) for k in range(3)]
     det = np.empty(len(f))
     for s in range(0, len(f), BLOCK):
         g = f[s : s + BLOCK]
-        (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = (
-            (c[g[:, 0]], c[g[:, 1]], c[g[:, 2]]) for c in (x, y, z)
-        )
-        # a . (b x c), coordinate arrays (np.cross on (m, 3) rows is several times slower)
-        det[s : s + BLOCK] = (
-            x0 * (y1 * z2 - z1 * y2) + y0 * (z1 * x2 - x1 * z2) + z0 * (x1 * y2 - y1 * x2)
-        )
+        det[s : s + BLOCK] = _tetrahedra(*[(c[g[:, 0]], c[g[:, 1]], c[g[:, 2]]) for c in cols])
     return float(det.sum()) / 6.0
+
+
+Corners = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def _tetrahedra(x: Corners, y: Corners, z: Corners) -> np.ndarray:
+    """Six times the signed volumes of the tetrahedra (origin, corners) of a block of faces.
+
+    ``a . (b x c)`` from each coordinate of the three corners (``x = (x0, x1, x2)``, ...)
+    as arrays: ``np.cross`` on ``(m, 3)`` rows is several times slower.
+    """
+    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = x, y, z
+    return x0 * (y1 * z2 - z1 * y2) + y0 * (z1 * x2 - x1 * z2) + z0 * (x1 * y2 - y1 * x2)
+
+
+def _face_geometry(
+    v: np.ndarray, f: np.ndarray, centre: np.ndarray, height: float
+) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """The per-face numbers of the general path, or None at the first degenerate face.
+
+    Parameters
+    ----------
+    v : (n, 3) float64
+    f : (m, 3) int64
+    centre : (3,) float64
+      The bounding box centre, :func:`signed_volume`'s origin.
+    height : float
+      A face is degenerate when a side of its 2D bounding box (twice its area over the
+      edge from corner 0 to 1, or to 2) is at most this, or that edge is at most
+      ``tol.merge`` long: the test of ``trimesh.triangles.nondegenerate``.
+
+    Returns
+    -------
+    crosses : (m, 3) float64
+      ``Trimesh.triangles_cross``: ``(p1 - p0) x (p2 - p1)``.
+    areas : (m,) float64
+      ``Trimesh.area_faces``.
+    volume : float
+      :func:`signed_volume`.
+
+    The arithmetic is trimesh's and numpy's, operation for operation (``np.cross``'s
+    products, row sums of three squares from the left, ``** 0.5`` as ``sqrt``), written
+    out on coordinate columns by blocks of faces: the same numbers bit for bit
+    (``tests/test_io_fast.py``) in a fraction of the time of trimesh's functions, whose
+    row reductions and masked writes on three columns are slow.
+    """
+    cols = [np.ascontiguousarray(v[:, k]) for k in range(3)]
+    m = len(f)
+    crosses = np.empty((m, 3))
+    areas = np.empty(m)
+    det = np.empty(m)
+    tol = trimesh.tol.merge
+    with np.errstate(divide="ignore", invalid="ignore"):  # a zero edge fails its length test
+        for s in range(0, m, BLOCK):
+            g = f[s : s + BLOCK]
+            (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = [
+                (c[g[:, 0]], c[g[:, 1]], c[g[:, 2]]) for c in cols
+            ]
+            ux, uy, uz = x1 - x0, y1 - y0, z1 - z0
+            wx, wy, wz = x2 - x1, y2 - y1, z2 - z1
+            cx, cy, cz = uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx
+            area = np.sqrt(cx * cx + cy * cy + cz * cz) / 2.0
+            ax, ay, az = x2 - x0, y2 - y0, z2 - z0
+            side_u = np.sqrt(ux * ux + uy * uy + uz * uz)
+            side_a = np.sqrt(ax * ax + ay * ay + az * az)
+            ok = (side_u > tol) & (side_a > tol)
+            ok &= area * 2 / side_u > height
+            ok &= area * 2 / side_a > height
+            if not ok.all():
+                return None
+            crosses[s : s + BLOCK, 0] = cx
+            crosses[s : s + BLOCK, 1] = cy
+            crosses[s : s + BLOCK, 2] = cz
+            areas[s : s + BLOCK] = area
+            cx0, cy0, cz0 = centre
+            det[s : s + BLOCK] = _tetrahedra(
+                (x0 - cx0, x1 - cx0, x2 - cx0),
+                (y0 - cy0, y1 - cy0, y2 - cy0),
+                (z0 - cz0, z1 - cz0, z2 - cz0),
+            )
+    return crosses, areas, float(det.sum()) / 6.0
 
 
 def _distinct_on_merge_grid(v: np.ndarray) -> bool:
@@ -145,11 +219,25 @@ def _distinct_on_merge_grid(v: np.ndarray) -> bool:
 
 
 def _face_normals(crosses: np.ndarray) -> np.ndarray:
-    """``(m, 3)`` what ``Trimesh.face_normals`` computes from its ``triangles_cross``:
-    unit normals, zero rows where a cross product is too small to normalise."""
+    """``(m, 3)``: what ``Trimesh.face_normals`` makes of its ``triangles_cross``.
+
+    ``trimesh.util.unitize`` by blocks (row by row: the same numbers as on the whole
+    array, without its five ``(m, 3)`` temporaries); where some cross product is too
+    small to normalise, the whole array as trimesh does it (zero rows there).
+    """
+    normals = np.empty_like(crosses)
+    for s in range(0, len(crosses), BLOCK):
+        unit, valid = trimesh.util.unitize(crosses[s : s + BLOCK], check_valid=True)
+        if not valid.all():
+            return _padded_normals(crosses)
+        normals[s : s + BLOCK] = unit
+    return normals
+
+
+def _padded_normals(crosses: np.ndarray) -> np.ndarray:
+    """``Trimesh.face_normals`` from ``triangles_cross`` when some rows cannot be
+    normalised: unit normals, zero rows there."""
     normals, valid = trimesh.triangles.normals(crosses=crosses)
-    if valid.all():
-        return normals
     padded = np.zeros((len(crosses), 3), dtype=np.float64)
     padded[valid] = normals
     return padded

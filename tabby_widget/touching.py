@@ -83,46 +83,48 @@ def face_adjacency(faces: np.ndarray) -> tuple[EdgeCensus, np.ndarray, np.ndarra
       The shared edges, smaller vertex first: ``Trimesh.face_adjacency_edges``.
     """
     f = np.asarray(faces, dtype=np.int64)
-    census, key, a, b = _edge_groups(f)
-    n = int(f.max()) + 1 if len(f) else 1
+    census, bits, key, a, b = _edge_groups(f)
     adjacency = np.column_stack((a, b))
-    edges = np.column_stack((key % n, key // n))
+    edges = np.column_stack((key & ((1 << bits) - 1), key >> bits))
     keep = a != b
     if not keep.all():
         adjacency, edges = adjacency[keep], edges[keep]
     return census, adjacency, edges
 
 
-def _edge_groups(f: np.ndarray) -> tuple[EdgeCensus, np.ndarray, np.ndarray, np.ndarray]:
+def _edge_groups(f: np.ndarray) -> tuple[EdgeCensus, int, np.ndarray, np.ndarray, np.ndarray]:
     """Sort the half-edges of ``f (m, 3) int64`` by edge, and read the census off the runs.
 
-    Returns the census and, for each edge used by exactly two half-edges, ``(k,)`` int64
-    arrays: its key ``larger vertex * n + smaller`` (``n = f.max() + 1``) and its two
-    faces, smaller first.
+    Returns the census and, for each edge used by exactly two half-edges, its key
+    ``larger vertex << bits | smaller`` and its two faces, smaller first (``(k,)`` int64
+    arrays; ``bits`` is returned too).
 
     Each half-edge is packed into one ``uint64`` (edge key, face, whether it runs from
     the smaller vertex), so one in-place sort orders them by edge, then face; a mesh too
-    large to pack (more than about 2.3M faces on one closed body) takes a stable argsort
-    of the keys instead, which gives the same groups in the same order.
+    large to pack (about 2M faces on one closed body) takes a stable argsort of the keys
+    instead, which gives the same groups in the same order.
     """
     m = len(f)
     if m == 0:
         empty = np.zeros(0, dtype=np.int64)
-        return EdgeCensus(0, 0, True), empty, empty, empty
-    n = int(f.max()) + 1
+        return EdgeCensus(0, 0, True), 1, empty, empty, empty
+    bits = max(int(f.max()).bit_length(), 1)  # per vertex number in an edge key
     shift = max(m - 1, 1).bit_length() + 1  # the face and the direction below the key
-    if n * n <= 1 << (64 - shift):
-        packed = _sorted_half_edges(f, n, shift)
-        key = packed >> np.uint64(shift)
-        mask = np.uint64((1 << shift) - 1)
+    if 2 * bits + shift <= 64:
+        packed = _sorted_half_edges(f, bits, shift)
+        closed = _closed_pairs(packed, shift)
+        if closed is not None:
+            return closed[0], bits, *closed[1:]
+        key = (packed >> np.uint64(shift)).view(np.int64)
+        low = np.uint64((1 << shift) - 1)
 
         def face_and_direction(at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            low = (packed[at] & mask).view(np.int64)
-            return low >> 1, (low & 1).astype(bool)
+            below = (packed[at] & low).view(np.int64)
+            return below >> 1, (below & 1).astype(bool)
 
     else:
         a, b = f.ravel(), f[:, [1, 2, 0]].ravel()
-        keys = np.maximum(a, b) * n + np.minimum(a, b)
+        keys = (np.maximum(a, b) << bits) | np.minimum(a, b)
         order = np.argsort(keys, kind="stable")
         key = keys[order]
 
@@ -140,14 +142,14 @@ def _edge_groups(f: np.ndarray) -> tuple[EdgeCensus, np.ndarray, np.ndarray, np.
         open=int((counts == 1).sum()),
         consistent=bool((forward_a != forward_b).all()),
     )
-    return census, key[pair].astype(np.int64), face_a, face_b
+    return census, bits, key[pair], face_a, face_b
 
 
-def _sorted_half_edges(f: np.ndarray, n: int, shift: int) -> np.ndarray:
+def _sorted_half_edges(f: np.ndarray, bits: int, shift: int) -> np.ndarray:
     """``(3 m,)`` uint64 ``key << shift | face << 1 | forward`` of every half-edge, sorted.
 
-    Written by blocks of faces (``key = larger vertex * n + smaller``, ``forward``: the
-    half-edge runs from the smaller vertex) and sorted in place: by edge, then face.
+    Written by blocks of faces (``key = larger vertex << bits | smaller``, ``forward``:
+    the half-edge runs from the smaller vertex) and sorted in place: by edge, then face.
     """
     m = len(f)
     packed = np.empty((m, 3), dtype=np.uint64)
@@ -155,8 +157,8 @@ def _sorted_half_edges(f: np.ndarray, n: int, shift: int) -> np.ndarray:
     for s in range(0, m, _BLOCK):
         a = f[s : s + _BLOCK]
         b = a[:, [1, 2, 0]]
-        k = np.maximum(a, b) * n
-        k += np.minimum(a, b)
+        k = np.maximum(a, b) << bits
+        k |= np.minimum(a, b)
         out = packed[s : s + _BLOCK]
         np.left_shift(k.view(np.uint64), np.uint64(shift), out=out)
         out |= rows[: len(a)] + np.uint64(2 * s)
@@ -164,6 +166,27 @@ def _sorted_half_edges(f: np.ndarray, n: int, shift: int) -> np.ndarray:
     flat = packed.reshape(-1)
     flat.sort()
     return flat
+
+
+def _closed_pairs(
+    packed: np.ndarray, shift: int
+) -> tuple[EdgeCensus, np.ndarray, np.ndarray, np.ndarray] | None:
+    """What :func:`_edge_groups` returns when every edge has exactly two half-edges.
+
+    Then they are the sorted ``packed``'s positions ``(0, 1), (2, 3), ...``: each pair
+    shares its key and the next pair's key is larger. None when that is not so.
+    """
+    first, second = packed[0::2], packed[1::2]
+    key = first >> np.uint64(shift)
+    if len(packed) % 2 or not np.array_equal(key, second >> np.uint64(shift)):
+        return None
+    if not (key[1:] > key[:-1]).all():
+        return None
+    consistent = bool(((first ^ second) & np.uint64(1)).all())  # opposite directions
+    face = np.uint64((1 << (shift - 1)) - 1)
+    face_a = ((first >> np.uint64(1)) & face).view(np.int64)
+    face_b = ((second >> np.uint64(1)) & face).view(np.int64)
+    return EdgeCensus(0, 0, consistent), key.view(np.int64), face_a, face_b
 
 
 def pinched_vertices(faces: np.ndarray) -> int:

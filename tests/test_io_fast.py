@@ -9,6 +9,7 @@ result (face adjacency, normals, areas, bounds).
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Callable
 
 import numpy as np
@@ -180,10 +181,12 @@ def _pinched() -> trimesh.Trimesh:
 
 
 CLEAN: dict[str, Callable[[], trimesh.Trimesh]] = {
-    **{name: (lambda name=name: tw.samples.get(name)) for name in tw.samples.names()},
+    **{name: functools.partial(tw.samples.get, name) for name in tw.samples.names()},
     "box": _box,
     "box far away": lambda: _box().apply_translation([1e6, -2e6, 3e5]),
     "tiny icosphere": lambda: trimesh.creation.icosphere(subdivisions=3, radius=1e-4),
+    # half its cross products too short to normalise: zero normals there, as trimesh does
+    "sub-micron chess head": lambda: tw.samples.get("chess_head").apply_scale(6.25e-7),
     "shuffled grip": _shuffled,
 }
 
@@ -300,3 +303,11 @@ def test_both_sorts_give_trimesh_s_adjacency(
     expected, expected_edges = trimesh.graph.face_adjacency(f, return_edges=True)
     assert np.array_equal(adjacency, expected) and np.array_equal(edges, expected_edges)
     assert census.closed == watertight
+
+
+def test_faces_too_small_to_normalise_get_zero_normals_as_in_trimesh() -> None:
+    mesh = CLEAN["sub-micron chess head"]()
+    out, _ = io.prepare(mesh)
+    zero = ~out.face_normals.any(axis=1)
+    assert 0 < zero.sum() < len(zero)
+    assert np.array_equal(out.face_normals, trimesh.Trimesh(out.vertices, out.faces).face_normals)
