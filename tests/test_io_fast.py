@@ -85,6 +85,12 @@ def _shuffled() -> trimesh.Trimesh:
     return _with(m, v, new[m.faces][rng.permutation(len(m.faces))])
 
 
+def _jittered() -> trimesh.Trimesh:
+    """The grip with every vertex moved at random by about 1 um (rounding of every kind)."""
+    m = _grip()
+    return _with(m, m.vertices + np.random.default_rng(5).normal(scale=1e-3, size=m.vertices.shape))
+
+
 def _near_duplicate_vertex() -> trimesh.Trimesh:
     """An extra copy of a vertex 1e-10 away, used by one face: merged onto the grid point."""
     m = _grip()
@@ -188,6 +194,7 @@ CLEAN: dict[str, Callable[[], trimesh.Trimesh]] = {
     # half its cross products too short to normalise: zero normals there, as trimesh does
     "sub-micron chess head": lambda: tw.samples.get("chess_head").apply_scale(6.25e-7),
     "shuffled grip": _shuffled,
+    "jittered grip": _jittered,
 }
 
 DIRTY: dict[str, Callable[[], trimesh.Trimesh]] = {
@@ -311,3 +318,22 @@ def test_faces_too_small_to_normalise_get_zero_normals_as_in_trimesh() -> None:
     zero = ~out.face_normals.any(axis=1)
     assert 0 < zero.sum() < len(zero)
     assert np.array_equal(out.face_normals, trimesh.Trimesh(out.vertices, out.faces).face_normals)
+
+
+@pytest.mark.parametrize("make", [_grip, lambda: tw.samples.get("animal")], ids=["grip", "animal"])
+def test_the_written_out_face_arithmetic_is_trimesh_s(make: Callable[[], trimesh.Trimesh]) -> None:
+    mesh = make()
+    v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    centre = (v.min(axis=0) + v.max(axis=0)) / 2.0
+    box = trimesh.triangles.extents(mesh.triangles, mesh.area_faces)
+    at = float(box.min())  # the lowest side of a face's box: degenerate at exactly that height
+    assert not trimesh.triangles.nondegenerate(mesh.triangles, mesh.area_faces, at).all()
+    assert clean._face_geometry(v, f, centre, at) is None
+    below = float(np.nextafter(at, 0.0))
+    assert trimesh.triangles.nondegenerate(mesh.triangles, mesh.area_faces, below).all()
+    geometry = clean._face_geometry(v, f, centre, below)
+    assert geometry is not None
+    crosses, areas, volume = geometry
+    assert crosses.tobytes() == mesh.triangles_cross.tobytes()
+    assert areas.tobytes() == mesh.area_faces.tobytes()
+    assert volume == io.signed_volume(mesh)
