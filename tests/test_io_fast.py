@@ -50,7 +50,7 @@ def _frozen(value: object) -> object:
     """``value`` compared by its bits (arrays: dtype, shape and bytes, also inside a
     dataclass such as trimesh's MassProperties)."""
     if isinstance(value, np.ndarray):
-        return (value.dtype.str, value.shape, value.tobytes())
+        return (value.dtype.str, value.shape, value.flags.writeable, value.tobytes())
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return tuple(_frozen(getattr(value, f.name)) for f in dataclasses.fields(value))
     return value
