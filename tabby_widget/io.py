@@ -148,6 +148,10 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     m.merge_vertices(merge_tex=True, merge_norm=True)
     if len(m.vertices) < n_before:
         report.append(f"merged {n_before - len(m.vertices)} duplicate vertices")
+        # a triangle soup (STL) is often a clean solid once merged
+        clean = clean_solid(m.vertices.view(np.ndarray), m.faces.view(np.ndarray))
+        if clean is not None:
+            return clean, report
     walls = back_to_back(m.faces)
     wall_centres = m.triangles_center[walls] if walls.any() else np.zeros((0, 3))
     if walls.any():

@@ -337,3 +337,35 @@ def test_the_written_out_face_arithmetic_is_trimesh_s(make: Callable[[], trimesh
     assert crosses.tobytes() == mesh.triangles_cross.tobytes()
     assert areas.tobytes() == mesh.area_faces.tobytes()
     assert volume == io.signed_volume(mesh)
+
+
+def _stl_soup() -> trimesh.Trimesh:
+    """The blob as a binary STL reads: float32 corners, three vertices per face."""
+    tri = tw.samples.get("blob").triangles.astype(np.float32).astype(np.float64)
+    return trimesh.Trimesh(
+        tri.reshape(-1, 3), np.arange(3 * len(tri)).reshape(-1, 3), process=False
+    )
+
+
+@pytest.mark.parametrize(
+    "make",
+    [_soup, _stl_soup, _near_duplicate_vertex, _unused_vertex],
+    ids=["soup", "STL soup", "near-duplicate vertex", "unused vertex"],
+)
+def test_what_is_clean_once_merged_takes_the_clean_path_after_the_merge(
+    make: Callable[[], trimesh.Trimesh], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    mesh = make()
+    calls: list[bool] = []
+
+    def spy(v: np.ndarray, f: np.ndarray) -> trimesh.Trimesh | None:
+        out = clean.clean_solid(v, f)
+        calls.append(out is not None)
+        return out
+
+    with monkeypatch.context() as patch:
+        patch.setattr(io, "clean_solid", spy)
+        fast = _outcome(mesh)
+    assert calls == [False, True]
+    assert fast[0][0].startswith("merged ")  # type: ignore[index]
+    assert fast == _general(mesh, monkeypatch)
