@@ -315,8 +315,8 @@ def test_both_sorts_give_trimesh_s_adjacency(
 def test_faces_too_small_to_normalise_get_zero_normals_as_in_trimesh() -> None:
     mesh = CLEAN["sub-micron chess head"]()
     out, _ = io.prepare(mesh)
-    zero = ~out.face_normals.any(axis=1)
-    assert 0 < zero.sum() < len(zero)
+    zero = int((~np.asarray(out.face_normals).any(axis=1)).sum())
+    assert 0 < zero < len(out.faces)
     assert np.array_equal(out.face_normals, trimesh.Trimesh(out.vertices, out.faces).face_normals)
 
 
