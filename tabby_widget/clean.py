@@ -201,21 +201,78 @@ def _face_geometry(
 def _distinct_on_merge_grid(v: np.ndarray) -> bool:
     """Whether no two rows of ``v (n, 3)`` round to the same point of trimesh's merge grid.
 
-    The grid points are ``merge_vertices``' own integers (``round(v * 10**digits)``); a
-    64-bit key mixes each row's three, and distinct keys mean distinct rows. Equal keys
-    (a duplicate, or rarely a collision) answer False.
+    Distinct keys (:func:`_grid_keys`) mean distinct grid points; equal keys (a
+    duplicate, or rarely a collision) answer False.
+    """
+    keys = _grid_keys(v)
+    keys.sort()
+    return not bool((keys[1:] == keys[:-1]).any())
+
+
+def _grid_keys(v: np.ndarray, points: np.ndarray | None = None) -> np.ndarray:
+    """``(n,)`` uint64 keys of the points of trimesh's merge grid that ``v (n, 3)`` rounds to.
+
+    The grid points are ``merge_vertices``' own integers, ``round(v * 10**digits)`` for
+    ``tol.merge``; a 64-bit key mixes each row's three (equal points, equal keys). With
+    ``points`` (``(n, 3)`` int64) the grid points are written there too.
     """
     scale = 10 ** trimesh.util.decimal_to_digits(trimesh.tol.merge)
     keys = np.empty(len(v), dtype=np.uint64)
     for s in range(0, len(v), BLOCK):
-        q = (v[s : s + BLOCK] * scale).round().astype(np.int64).view(np.uint64)
+        p = (v[s : s + BLOCK] * scale).round().astype(np.int64)
+        if points is not None:
+            points[s : s + BLOCK] = p
+        q = p.view(np.uint64)
         k = q[:, 0] * _MIX[0]
         k += q[:, 1]
         k *= _MIX[1]
         k += q[:, 2]
         keys[s : s + BLOCK] = k
-    keys.sort()
-    return not bool((keys[1:] == keys[:-1]).any())
+    return keys
+
+
+def merge_vertices(mesh: trimesh.Trimesh) -> None:
+    """``mesh.merge_vertices(merge_tex=True, merge_norm=True)``, in place, in less time.
+
+    trimesh finds the used vertices that round to the same grid point by sorting the
+    points as 24-byte rows (1.6 s for an STL soup of 1M faces); here a 64-bit key per
+    point is sorted, every point is compared with the first use of its key (a collision:
+    trimesh merges), and the same ``mask`` and ``inverse`` as trimesh's (vertices kept in
+    the order of their first use, each used vertex mapped to the first use of its point)
+    go to ``Trimesh.update_vertices``, so the mesh is trimesh's, bit for bit.
+    """
+    v, f = mesh.vertices.view(np.ndarray), mesh.faces.view(np.ndarray)
+    if len(v) == 0:
+        return
+    used = np.ones(len(v), dtype=bool)
+    if len(f):
+        used[:] = False
+        used[f] = True
+    every = bool(used.all())
+    rows = np.arange(len(v)) if every else np.flatnonzero(used)
+    points = np.empty((len(rows), 3), dtype=np.int64)
+    keys = _grid_keys(v if every else v[rows], points)
+    order = np.argsort(keys)  # any order within a key: the first use is found below
+    keys = keys[order]
+    starts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+    del keys
+    first = np.minimum.reduceat(order, starts)  # the first use of each key
+    first_of = np.empty(len(rows), dtype=np.int64)
+    first_of[order] = np.repeat(first, np.diff(np.r_[starts, len(order)]))
+    del order
+    for s in range(0, len(rows), BLOCK):
+        if not np.array_equal(points[s : s + BLOCK], points[first_of[s : s + BLOCK]]):
+            mesh.merge_vertices(merge_tex=True, merge_norm=True)  # two points share a key
+            return
+    kept = np.zeros(len(rows), dtype=bool)
+    kept[first] = True
+    rank = np.cumsum(kept) - 1  # a first use's place among the kept vertices
+    if every:
+        inverse = rank[first_of]
+    else:  # unused vertices map to 0, as in trimesh
+        inverse = np.zeros(len(v), dtype=np.int64)
+        inverse[used] = rank[first_of]
+    mesh.update_vertices(mask=rows[np.flatnonzero(kept)], inverse=inverse)
 
 
 def _face_normals(crosses: np.ndarray) -> np.ndarray:

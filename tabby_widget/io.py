@@ -15,7 +15,7 @@ import manifold3d as m3d
 import numpy as np
 import trimesh
 
-from .clean import clean_solid, signed_volume
+from .clean import clean_solid, merge_vertices, signed_volume
 from .errors import MeshError
 from .export import EXPORT_SUFFIXES, checked_bytes, decode, encode, solid_problem, write_solid
 from .files import read_mesh_file
@@ -145,7 +145,7 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
         return clean, report
     m = trimesh.Trimesh(v, f, process=False)
     n_before = len(m.vertices)
-    m.merge_vertices(merge_tex=True, merge_norm=True)
+    merge_vertices(m)  # trimesh's merge_vertices(merge_tex=True, merge_norm=True)
     if len(m.vertices) < n_before:
         report.append(f"merged {n_before - len(m.vertices)} duplicate vertices")
         # a triangle soup (STL) is often a clean solid once merged

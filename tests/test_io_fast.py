@@ -369,3 +369,23 @@ def test_what_is_clean_once_merged_takes_the_clean_path_after_the_merge(
     assert calls == [False, True]
     assert fast[0][0].startswith("merged ")  # type: ignore[index]
     assert fast == _general(mesh, monkeypatch)
+
+
+@pytest.mark.parametrize("collide", [False, True], ids=["keys", "every key equal"])
+@pytest.mark.parametrize(
+    "make",
+    [_soup, _stl_soup, _near_duplicate_vertex, _unused_vertex, _grip, _shuffled],
+    ids=["soup", "STL soup", "near-duplicate vertex", "unused vertex", "grip", "shuffled"],
+)
+def test_merge_vertices_is_trimesh_s(
+    make: Callable[[], trimesh.Trimesh], collide: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    mesh = make()
+    if collide:  # every point gets key 0: the comparison finds the collision, trimesh merges
+        monkeypatch.setattr(clean, "_MIX", (np.uint64(0), np.uint64(0)))
+    ours = _with(mesh)
+    clean.merge_vertices(ours)
+    theirs = _with(mesh)
+    theirs.merge_vertices(merge_tex=True, merge_norm=True)
+    assert _frozen(np.asarray(ours.vertices)) == _frozen(np.asarray(theirs.vertices))
+    assert _frozen(np.asarray(ours.faces)) == _frozen(np.asarray(theirs.faces))
