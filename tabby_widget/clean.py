@@ -1,17 +1,18 @@
-"""The clean-solid path of :func:`tabby_widget.io.prepare`.
+"""The fast paths of :func:`tabby_widget.io.prepare`: a clean solid, and the vertex merge.
 
-Most parts (every sample, a CAD export of one body) are already closed, consistently
-wound, outward solids with merged vertices: each of ``prepare``'s repairs finds nothing
-to do, yet at 1M faces the general path spends about 1.5 s finding that out (trimesh
-sorting float rows to merge vertices, sorting face rows for duplicates, computing
-degenerate faces and the face adjacency on whole-mesh temporaries).
+Most parts (every sample, a CAD export of one body, an STL soup once its vertices are
+merged) are already closed, consistently wound, outward solids: each of ``prepare``'s
+repairs finds nothing to do, yet at 1M faces the general path spent about 1.5 s finding
+that out (trimesh sorting float rows to merge vertices, face rows for duplicates, the
+edges for the face adjacency, and computing degenerate faces on whole-mesh temporaries).
 
 :func:`clean_solid` tests, exactly, the conditions under which every step of the general
 path leaves the mesh as it is, and then returns what that path returns: the same arrays
-and the same trimesh caches, bit for bit (``tests/test_io_fast.py`` compares the two).
-Per-face arithmetic runs on blocks of :data:`BLOCK` faces through trimesh's own
-functions (row by row, so a block's result is the whole array's), which keeps the
-temporaries in cache and off fresh pages.
+and the same trimesh caches, bit for bit. :func:`merge_vertices` is trimesh's vertex
+merge, bit for bit, from 64-bit keys. Per-face arithmetic is trimesh's and numpy's,
+operation for operation, on blocks of :data:`BLOCK` faces, which keeps the temporaries
+in cache and off fresh pages. ``tests/test_io_fast.py`` compares both paths on clean and
+dirty meshes.
 """
 
 from __future__ import annotations
