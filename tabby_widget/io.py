@@ -21,8 +21,9 @@ from .export import EXPORT_SUFFIXES, checked_bytes, decode, encode, solid_proble
 from .files import read_mesh_file
 from .limits import limits
 from .touching import (
+    EdgeCensus,
     back_to_back,
-    edge_census,
+    face_adjacency,
     refuse_fin,
     separate_touching,
     split_touching,
@@ -165,14 +166,14 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
     if len(m.faces) == 0:
         raise MeshError(f"{name} has only degenerate (zero-area) triangles")
 
-    census = edge_census(m.faces)
+    census = _census(m)
     nonmanifold = census.nonmanifold
     if census.open and nonmanifold == 0:
         open_edges = census.open
         trimesh.repair.fill_holes(m)
         if m.is_watertight:
             report.append(f"closed small holes ({open_edges} open edges)")
-            census = edge_census(m.faces)
+            census = _census(m)
         else:
             left = int(trimesh.grouping.group_rows(m.edges_sorted, require_count=1).size)
             raise MeshError(
@@ -197,7 +198,7 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
         if not census.consistent or volume < 0:
             trimesh.repair.fix_normals(m, multibody=False)
             report.append("fixed the triangle winding")
-            census = edge_census(m.faces)
+            census = _census(m)
             volume = signed_volume(m)
         if not census.consistent:
             # each edge in two faces, wound each way, is all manifold3d asks of a solid:
@@ -217,6 +218,16 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
             refuse_fin(int(outside.sum()), wall_centres[np.argmax(outside)], name, out.scale)
     _drop_scratch(out)
     return out, report
+
+
+def _census(mesh: trimesh.Trimesh) -> EdgeCensus:
+    """The edge census of ``mesh``, leaving trimesh's face adjacency (and its edges), read
+    off the same sort, in the mesh's cache: the body count, ``split`` and ``fix_normals``
+    read it there. trimesh drops it with the rest of the cache when the faces change."""
+    census, adjacency, edges = face_adjacency(mesh.faces)
+    mesh._cache["face_adjacency"] = adjacency
+    mesh._cache["face_adjacency_edges"] = edges
+    return census
 
 
 #: trimesh caches that the repair and checks filled and a Surface never reads again
