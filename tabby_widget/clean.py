@@ -131,6 +131,19 @@ def _tetrahedra(x: Corners, y: Corners, z: Corners) -> np.ndarray:
     return x0 * (y1 * z2 - z1 * y2) + y0 * (z1 * x2 - x1 * z2) + z0 * (x1 * y2 - y1 * x2)
 
 
+def nondegenerate(v: np.ndarray, f: np.ndarray, height: float) -> np.ndarray:
+    """``(m,) bool``: ``trimesh.triangles.nondegenerate`` of the faces ``f (m, 3)`` of ``v``.
+
+    What ``Trimesh.nondegenerate_faces(height)`` answers, bit for bit, by blocks of faces
+    (:func:`_block_geometry`), without its ``(m, 3, 3)`` and ``(m, 3)`` temporaries.
+    """
+    cols = [np.ascontiguousarray(v[:, k]) for k in range(3)]
+    ok = np.empty(len(f), dtype=bool)
+    for s in range(0, len(f), BLOCK):
+        ok[s : s + BLOCK] = _block_geometry(cols, f[s : s + BLOCK], height)[2]
+    return ok
+
+
 def _face_geometry(
     v: np.ndarray, f: np.ndarray, centre: np.ndarray, height: float
 ) -> tuple[np.ndarray, np.ndarray, float] | None:
@@ -143,9 +156,7 @@ def _face_geometry(
     centre : (3,) float64
       The bounding box centre, :func:`signed_volume`'s origin.
     height : float
-      A face is degenerate when a side of its 2D bounding box (twice its area over the
-      edge from corner 0 to 1, or to 2) is at most this, or that edge is at most
-      ``tol.merge`` long: the test of ``trimesh.triangles.nondegenerate``.
+      The degenerate test's (see :func:`_block_geometry`).
 
     Returns
     -------
@@ -155,48 +166,73 @@ def _face_geometry(
       ``Trimesh.area_faces``.
     volume : float
       :func:`signed_volume`.
-
-    The arithmetic is trimesh's and numpy's, operation for operation (``np.cross``'s
-    products, row sums of three squares from the left, ``** 0.5`` as ``sqrt``), written
-    out on coordinate columns by blocks of faces: the same numbers bit for bit
-    (``tests/test_io_fast.py``) in a fraction of the time of trimesh's functions, whose
-    row reductions and masked writes on three columns are slow.
     """
     cols = [np.ascontiguousarray(v[:, k]) for k in range(3)]
     m = len(f)
     crosses = np.empty((m, 3))
     areas = np.empty(m)
     det = np.empty(m)
-    tol = trimesh.tol.merge
-    with np.errstate(divide="ignore", invalid="ignore"):  # a zero edge fails its length test
-        for s in range(0, m, BLOCK):
-            g = f[s : s + BLOCK]
-            (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = [
-                (c[g[:, 0]], c[g[:, 1]], c[g[:, 2]]) for c in cols
-            ]
-            ux, uy, uz = x1 - x0, y1 - y0, z1 - z0
-            wx, wy, wz = x2 - x1, y2 - y1, z2 - z1
-            cx, cy, cz = uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx
-            area = np.sqrt(cx * cx + cy * cy + cz * cz) / 2.0
-            ax, ay, az = x2 - x0, y2 - y0, z2 - z0
-            side_u = np.sqrt(ux * ux + uy * uy + uz * uz)
-            side_a = np.sqrt(ax * ax + ay * ay + az * az)
-            ok = (side_u > tol) & (side_a > tol)
-            ok &= area * 2 / side_u > height
-            ok &= area * 2 / side_a > height
-            if not ok.all():
-                return None
-            crosses[s : s + BLOCK, 0] = cx
-            crosses[s : s + BLOCK, 1] = cy
-            crosses[s : s + BLOCK, 2] = cz
-            areas[s : s + BLOCK] = area
-            cx0, cy0, cz0 = centre
-            det[s : s + BLOCK] = _tetrahedra(
-                (x0 - cx0, x1 - cx0, x2 - cx0),
-                (y0 - cy0, y1 - cy0, y2 - cy0),
-                (z0 - cz0, z1 - cz0, z2 - cz0),
-            )
+    for s in range(0, m, BLOCK):
+        corners, (cx, cy, cz), ok, area = _block_geometry(cols, f[s : s + BLOCK], height)
+        if not ok.all():
+            return None
+        crosses[s : s + BLOCK, 0] = cx
+        crosses[s : s + BLOCK, 1] = cy
+        crosses[s : s + BLOCK, 2] = cz
+        areas[s : s + BLOCK] = area
+        x, y, z = (
+            (c0 - o, c1 - o, c2 - o) for (c0, c1, c2), o in zip(corners, centre, strict=True)
+        )
+        det[s : s + BLOCK] = _tetrahedra(x, y, z)
     return crosses, areas, float(det.sum()) / 6.0
+
+
+def _block_geometry(
+    cols: list[np.ndarray], g: np.ndarray, height: float
+) -> tuple[list[Corners], Corners, np.ndarray, np.ndarray]:
+    """Corners, cross products, the degenerate test and areas of the faces ``g (b, 3)``.
+
+    Parameters
+    ----------
+    cols : list of three (n,) float64
+      The vertices' x, y and z.
+    g : (b, 3) int64
+    height : float
+      A face is degenerate when a side of its 2D bounding box (twice its area over the
+      edge from corner 0 to 1, or to 2) is at most this, or that edge is at most
+      ``tol.merge`` long: the test of ``trimesh.triangles.nondegenerate``.
+
+    Returns
+    -------
+    corners : ``[(x0, x1, x2), (y0, y1, y2), (z0, z1, z2)]``, each (b,)
+    cross : ``(cx, cy, cz)``, each (b,): ``trimesh.triangles.cross``, ``(p1 - p0) x (p2 - p1)``
+    ok : (b,) bool
+      Not degenerate.
+    area : (b,) float64
+      ``trimesh.triangles.area``.
+
+    The arithmetic is trimesh's and numpy's, operation for operation (``np.cross``'s
+    products, row sums of three squares from the left, ``** 0.5`` as ``sqrt``), written
+    out on coordinate columns: the same numbers bit for bit (``tests/test_io_fast.py``)
+    in a fraction of the time of trimesh's functions, whose row reductions and masked
+    writes on three columns are slow.
+    """
+    corners = [(c[g[:, 0]], c[g[:, 1]], c[g[:, 2]]) for c in cols]
+    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = corners
+    ux, uy, uz = x1 - x0, y1 - y0, z1 - z0
+    wx, wy, wz = x2 - x1, y2 - y1, z2 - z1
+    cross = (uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx)
+    cx, cy, cz = cross
+    area = np.sqrt(cx * cx + cy * cy + cz * cz) / 2.0
+    ax, ay, az = x2 - x0, y2 - y0, z2 - z0
+    side_u = np.sqrt(ux * ux + uy * uy + uz * uz)
+    side_a = np.sqrt(ax * ax + ay * ay + az * az)
+    tol = trimesh.tol.merge
+    ok = (side_u > tol) & (side_a > tol)
+    with np.errstate(divide="ignore", invalid="ignore"):  # a zero edge failed its length test
+        ok &= area * 2 / side_u > height
+        ok &= area * 2 / side_a > height
+    return corners, cross, ok, area
 
 
 def _distinct_on_merge_grid(v: np.ndarray) -> bool:

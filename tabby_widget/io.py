@@ -15,7 +15,7 @@ import manifold3d as m3d
 import numpy as np
 import trimesh
 
-from .clean import clean_solid, merge_vertices, signed_volume
+from .clean import clean_solid, merge_vertices, nondegenerate, signed_volume
 from .errors import MeshError
 from .export import EXPORT_SUFFIXES, checked_bytes, decode, encode, solid_problem, write_solid
 from .files import read_mesh_file
@@ -91,7 +91,11 @@ def drop_degenerate_faces(mesh: trimesh.Trimesh, report: list[str]) -> None:
     """Drop zero-area (below 1e-12 of the mesh's size) and duplicate faces and the
     vertices left unused, in place, noting how many faces went in ``report``."""
     n_faces = len(mesh.faces)
-    mesh.update_faces(mesh.nondegenerate_faces(height=1e-12 * max(float(mesh.scale), 1e-300)))
+    height = 1e-12 * max(float(mesh.scale), 1e-300)
+    # trimesh's nondegenerate_faces(height), by blocks
+    mesh.update_faces(
+        nondegenerate(mesh.vertices.view(np.ndarray), mesh.faces.view(np.ndarray), height)
+    )
     mesh.update_faces(mesh.unique_faces())
     mesh.remove_unreferenced_vertices()
     if len(mesh.faces) < n_faces:
@@ -162,9 +166,14 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
             f"removed {int(walls.sum()) // 2} pairs of back-to-back triangles "
             f"(bodies touching face to face)"
         )
+    n_faces = len(m.faces)
     drop_degenerate_faces(m, report)
     if len(m.faces) == 0:
         raise MeshError(f"{name} has only degenerate (zero-area) triangles")
+    if len(m.faces) < n_faces and not walls.any():  # perhaps clean now (no wall to check)
+        clean = clean_solid(m.vertices.view(np.ndarray), m.faces.view(np.ndarray))
+        if clean is not None:
+            return clean, report
 
     census = _census(m)
     nonmanifold = census.nonmanifold

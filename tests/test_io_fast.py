@@ -30,20 +30,35 @@ from tabby_widget.errors import MeshError
 from tabby_widget.touching import face_adjacency
 
 
-def _general(mesh: trimesh.Trimesh, monkeypatch: pytest.MonkeyPatch) -> object:
+def _general(mesh: trimesh.Trimesh, monkeypatch: pytest.MonkeyPatch) -> tuple:
     with monkeypatch.context() as patch:
         patch.setattr(io, "clean_solid", lambda v, f: None)
         return _outcome(mesh)
 
 
-def _outcome(mesh: trimesh.Trimesh) -> object:
-    """Everything a caller can see of ``prepare(mesh)``: arrays, caches, report, or error."""
+def _outcome(mesh: trimesh.Trimesh) -> tuple:
+    """Everything a caller can see of ``prepare(mesh)``: the report, the arrays and the
+    trimesh caches left on the result (each checked to be what trimesh computes afresh
+    on those arrays), or the error."""
     try:
         out, report = io.prepare(mesh, name="part")
     except MeshError as e:
         return ("error", str(e))
     cache = {k: _frozen(v) for k, v in out._cache.cache.items()}
+    fresh = trimesh.Trimesh(out.vertices.copy(), out.faces.copy(), process=False)
+    for key, value in cache.items():
+        assert _frozen(getattr(fresh, key)) == value, key
     return (report, _frozen(np.asarray(out.vertices)), _frozen(np.asarray(out.faces)), cache)
+
+
+def _agree(fast: tuple, general: tuple) -> bool:
+    """The same error, or the same report and arrays and every cache entry the general path
+    leaves, bit for bit (the clean path may leave more: bounds after a repair, the face
+    adjacency after a winding fix)."""
+    if fast[0] == "error" or general[0] == "error":
+        return fast == general
+    kept = {k: v for k, v in fast[3].items() if k in general[3]}
+    return fast[:3] == general[:3] and kept == general[3]
 
 
 def _frozen(value: object) -> object:
@@ -229,8 +244,8 @@ def test_a_clean_solid_takes_the_clean_path_to_the_same_result(
     mesh = make()
     assert _takes_clean_path(mesh)
     fast = _outcome(mesh)
-    assert fast[0] == []  # type: ignore[index]
-    assert fast == _general(mesh, monkeypatch)
+    assert fast[0] == []
+    assert _agree(fast, _general(mesh, monkeypatch))
 
 
 @pytest.mark.parametrize("make", DIRTY.values(), ids=DIRTY.keys())
@@ -239,7 +254,7 @@ def test_a_mesh_with_something_to_repair_is_repaired_as_before(
 ) -> None:
     mesh = make()
     assert not _takes_clean_path(mesh)
-    assert _outcome(mesh) == _general(mesh, monkeypatch)
+    assert _agree(_outcome(mesh), _general(mesh, monkeypatch))
 
 
 def test_the_blocks_do_not_change_a_bit(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -320,6 +335,22 @@ def test_faces_too_small_to_normalise_get_zero_normals_as_in_trimesh() -> None:
     assert np.array_equal(out.face_normals, trimesh.Trimesh(out.vertices, out.faces).face_normals)
 
 
+@pytest.mark.parametrize(
+    "make",
+    [_grip, lambda: tw.samples.get("animal"), _degenerate_face, _repeated_index_face],
+    ids=["grip", "animal", "sliver face", "face repeating a vertex"],
+)
+def test_the_degenerate_mask_is_trimesh_s(make: Callable[[], trimesh.Trimesh]) -> None:
+    mesh = make()
+    v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    box = trimesh.triangles.extents(mesh.triangles, mesh.area_faces)
+    # the smallest nonzero side (that face goes), the median (half go), prepare's height
+    for height in (float(box[box > 0].min()), float(np.median(box)), 1e-12 * float(mesh.scale)):
+        expected = trimesh.triangles.nondegenerate(mesh.triangles, mesh.area_faces, height)
+        assert np.array_equal(clean.nondegenerate(v, f, height), expected)
+        assert expected.any() and (height == 1e-12 * float(mesh.scale) or not expected.all())
+
+
 @pytest.mark.parametrize("make", [_grip, lambda: tw.samples.get("animal")], ids=["grip", "animal"])
 def test_the_written_out_face_arithmetic_is_trimesh_s(make: Callable[[], trimesh.Trimesh]) -> None:
     mesh = make()
@@ -348,12 +379,28 @@ def _stl_soup() -> trimesh.Trimesh:
 
 
 @pytest.mark.parametrize(
-    "make",
-    [_soup, _stl_soup, _near_duplicate_vertex, _unused_vertex],
-    ids=["soup", "STL soup", "near-duplicate vertex", "unused vertex"],
+    ("make", "repair"),
+    [
+        (_soup, "merged "),
+        (_stl_soup, "merged "),
+        (_near_duplicate_vertex, "merged 1 duplicate vertices"),
+        (_unused_vertex, "merged 1 duplicate vertices"),
+        (_duplicate_face, "dropped 1 degenerate or duplicate faces"),
+        (_degenerate_face, "dropped 1 degenerate or duplicate faces"),
+        (_repeated_index_face, "dropped 1 degenerate or duplicate faces"),
+    ],
+    ids=[
+        "soup",
+        "STL soup",
+        "near-duplicate vertex",
+        "unused vertex",
+        "duplicate face",
+        "sliver face",
+        "face repeating a vertex",
+    ],
 )
-def test_what_is_clean_once_merged_takes_the_clean_path_after_the_merge(
-    make: Callable[[], trimesh.Trimesh], monkeypatch: pytest.MonkeyPatch
+def test_what_is_clean_once_repaired_takes_the_clean_path_after_the_repair(
+    make: Callable[[], trimesh.Trimesh], repair: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     mesh = make()
     calls: list[bool] = []
@@ -367,8 +414,8 @@ def test_what_is_clean_once_merged_takes_the_clean_path_after_the_merge(
         patch.setattr(io, "clean_solid", spy)
         fast = _outcome(mesh)
     assert calls == [False, True]
-    assert fast[0][0].startswith("merged ")  # type: ignore[index]
-    assert fast == _general(mesh, monkeypatch)
+    assert len(fast[0]) == 1 and fast[0][0].startswith(repair)
+    assert _agree(fast, _general(mesh, monkeypatch))
 
 
 @pytest.mark.parametrize("collide", [False, True], ids=["keys", "every key equal"])
