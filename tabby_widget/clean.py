@@ -315,9 +315,11 @@ def merge_vertices(mesh: trimesh.Trimesh) -> None:
 def _face_normals(crosses: np.ndarray) -> np.ndarray:
     """``(m, 3)``: what ``Trimesh.face_normals`` makes of its ``triangles_cross``.
 
-    ``trimesh.util.unitize`` by blocks (row by row: the same numbers as on the whole
-    array, without its five ``(m, 3)`` temporaries); where some cross product is too
-    small to normalise, the whole array as trimesh does it (zero rows there).
+    ``trimesh.util.unitize`` by blocks, without its five ``(m, 3)`` temporaries: each
+    row's numbers are its own (the length is a BLAS dot of the row's three squares with
+    ones), the same as on the whole array (tests compare them with trimesh's); where some
+    cross product is too small to normalise, the whole array as trimesh does it (zero
+    rows there).
     """
     normals = np.empty_like(crosses)
     for s in range(0, len(crosses), BLOCK):
