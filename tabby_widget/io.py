@@ -15,13 +15,15 @@ import manifold3d as m3d
 import numpy as np
 import trimesh
 
+from .clean import clean_solid, merge_vertices, nondegenerate, signed_volume
 from .errors import MeshError
 from .export import EXPORT_SUFFIXES, checked_bytes, decode, encode, solid_problem, write_solid
 from .files import read_mesh_file
 from .limits import limits
 from .touching import (
+    EdgeCensus,
     back_to_back,
-    edge_census,
+    face_adjacency,
     refuse_fin,
     separate_touching,
     split_touching,
@@ -89,7 +91,11 @@ def drop_degenerate_faces(mesh: trimesh.Trimesh, report: list[str]) -> None:
     """Drop zero-area (below 1e-12 of the mesh's size) and duplicate faces and the
     vertices left unused, in place, noting how many faces went in ``report``."""
     n_faces = len(mesh.faces)
-    mesh.update_faces(mesh.nondegenerate_faces(height=1e-12 * max(float(mesh.scale), 1e-300)))
+    height = 1e-12 * max(float(mesh.scale), 1e-300)
+    # trimesh's nondegenerate_faces(height), by blocks
+    mesh.update_faces(
+        nondegenerate(mesh.vertices.view(np.ndarray), mesh.faces.view(np.ndarray), height)
+    )
     mesh.update_faces(mesh.unique_faces())
     mesh.remove_unreferenced_vertices()
     if len(mesh.faces) < n_faces:
@@ -139,11 +145,18 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
             f"{name} has a face that refers to vertex {bad}, but the mesh has only "
             f"{len(v):,} vertices (numbered 0 to {len(v) - 1:,})"
         )
+    clean = clean_solid(v, f)
+    if clean is not None:  # nothing to repair: the same result, without the repairs' work
+        return clean, report
     m = trimesh.Trimesh(v, f, process=False)
     n_before = len(m.vertices)
-    m.merge_vertices(merge_tex=True, merge_norm=True)
+    merge_vertices(m)  # trimesh's merge_vertices(merge_tex=True, merge_norm=True)
     if len(m.vertices) < n_before:
         report.append(f"merged {n_before - len(m.vertices)} duplicate vertices")
+        # a triangle soup (STL) is often a clean solid once merged
+        clean = clean_solid(m.vertices.view(np.ndarray), m.faces.view(np.ndarray))
+        if clean is not None:
+            return clean, report
     walls = back_to_back(m.faces)
     wall_centres = m.triangles_center[walls] if walls.any() else np.zeros((0, 3))
     if walls.any():
@@ -153,18 +166,23 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
             f"removed {int(walls.sum()) // 2} pairs of back-to-back triangles "
             f"(bodies touching face to face)"
         )
+    n_faces = len(m.faces)
     drop_degenerate_faces(m, report)
     if len(m.faces) == 0:
         raise MeshError(f"{name} has only degenerate (zero-area) triangles")
+    if len(m.faces) < n_faces and not walls.any():  # perhaps clean now (no wall to check)
+        clean = clean_solid(m.vertices.view(np.ndarray), m.faces.view(np.ndarray))
+        if clean is not None:
+            return clean, report
 
-    census = edge_census(m.faces)
+    census = _census(m)
     nonmanifold = census.nonmanifold
     if census.open and nonmanifold == 0:
         open_edges = census.open
         trimesh.repair.fill_holes(m)
         if m.is_watertight:
             report.append(f"closed small holes ({open_edges} open edges)")
-            census = edge_census(m.faces)
+            census = _census(m)
         else:
             left = int(trimesh.grouping.group_rows(m.edges_sorted, require_count=1).size)
             raise MeshError(
@@ -189,7 +207,7 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
         if not census.consistent or volume < 0:
             trimesh.repair.fix_normals(m, multibody=False)
             report.append("fixed the triangle winding")
-            census = edge_census(m.faces)
+            census = _census(m)
             volume = signed_volume(m)
         if not census.consistent:
             # each edge in two faces, wound each way, is all manifold3d asks of a solid:
@@ -209,6 +227,16 @@ def prepare(mesh: trimesh.Trimesh, name: str = "mesh") -> tuple[trimesh.Trimesh,
             refuse_fin(int(outside.sum()), wall_centres[np.argmax(outside)], name, out.scale)
     _drop_scratch(out)
     return out, report
+
+
+def _census(mesh: trimesh.Trimesh) -> EdgeCensus:
+    """The edge census of ``mesh``, leaving trimesh's face adjacency (and its edges), read
+    off the same sort, in the mesh's cache: the body count, ``split`` and ``fix_normals``
+    read it there. trimesh drops it with the rest of the cache when the faces change."""
+    census, adjacency, edges = face_adjacency(mesh.faces)
+    mesh._cache["face_adjacency"] = adjacency
+    mesh._cache["face_adjacency_edges"] = edges
+    return census
 
 
 #: trimesh caches that the repair and checks filled and a Surface never reads again
@@ -235,26 +263,6 @@ def _body_count(mesh: trimesh.Trimesh) -> int:
         mesh.face_adjacency, node_count=len(mesh.faces)
     )
     return int(labels.max()) + 1 if len(labels) else 0
-
-
-def signed_volume(mesh: trimesh.Trimesh) -> float:
-    """The volume enclosed by a closed mesh, negative when it is wound inside out.
-
-    The sum of signed tetrahedra to the bounding box centre: only the volume, where
-    ``mesh.volume`` integrates every mass property (inertia included) to get it.
-    """
-    v = np.asarray(mesh.vertices, dtype=np.float64)
-    f = np.asarray(mesh.faces, dtype=np.int64)
-    if len(f) == 0:
-        return 0.0
-    v = v - (v.min(axis=0) + v.max(axis=0)) / 2.0
-    x, y, z = (np.ascontiguousarray(v[:, k]) for k in range(3))
-    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = (
-        (c[f[:, 0]], c[f[:, 1]], c[f[:, 2]]) for c in (x, y, z)
-    )
-    # a . (b x c), coordinate arrays (np.cross on (m, 3) rows is several times slower)
-    det = x0 * (y1 * z2 - z1 * y2) + y0 * (z1 * x2 - x1 * z2) + z0 * (x1 * y2 - y1 * x2)
-    return float(det.sum()) / 6.0
 
 
 def _check_manifold(mesh: trimesh.Trimesh, name: str) -> m3d.Manifold:
@@ -326,6 +334,7 @@ __all__ = [
     "from_manifold",
     "prepare",
     "read_mesh",
+    "signed_volume",
     "solid_problem",
     "to_manifold",
     "write_solid",

@@ -31,6 +31,8 @@ MAX_SEPARATION = 0.01
 #: The separation is at least this many float32 steps at the part's largest coordinate
 #: (measured: 1e-7 of the size, about one step, is the least a float32 STL keeps apart).
 MIN_FLOAT32_STEPS = 64
+#: Faces per block where per-face work is written out (temporaries stay in cache).
+_BLOCK = 8192
 
 
 def nonmanifold_edges(faces: np.ndarray) -> int:
@@ -62,22 +64,129 @@ def edge_census(faces: np.ndarray) -> EdgeCensus:
     One sort of the ``3 m`` half-edges answers what trimesh's ``is_watertight`` and
     ``is_winding_consistent`` and :func:`nonmanifold_edges` would each sort for.
     """
+    return _edge_groups(np.asarray(faces, dtype=np.int64))[0]
+
+
+def face_adjacency(faces: np.ndarray) -> tuple[EdgeCensus, np.ndarray, np.ndarray]:
+    """:func:`edge_census`, and trimesh's face adjacency of ``faces (m, 3) int``, from one sort.
+
+    Returns
+    -------
+    census : EdgeCensus
+    adjacency : (k, 2) int64
+      Pairs of faces sharing an edge that no other face uses, smaller face first, in the
+      order of trimesh's ``grouping.group_rows`` (by the larger vertex of the edge, then
+      the smaller: the order of its packed row keys while vertex numbers are below
+      ``2**31 - 1``); a face using an edge twice (a repeated vertex) is not its own
+      neighbour. ``Trimesh.face_adjacency``, bit for bit.
+    edges : (k, 2) int64
+      The shared edges, smaller vertex first: ``Trimesh.face_adjacency_edges``.
+    """
     f = np.asarray(faces, dtype=np.int64)
-    if len(f) == 0:
-        return EdgeCensus(0, 0, True)
-    a, b = f.ravel(), f[:, [1, 2, 0]].ravel()
-    n = int(f.max()) + 1
-    order = np.argsort(np.minimum(a, b) * n + np.maximum(a, b), kind="stable")
-    keys = (np.minimum(a, b) * n + np.maximum(a, b))[order]
-    starts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1], True])
+    census, bits, key, a, b = _edge_groups(f)
+    adjacency = np.column_stack((a, b))
+    edges = np.column_stack((key & ((1 << bits) - 1), key >> bits))
+    keep = a != b
+    if not keep.all():
+        adjacency, edges = adjacency[keep], edges[keep]
+    return census, adjacency, edges
+
+
+def _edge_groups(f: np.ndarray) -> tuple[EdgeCensus, int, np.ndarray, np.ndarray, np.ndarray]:
+    """Sort the half-edges of ``f (m, 3) int64`` by edge, and read the census off the runs.
+
+    Returns the census and, for each edge used by exactly two half-edges, its key
+    ``larger vertex << bits | smaller`` and its two faces, smaller first (``(k,)`` int64
+    arrays; ``bits`` is returned too).
+
+    Each half-edge is packed into one ``uint64`` (edge key, face, whether it runs from
+    the smaller vertex), so one in-place sort orders them by edge, then face; a mesh too
+    large to pack (about 2M faces on one closed body) takes a stable argsort of the keys
+    instead, which gives the same groups in the same order.
+    """
+    m = len(f)
+    if m == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return EdgeCensus(0, 0, True), 1, empty, empty, empty
+    bits = max(int(f.max()).bit_length(), 1)  # per vertex number in an edge key
+    shift = max(m - 1, 1).bit_length() + 1  # the face and the direction below the key
+    if 2 * bits + shift <= 64:
+        packed = _sorted_half_edges(f, bits, shift)
+        closed = _closed_pairs(packed, shift)
+        if closed is not None:
+            return closed[0], bits, *closed[1:]
+        key = (packed >> np.uint64(shift)).view(np.int64)
+        low = np.uint64((1 << shift) - 1)
+
+        def face_and_direction(at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            below = (packed[at] & low).view(np.int64)
+            return below >> 1, (below & 1).astype(bool)
+
+    else:
+        a, b = f.ravel(), f[:, [1, 2, 0]].ravel()
+        keys = (np.maximum(a, b) << bits) | np.minimum(a, b)
+        order = np.argsort(keys, kind="stable")
+        key = keys[order]
+
+        def face_and_direction(at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            half = order[at]
+            return half // 3, a[half] < b[half]
+
+    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1], True])
     counts = np.diff(starts)
     pair = starts[:-1][counts == 2]
-    forward = (a < b)[order]
-    return EdgeCensus(
+    face_a, forward_a = face_and_direction(pair)
+    face_b, forward_b = face_and_direction(pair + 1)
+    census = EdgeCensus(
         nonmanifold=int((counts > 2).sum()),
         open=int((counts == 1).sum()),
-        consistent=bool((forward[pair] != forward[pair + 1]).all()),
+        consistent=bool((forward_a != forward_b).all()),
     )
+    return census, bits, key[pair], face_a, face_b
+
+
+def _sorted_half_edges(f: np.ndarray, bits: int, shift: int) -> np.ndarray:
+    """``(3 m,)`` uint64 ``key << shift | face << 1 | forward`` of every half-edge, sorted.
+
+    Written by blocks of faces (``key = larger vertex << bits | smaller``, ``forward``:
+    the half-edge runs from the smaller vertex) and sorted in place: by edge, then face.
+    """
+    m = len(f)
+    packed = np.empty((m, 3), dtype=np.uint64)
+    rows = np.arange(_BLOCK, dtype=np.uint64)[:, None] << np.uint64(1)
+    for s in range(0, m, _BLOCK):
+        a = f[s : s + _BLOCK]
+        b = a[:, [1, 2, 0]]
+        k = np.maximum(a, b) << bits
+        k |= np.minimum(a, b)
+        out = packed[s : s + _BLOCK]
+        np.left_shift(k.view(np.uint64), np.uint64(shift), out=out)
+        out |= rows[: len(a)] + np.uint64(2 * s)
+        out |= a < b
+    flat = packed.reshape(-1)
+    flat.sort()
+    return flat
+
+
+def _closed_pairs(
+    packed: np.ndarray, shift: int
+) -> tuple[EdgeCensus, np.ndarray, np.ndarray, np.ndarray] | None:
+    """What :func:`_edge_groups` returns when every edge has exactly two half-edges.
+
+    Then they are the sorted ``packed``'s positions ``(0, 1), (2, 3), ...``: each pair
+    shares its key and the next pair's key is larger. None when that is not so.
+    """
+    first, second = packed[0::2], packed[1::2]
+    key = first >> np.uint64(shift)
+    if len(packed) % 2 or not np.array_equal(key, second >> np.uint64(shift)):
+        return None
+    if not (key[1:] > key[:-1]).all():
+        return None
+    consistent = bool(((first ^ second) & np.uint64(1)).all())  # opposite directions
+    face = np.uint64((1 << (shift - 1)) - 1)
+    face_a = ((first >> np.uint64(1)) & face).view(np.int64)
+    face_b = ((second >> np.uint64(1)) & face).view(np.int64)
+    return EdgeCensus(0, 0, consistent), key.view(np.int64), face_a, face_b
 
 
 def pinched_vertices(faces: np.ndarray) -> int:
