@@ -239,14 +239,16 @@ class TabbyWidget(anywidget.AnyWidget):
         self._built_state: Any = None
         #: Runs a background job (a thread; tests replace it to run jobs inline).
         self._spawn: Callable[[Callable[[], None]], None] = _thread
+        self._publishes = 0
+        self._labels_lock = threading.Lock()  # the labels are published once, by either thread
+        # The part is about to be shown: build what the first drop needs meanwhile (from
+        # here, before the mesh is encoded for the view: 0.1-0.2 s at 1M faces), and send
+        # the hover segmentation when it is ready (a drop before then waits in the kernel
+        # for what it needs; the view tints nothing until the labels come).
+        self._warm = regions.warm(surface, on_labels=self._labels_ready)
         self.mesh_vertices = f32(surface.vertices)
         self.mesh_faces = u32(surface.faces)
-        self._publishes = 0
         self._unsubscribe = design.subscribe(self._on_design_change)
-        # The part is about to be shown: build what the first drop needs meanwhile, and
-        # send the hover segmentation when it is ready (a drop before then waits in the
-        # kernel for what it needs; the view tints nothing until the labels come).
-        self._warm = regions.warm(surface, on_labels=self._labels_ready)
         self._publish()
 
     # ------------------------------------------------------------------ constructors
@@ -417,8 +419,9 @@ class TabbyWidget(anywidget.AnyWidget):
             self.log_length = len(design.log)
             self.can_undo = design.can_undo
             self.can_redo = design.can_redo
-            if not self.segment_labels:
-                self.segment_labels = self._segment_labels()
+            with self._labels_lock:  # the warm-up may publish them at this very moment
+                if not self.segment_labels:
+                    self.segment_labels = self._segment_labels()
             self.region_mask = self._region_mask()
             self.pattern = self._pattern_summary()
             self.texture = texture_state(self._design)
@@ -461,9 +464,10 @@ class TabbyWidget(anywidget.AnyWidget):
         Read from the design (which returns them at once now), so that a design with its
         own segmentation is shown as it says.
         """
-        if self.comm is None or self.segment_labels:  # closed, or already published
-            return
-        self.segment_labels = self._labels_bytes(optional(self._design, "segment_labels"))
+        with self._labels_lock:
+            if self.comm is None or self.segment_labels:  # closed, or already published
+                return
+            self.segment_labels = self._labels_bytes(optional(self._design, "segment_labels"))
 
     def _labels_bytes(self, labels: Any) -> bytes:
         if labels is None:
