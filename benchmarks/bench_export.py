@@ -93,15 +93,12 @@ def stages(solid: trimesh.Trimesh) -> None:
     pieces = list(export._text_pieces(v, f, ".3mf"))
     rows = [
         ("text (numpy, chunks)", lambda: list(export._text_pieces(v, f, ".3mf"))),
-        (
-            "decode + compare",
-            lambda: [export._piece_problem(t, r, v, f, lay) for t, r in pieces if r],
-        ),
+        ("word check", lambda: export._pieces_problem(pieces, v, f, lay)),
         ("solid_problem", lambda: export.solid_problem(v, f)),
-        ("deflate (zip)", lambda: export._package(t for t, _ in pieces)),
+        ("deflate (zip)", lambda: export._package(t for t, _, _ in pieces)),
         ("all (3 threads)", lambda: export.checked_bytes(solid, ".3mf")),
     ]
-    print(f"\n3MF stages, alone ({sum(len(t) for t, _ in pieces) / 1e6:.1f} MB of XML)")
+    print(f"\n3MF stages, alone ({sum(len(t) for t, _, _ in pieces) / 1e6:.1f} MB of XML)")
     for name, fn in rows:
         print(f"{name:>22} {cpu(fn):>7.3f} s cpu")
 

@@ -2,18 +2,20 @@
 
 Encoding is vectorised (numpy records for binary STL; for the text of 3MF and OBJ,
 rows of 4-byte words holding markup and digits, a chunk of records at a time, see
-:func:`_text`), deterministic (equal meshes give equal bytes; 3MF parts carry fixed
+:func:`_record_words`), deterministic (equal meshes give equal bytes; 3MF parts carry fixed
 timestamps) and exact: every format stores the float32 values of the coordinates (the
 text with 9 significant digits, as ``'%.9G'`` writes them), and built solids have
 float32 coordinates (:func:`tabby_widget.build.build_solid` snaps them).
 
-:func:`write_solid` does not trust the encoder: it decodes the bytes it is about to write
-back into arrays, compares them exactly with the mesh's, and checks the mesh with
+:func:`write_solid` does not trust the encoder: it reads back what it is about to write
+and compares it exactly with the mesh's arrays (binary STL: the corner records; 3MF and
+OBJ: every chunk's buffer of words, whose NUL-free bytes are the text, read at fixed
+places by a decoder of its own, see :func:`_record_problem`), and checks the mesh with
 :func:`solid_problem` (distinct vertices, every directed edge once and its reverse once,
 positive volume), which is what a slicer needs and is exact, instead of a second full
-mesh-processing pass. For 3MF the text is deflated and decoded in two other threads while
-it is written. Files are written atomically, with the permissions the user's umask gives
-new files.
+mesh-processing pass. For 3MF the text is deflated and checked in two other threads
+while it is written. :func:`decode` still parses whole files (tests and callers). Files
+are written atomically, with the permissions the user's umask gives new files.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from __future__ import annotations
 import io
 import os
 import queue
+import re
 import struct
 import tempfile
 import threading
@@ -100,7 +103,7 @@ def encode(mesh: trimesh.Trimesh, suffix: str) -> bytes:
     suffix, v, f = _export_arrays(mesh, suffix)
     if suffix == ".stl":
         return _encode_stl(v, f)
-    pieces = (text for text, _ in _text_pieces(v, f, suffix))
+    pieces = (text for text, _, _ in _text_pieces(v, f, suffix))
     if suffix == ".obj":
         return b"".join(pieces)
     return _package(pieces, _model_may_exceed_zip32(v, f))
@@ -128,17 +131,21 @@ def _encode_stl(v: np.ndarray, f: np.ndarray) -> bytes:
 # vertex, a triangle) is a row of little-endian 4-byte words, constant markup and the
 # digits of its numbers, with NUL bytes wherever a character is not written (leading
 # zeros, trailing zeros, a point or sign that is not there); ``bytes.translate`` then
-# drops the NULs. Rows are made a chunk at a time, so the temporaries stay small and
-# cache-resident and each chunk can be deflated and checked while the next is made.
+# drops the NULs. Markup is padded with NULs to whole 8-byte lanes and every number
+# takes whole lanes, so each number starts on a lane and the check reads the fields as
+# uint64 lanes (:func:`_record_problem`). Rows are made a chunk at a time, so the
+# temporaries stay small and cache-resident and each chunk can be deflated and checked
+# while the next is made.
 _WORD = np.dtype("<u4")
+_LANE = np.dtype("<u8")
 
 #: Records per chunk of text.
 _CHUNK = 16384
 
 
-def _words(text: bytes) -> np.ndarray:
-    """(k,) words of ``text``, NUL-padded to whole words."""
-    return np.frombuffer(text.ljust(-(-len(text) // 4) * 4, b"\0"), dtype=_WORD)
+def _words(text: bytes, size: int = 4) -> np.ndarray:
+    """(k,) words of ``text``, NUL-padded to a whole number of ``size`` bytes."""
+    return np.frombuffer(text.ljust(-(-len(text) // size) * size, b"\0"), dtype=_WORD)
 
 
 def _quad_table(strip: Literal["", "lead", "trail"], keep_one: bool = False) -> np.ndarray:
@@ -227,15 +234,21 @@ def _decimal_words(x: np.ndarray) -> np.ndarray:
     return out
 
 
+def _index_lanes(largest: int) -> int:
+    """Lanes (8 digits each) of the vertex numbers up to ``largest``."""
+    return max(1, -(-len(str(largest)) // 8))
+
+
 def _index_words(first: int, count: int) -> np.ndarray:
     """The decimal text of ``first, first + 1, ..., first + count - 1`` as words.
 
     Returns
     -------
     (count, w) words
-        Right-aligned digits, NUL where a leading zero would be.
+        Right-aligned digits, NUL where a leading zero would be; w is even (whole
+        lanes of 8 digits).
     """
-    width = max(1, -(-len(str(first + count - 1)) // 4))  # words
+    width = 2 * _index_lanes(first + count - 1)  # words
     rest = np.arange(first, first + count, dtype=np.int64)
     quads = []  # least significant first
     for _ in range(width - 1):
@@ -253,9 +266,10 @@ def _index_words(first: int, count: int) -> np.ndarray:
     return out
 
 
-def _text(parts: list[bytes | np.ndarray], rows: int) -> bytes:
-    """Records side by side: constant markup (bytes) and (rows, k) word blocks."""
-    blocks = [_words(p) if isinstance(p, bytes) else p for p in parts]
+def _record_words(parts: list[bytes | np.ndarray], rows: int) -> bytearray:
+    """Records side by side: constant markup (bytes, padded to whole lanes) and
+    (rows, k) word blocks (k even), as one buffer of (rows, width) words."""
+    blocks = [_words(p, _LANE.itemsize) if isinstance(p, bytes) else p for p in parts]
     width = sum(b.shape[-1] for b in blocks)
     buf = bytearray(rows * width * _WORD.itemsize)  # filled in place: no copy to bytes
     out = np.frombuffer(buf, dtype=_WORD).reshape(rows, width)
@@ -263,7 +277,12 @@ def _text(parts: list[bytes | np.ndarray], rows: int) -> bytes:
     for b in blocks:
         out[:, col : col + b.shape[-1]] = b
         col += b.shape[-1]
-    return bytes(buf.translate(None, b"\0"))
+    return buf
+
+
+def _text(words: bytearray) -> bytes:
+    """The text of a buffer of words: its bytes with the NULs dropped."""
+    return bytes(words.translate(None, b"\0"))
 
 
 class _Layout(NamedTuple):
@@ -308,7 +327,7 @@ _LAYOUTS = {
 
 def _text_pieces(
     v: np.ndarray, f: np.ndarray, suffix: str
-) -> Iterator[tuple[bytes, tuple[str, int, int] | None]]:
+) -> Iterator[tuple[bytes, bytearray | None, tuple[str, int, int] | None]]:
     """The text of a 3MF model part or an OBJ file, a chunk of records at a time.
 
     Parameters
@@ -319,23 +338,27 @@ def _text_pieces(
     Yields
     ------
     text : bytes
+    words : the buffer of words ``text`` was made from (:func:`_record_words`), or None
+        for markup around the records
     rows : ("vertex" or "triangle", first, stop), or None for markup around the records
     """
     lay = _LAYOUTS[suffix]
-    yield lay.head, None
+    yield lay.head, None, None
     for lo in range(0, len(v), _CHUNK):
         hi = min(lo + _CHUNK, len(v))
         w = _decimal_words(v[lo:hi]).reshape(hi - lo, 3, 6)
         b, s1, s2, a = lay.vertex
-        yield _text([b, w[:, 0], s1, w[:, 1], s2, w[:, 2], a], hi - lo), ("vertex", lo, hi)
-    yield lay.mid, None
+        words = _record_words([b, w[:, 0], s1, w[:, 1], s2, w[:, 2], a], hi - lo)
+        yield _text(words), words, ("vertex", lo, hi)
+    yield lay.mid, None, None
     names = _index_words(lay.base, len(v))
     for lo in range(0, len(f), _CHUNK):
         hi = min(lo + _CHUNK, len(f))
         c = [np.take(names, f[lo:hi, k], axis=0) for k in range(3)]
         b, s1, s2, a = lay.triangle
-        yield _text([b, c[0], s1, c[1], s2, c[2], a], hi - lo), ("triangle", lo, hi)
-    yield lay.tail, None
+        words = _record_words([b, c[0], s1, c[1], s2, c[2], a], hi - lo)
+        yield _text(words), words, ("triangle", lo, hi)
+    yield lay.tail, None, None
 
 
 def _model_may_exceed_zip32(v: np.ndarray, f: np.ndarray) -> bool:
@@ -532,23 +555,264 @@ def _model_arrays(model: bytes) -> tuple[np.ndarray, np.ndarray]:
     return _vertex_rows(model[a:b], lay), _triangle_rows(model[c:d], lay)
 
 
-def _piece_problem(
-    text: bytes, rows: tuple[str, int, int], v: np.ndarray, f: np.ndarray, lay: _Layout
-) -> str | None:
-    """Why a chunk of records does not read back as the rows it was made from, or None.
+# ---------------------------------------------------------------------- the word check
+# The text of a chunk of records is its buffer of words with the NUL bytes deleted
+# (:func:`_text`), so the bytes written are fixed by the buffer, and the check reads the
+# buffer: it does not parse the variable-length text (the slow part of a read-back), it
+# reads each field at its fixed place, with a decoder of its own (byte arithmetic on
+# 8-byte lanes, not the encoder's digit tables).
+_HIGH_BITS = np.uint64(0x8080808080808080)  # the top bit of every byte
+_TENS = np.uint64(0x0A0A0A0A0A0A0A0A)
+_ZEROS = np.uint64(0x3030303030303030)  # "0" in every byte
+_ALL = np.uint64(0xFFFFFFFFFFFFFFFF)
+_LAST = np.uint64(1 << 63)  # the flag of a lane's last byte
+_FIRST_BYTE = np.uint64(0xFF)
+_FRACTION_PAIRS = np.uint64(0x0080808000000000)  # flags of a point lane's bytes 4..6
+_POINT_PADDING = np.uint64(0x0000000080808000)  # flags of a point lane's bytes 1..3
+_MINUS_BYTE, _DOT_BYTE = ord("-"), ord(".")
+_EXACT = 1 << 53  # integers below are exact in float64
+#: What a field the positional grammar refuses may still hold: ``'%.9G'``'s own text
+#: (exponents, and the odd values :func:`_decimal_words` writes that way), checked by
+#: Python's ``float``.
+_FALLBACK = re.compile(rb"-?[0-9]+(?:\.[0-9]+)?(?:E[-+][0-9]+)?")
 
-    Exact: the coordinates must read back as the very float32 values, the triangles as
-    the very vertex numbers.
+
+def _digit_flags(x: np.ndarray) -> np.ndarray:
+    """0x80 in each byte of the uint64 lanes ``x`` that is an ASCII digit, 0 elsewhere.
+
+    Per byte b (no borrow crosses a byte: ``b | 0x80 >= 0x80 > 10``): with y = b ^ 0x30
+    (a digit gives 0..9), ``((y | 0x80) - 10) | y`` has its top bit clear iff y < 10.
+    """
+    y = x ^ _ZEROS
+    t = y | _HIGH_BITS
+    t -= _TENS
+    t |= y
+    np.invert(t, out=t)
+    t &= _HIGH_BITS
+    return t
+
+
+def _digits_or_nul(x: np.ndarray, flags: np.ndarray) -> np.ndarray:
+    """Whether every byte of each lane is a digit (flagged in ``flags``) or NUL."""
+    keep = flags >> np.uint64(7)
+    keep *= _FIRST_BYTE  # 0xFF over each digit byte
+    keep &= x
+    return keep == x
+
+
+def _suffix(flags: np.ndarray) -> np.ndarray:
+    """Whether the flagged bytes of each lane are its last ones (none, or bytes k..7)."""
+    return ((flags << np.uint64(8)) | flags) == flags
+
+
+def _lane_value(x: np.ndarray) -> np.ndarray:
+    """The 8 digit bytes of each lane as one number, most significant first, NUL as 0.
+
+    The low nibble of each byte is its digit; multiplying by 1 + 10 * 2**8, 1 + 100 *
+    2**16 and 1 + 10**4 * 2**32 adds neighbouring pairs, quads and halves with weights
+    10, 100 and 10**4 (each sum fits its byte, 16-bit and 32-bit slot: no carries).
+    """
+    v = x & np.uint64(0x0F0F0F0F0F0F0F0F)
+    v *= np.uint64(1 + 10 * (1 << 8))
+    v >>= np.uint64(8)
+    v &= np.uint64(0x00FF00FF00FF00FF)
+    v *= np.uint64(1 + 100 * (1 << 16))
+    v >>= np.uint64(16)
+    v &= np.uint64(0x0000FFFF0000FFFF)
+    v *= np.uint64(1 + 10_000 * (1 << 32))
+    v >>= np.uint64(32)
+    return v
+
+
+def _float_fields(a: np.ndarray, p: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Which coordinate fields follow the positional grammar, and their values.
+
+    A field is three lanes (24 bytes): ``a`` the sign byte (NUL or "-") and 7 integer
+    digit places; ``p`` the point byte (NUL or "."), 3 NULs and fraction places 1-4;
+    ``q`` fraction places 5-12. The grammar: the integer places are NULs then one or
+    more digits (no NUL after a digit: deleting it would not shift a digit), the
+    fraction places digits then NULs, a point iff a fraction digit follows it (so no
+    NUL deletion glues integer and fraction digits). Then the text is
+    ``[-]<integer digits>[.<fraction digits>]`` and its value is the positional one,
+    N / 10**12 with N = I * 10**12 + F < 10**19 (I and F the places' digits).
+
+    The value is one correctly rounded division of exact float64 operands, which is
+    what ``strtod`` returns for the text: N / 10**12 when N < 2**53, else (M = N / 10**7:
+    9 significant digits with 4 or more integer digits leave the last 7 fraction places
+    empty, which is checked) M / 10**5.
+
+    Parameters
+    ----------
+    a, p, q : (k,) uint64
+
+    Returns
+    -------
+    ok : (k,) bool
+    value : (k,) float64, meaningful where ``ok``
+    """
+    sign, point = a & _FIRST_BYTE, p & _FIRST_BYTE
+    neg = sign == _MINUS_BYTE
+    ok = neg | (sign == 0)
+    dot = point == _DOT_BYTE
+    ok &= dot | (point == 0)
+    whole, part = a ^ sign, p ^ point  # the digit places alone
+    fw, fp, fq = _digit_flags(whole), _digit_flags(part), _digit_flags(q)
+    ok &= _digits_or_nul(whole, fw)
+    ok &= _digits_or_nul(part, fp)
+    ok &= _digits_or_nul(q, fq)
+    ok &= (fw >= _LAST) & _suffix(fw)  # one or more integer digits, NULs before them
+    ok &= (fp & _POINT_PADDING) == 0
+    # fraction digits, NULs after them: within q, within p's bytes 4..7, across
+    ok &= ((fq >> np.uint64(8)) | fq) == fq
+    ok &= (((fp >> np.uint64(8)) & _FRACTION_PAIRS) | fp) == fp
+    ok &= ((fq << np.uint64(56)) | fp) == fp
+    ok &= dot == (fp >> np.uint64(39) & np.uint64(1)).astype(bool)
+    n = _lane_value(whole)
+    n *= np.uint64(10**12)
+    n += _lane_value(part) * np.uint64(10**8)
+    n += _lane_value(q)
+    value = n.astype(np.float64)
+    value /= 1e12
+    big = np.flatnonzero(n >= _EXACT)
+    if len(big):
+        m, rest = np.divmod(n[big], np.uint64(10**7))
+        ok[big] &= rest == 0
+        value[big] = m.astype(np.float64) / 1e5
+    np.negative(value, out=value, where=neg)
+    return ok, value
+
+
+def _index_fields(lanes: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Which vertex-number fields are NULs then one or more digits, and their values.
+
+    Parameters
+    ----------
+    lanes : K arrays (k,) uint64, the field's lanes in order (K <= 2: 16 digits)
+
+    Returns
+    -------
+    ok : (k,) bool
+    value : (k,) uint64
+    """
+    ok = np.ones(len(lanes[0]), dtype=bool)
+    value = np.zeros(len(lanes[0]), dtype=np.uint64)
+    earlier = np.zeros(len(lanes[0]), dtype=bool)  # a digit in an earlier lane
+    for x in lanes:
+        flags = _digit_flags(x)
+        ok &= _digits_or_nul(x, flags) & _suffix(flags)
+        ok &= ~earlier | (flags == _HIGH_BITS)  # after a digit, every place a digit
+        earlier |= flags != 0
+        value *= np.uint64(10**8)
+        value += _lane_value(x)
+    ok &= earlier & (flags >= _LAST)
+    return ok, value
+
+
+def _record_problem(
+    words: bytearray, rows: tuple[str, int, int], v: np.ndarray, f: np.ndarray, lay: _Layout
+) -> str | None:
+    """Why a chunk of records (its buffer of words) does not hold the rows it was made
+    from, or None.
+
+    Exact: every markup lane is the layout's constant; every number field follows the
+    positional grammar (:func:`_float_fields`, :func:`_index_fields`) and decodes to
+    the very float32 value or vertex number, or, failing the grammar, is NUL-free text
+    then NULs that ``'%.9G'`` could write and Python's ``float`` reads as the value.
+    Markup separates every two fields by a quote or space, which no field holds.
+
+    Parameters
+    ----------
+    words : the chunk's buffer (:func:`_record_words`)
+    rows : ("vertex" or "triangle", first, stop)
+    v : (n, 3) float32
+    f : (m, 3) int64
     """
     kind, lo, hi = rows
-    try:
-        if kind == "vertex":
-            same = np.array_equal(_vertex_rows(text, lay).astype(np.float32), v[lo:hi])
-        else:
-            same = np.array_equal(_triangle_rows(text, lay), f[lo:hi])
-    except ValueError as exc:
-        return f"the {kind} records {lo}..{hi - 1} do not parse back ({exc})"
-    return None if same else f"the {kind} records {lo}..{hi - 1} read back as other numbers"
+    count = hi - lo
+    if kind == "vertex":
+        markup, widths, want = lay.vertex, [3, 3, 3], v[lo:hi]
+    else:
+        k = _index_lanes(lay.base + len(v) - 1)
+        markup, widths, want = lay.triangle, [k, k, k], f[lo:hi] + lay.base
+    where = f"the {kind} records {lo}..{hi - 1}"
+    marks = [_words(m, _LANE.itemsize).view(_LANE) for m in markup]
+    width = sum(len(m) for m in marks) + sum(widths)
+    if len(words) != count * width * _LANE.itemsize:
+        return f"{where} do not parse back (the buffer holds {len(words)} bytes)"
+    lanes = np.frombuffer(words, dtype=_LANE).reshape(count, width)
+    col, starts = 0, []
+    for j, m in enumerate(marks):
+        for c in m:
+            if not np.all(lanes[:, col] == c):
+                return f"{where} do not parse back (their markup is not {markup[j]!r})"
+            col += 1
+        if j < 3:
+            starts.append(col)
+            col += widths[j]
+    at = np.array(starts)
+    fields = [np.take(lanes, at + i, axis=1).reshape(-1) for i in range(widths[0])]
+    if kind == "vertex":
+        ok, value = _float_fields(*fields)
+        same = value.astype(np.float32) == want.reshape(-1)
+    else:
+        ok, number = _index_fields(fields)
+        same = number == want.reshape(-1).astype(np.uint64)
+    for i in np.flatnonzero(~(ok & same)).tolist():
+        record, field = divmod(i, 3)
+        lane = starts[field] + record * width
+        raw = words[lane * 8 : (lane + widths[field]) * 8]
+        if ok[i]:
+            shown = raw.replace(b"\0", b"").decode("ascii", "replace")
+            return f"{where} read back as other numbers (record {lo + record} holds {shown})"
+        text = bytes(raw.rstrip(b"\0"))  # a text '%.9G' wrote, then NULs
+        if kind == "triangle" or b"\0" in text or not _FALLBACK.fullmatch(text):
+            return f"{where} do not parse back (record {lo + record} holds {bytes(raw)!r})"
+        if np.float32(float(text)) != want[record, field]:
+            shown = text.decode("ascii")
+            return f"{where} read back as other numbers (record {lo + record} holds {shown})"
+    return None
+
+
+_Piece = tuple[bytes, bytearray | None, tuple[str, int, int] | None]
+_KINDS = ("vertex", "triangle")
+
+
+def _pieces_problem(
+    pieces: Iterable[_Piece], v: np.ndarray, f: np.ndarray, lay: _Layout
+) -> str | None:
+    """Why the pieces of a text (as :func:`_text_pieces` yields them) do not hold the
+    mesh, or None.
+
+    The markup around the records is the layout's head, middle and tail, in order; the
+    vertex records and then the triangle records come in order, each once, all of them;
+    each chunk holds its rows (:func:`_record_problem`).
+    """
+    markup = (lay.head, lay.mid, lay.tail)
+    stops = {"vertex": len(v), "triangle": len(f)}
+    section = at = 0  # markup pieces seen; the next record of the section
+    for text, words, rows in pieces:
+        if words is None or rows is None:
+            if section == 3 or text != markup[section]:
+                return "the text's markup is out of place"
+            if section > 0 and at != stops[_KINDS[section - 1]]:
+                return (
+                    f"the {_KINDS[section - 1]} records end at {at} of {stops[_KINDS[section - 1]]}"
+                )
+            section, at = section + 1, 0
+            continue
+        kind, lo, hi = rows
+        if (
+            section not in (1, 2)
+            or kind != _KINDS[section - 1]
+            or lo != at
+            or not lo < hi <= stops[kind]
+        ):
+            return f"the {kind} records {lo}..{hi - 1} are out of place"
+        problem = _record_problem(words, rows, v, f, lay)
+        if problem is not None:
+            return problem
+        at = hi
+    return None if section == 3 else "the text ends early"
 
 
 # ---------------------------------------------------------------------- checking
@@ -695,11 +959,12 @@ def checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str = "the file") ->
 def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str | None]:
     """The bytes of a 3MF or OBJ file, and what keeps them from holding a solid (or None).
 
-    Three threads share the work (numpy, zlib and the parser release the interpreter
-    lock): this one writes the text a chunk at a time and then runs
-    :func:`solid_problem` on the indexed mesh; a checker decodes each chunk as it comes
-    and compares it exactly with the rows it was made from; for 3MF a packer deflates
-    the chunks as they come (deflate is lossless and readers verify its CRC).
+    Three threads share the work (numpy and ISA-L release the interpreter lock): this
+    one writes the text a chunk at a time and then runs :func:`solid_problem` on the
+    indexed mesh; a checker reads each chunk's words as they come and compares them
+    exactly with the rows they were made from (:func:`_pieces_problem`); for 3MF a
+    packer deflates the chunks as they come (deflate is lossless and readers verify its
+    CRC).
 
     Parameters
     ----------
@@ -709,27 +974,24 @@ def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str
     lay = _LAYOUTS[suffix]
     found = threading.Event()  # the checker has a problem: writing on is no use
 
-    def check(chunks: Iterator[tuple[bytes, tuple[str, int, int]]]) -> str | None:
-        for text, rows in chunks:
-            problem = _piece_problem(text, rows, v, f, lay)
-            if problem is not None:
-                found.set()
-                return problem
-        return None
+    def check(pieces: Iterator[_Piece]) -> str | None:
+        problem = _pieces_problem(pieces, v, f, lay)
+        if problem is not None:
+            found.set()
+        return problem
 
-    checker: _Worker[tuple[bytes, tuple[str, int, int]], str | None] = _Worker(check, "check")
+    checker: _Worker[_Piece, str | None] = _Worker(check, "check")
     packer: _Worker[bytes, bytes] | None = None
     if suffix == ".3mf":
         zip64 = _model_may_exceed_zip32(v, f)
         packer = _Worker(lambda model: _package(model, zip64), "deflate")
     text_parts: list[bytes] = []
     try:
-        for text, rows in _text_pieces(v, f, suffix):
+        for piece in _text_pieces(v, f, suffix):
             if found.is_set():
                 break
-            (text_parts.append if packer is None else packer.put)(text)
-            if rows is not None:
-                checker.put((text, rows))
+            (text_parts.append if packer is None else packer.put)(piece[0])
+            checker.put(piece)
     except BaseException:
         checker.abandon()
         if packer is not None:

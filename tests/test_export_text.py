@@ -163,14 +163,15 @@ def test_a_wrong_vertex_number_in_the_text_is_caught(
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_text_that_stops_parsing_is_caught(monkeypatch: pytest.MonkeyPatch) -> None:
-    real = export._text
+def test_a_stray_byte_in_the_words_is_caught(monkeypatch: pytest.MonkeyPatch) -> None:
+    real = export._record_words
 
-    def with_a_stray_byte(parts: list[bytes | np.ndarray], rows: int) -> bytes:
-        text = real(parts, rows)
-        return text[:40] + b"#" + text[40:]
+    def with_a_stray_byte(parts: list[bytes | np.ndarray], rows: int) -> bytearray:
+        words = real(parts, rows)
+        words[40] = ord("#")
+        return words
 
-    monkeypatch.setattr(export, "_text", with_a_stray_byte)
+    monkeypatch.setattr(export, "_record_words", with_a_stray_byte)
     with pytest.raises(tw.ExportError, match="do not parse back"):
         export.checked_bytes(float32_sphere(), ".3mf")
 
@@ -178,17 +179,17 @@ def test_a_text_that_stops_parsing_is_caught(monkeypatch: pytest.MonkeyPatch) ->
 def test_an_interrupted_3mf_export_stops_its_threads(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:
-    real = export._text
+    real = export._record_words
     calls: list[int] = []
 
-    def interrupted(parts: list[bytes | np.ndarray], rows: int) -> bytes:
+    def interrupted(parts: list[bytes | np.ndarray], rows: int) -> bytearray:
         calls.append(1)
         if len(calls) == 3:
             raise KeyboardInterrupt
         return real(parts, rows)
 
     monkeypatch.setattr(export, "_CHUNK", 100)
-    monkeypatch.setattr(export, "_text", interrupted)
+    monkeypatch.setattr(export, "_record_words", interrupted)
     before = threading.active_count()
     target = tmp_path / "part.3mf"
     target.write_bytes(b"old")
@@ -216,7 +217,7 @@ def test_a_failing_checker_thread_still_ends_the_packer(monkeypatch: pytest.Monk
     def no_memory(*args: object) -> str | None:
         raise MemoryError("no room to decode")
 
-    monkeypatch.setattr(export, "_piece_problem", no_memory)
+    monkeypatch.setattr(export, "_record_problem", no_memory)
     before = threading.active_count()
     with pytest.raises(MemoryError, match="no room to decode"):
         export.checked_bytes(float32_sphere(), ".3mf")
