@@ -2,7 +2,7 @@
 
 Encoding is vectorised (numpy records for binary STL; for the text of 3MF and OBJ,
 rows of 4-byte words holding markup and digits, a chunk of records at a time, see
-:func:`_record_words`), deterministic (equal meshes give equal bytes; 3MF parts carry fixed
+:func:`_record_buffer`), deterministic (equal meshes give equal bytes; 3MF parts carry fixed
 timestamps) and exact: every format stores the float32 values of the coordinates (the
 text with 9 significant digits, as ``'%.9G'`` writes them), and built solids have
 float32 coordinates (:func:`tabby_widget.build.build_solid` snaps them).
@@ -29,7 +29,6 @@ import tempfile
 import threading
 import warnings
 import zipfile
-import zlib
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any, Generic, Literal, NamedTuple, TypeVar
@@ -176,7 +175,7 @@ _POW10_INT = 10 ** np.arange(19, dtype=np.int64)
 _LOG10_2 = float(np.log10(2.0))
 
 
-def _decimal_words(x: np.ndarray) -> np.ndarray:
+def _decimal_words(x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """Each float32 value with 9 significant digits (exact for float32), as words.
 
     The text is what ``'%.9G' % value`` gives (bar ``-0``, written ``0``): trailing
@@ -185,6 +184,7 @@ def _decimal_words(x: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     x : (k,) float32
+    out : (k, 6) words to write into (a view into a chunk's buffer), or None
 
     Returns
     -------
@@ -204,6 +204,7 @@ def _decimal_words(x: np.ndarray) -> np.ndarray:
     e += m >= 1e9
     m = np.rint(a * _POW10[8 - e])
     ok = (m >= 1e8) & (m < 1e9) & (e <= _HIGH)
+    ok |= a == 0  # m = 0: "0" at the units place
     e[~ok], m[~ok] = 0, 1e8
     # the value on a fixed grid of 20 digits, 10**7 .. 10**-12 (< 1e18: fits int64)
     grid = m.astype(np.int64) * _POW10_INT[4 + e]
@@ -214,7 +215,8 @@ def _decimal_words(x: np.ndarray) -> np.ndarray:
         grid = rest
     quads.append(grid)
     f2, f1, f0, i1, i0 = quads
-    out = np.empty((len(x), 6), dtype=_WORD)
+    if out is None:
+        out = np.empty((len(x), 6), dtype=_WORD)
     # sign and integer digits without leading zeros (but "0" for 0: i0 < 100 leaves the
     # first character for the sign); fraction digits without trailing zeros, and a
     # point only before some
@@ -266,18 +268,40 @@ def _index_words(first: int, count: int) -> np.ndarray:
     return out
 
 
-def _record_words(parts: list[bytes | np.ndarray], rows: int) -> bytearray:
-    """Records side by side: constant markup (bytes, padded to whole lanes) and
-    (rows, k) word blocks (k even), as one buffer of (rows, width) words."""
-    blocks = [_words(p, _LANE.itemsize) if isinstance(p, bytes) else p for p in parts]
-    width = sum(b.shape[-1] for b in blocks)
-    buf = bytearray(rows * width * _WORD.itemsize)  # filled in place: no copy to bytes
-    out = np.frombuffer(buf, dtype=_WORD).reshape(rows, width)
-    col = 0
-    for b in blocks:
-        out[:, col : col + b.shape[-1]] = b
-        col += b.shape[-1]
-    return buf
+class _Row(NamedTuple):
+    """Where the lanes of a record go: its markup lanes and the first lane of each of
+    its three number fields."""
+
+    lanes: int  # per record
+    markup: list[tuple[int, np.uint64, int]]  # (lane, its constant value, which piece)
+    fields: list[int]
+
+
+def _row(markup: tuple[bytes, bytes, bytes, bytes], width: int) -> _Row:
+    """The lanes of a record ``markup[0] field markup[1] field markup[2] field
+    markup[3]``, each field ``width`` lanes, each piece of markup NUL-padded to lanes."""
+    consts: list[tuple[int, np.uint64, int]] = []
+    fields = []
+    lane = 0
+    for j, text in enumerate(markup):
+        for value in _words(text, _LANE.itemsize).view(_LANE):
+            consts.append((lane, value, j))
+            lane += 1
+        if j < 3:
+            fields.append(lane)
+            lane += width
+    return _Row(lane, consts, fields)
+
+
+def _record_buffer(row: _Row, width: int, rows: int) -> tuple[bytearray, list[np.ndarray]]:
+    """A buffer of ``rows`` records with their markup written, and a (rows, 2 * width)
+    view of each field's words, for the caller to write the numbers into."""
+    buf = bytearray(rows * row.lanes * _LANE.itemsize)
+    lanes = np.frombuffer(buf, dtype=_LANE).reshape(rows, row.lanes)
+    for lane, value, _ in row.markup:
+        lanes[:, lane] = value
+    words = lanes.view(_WORD)
+    return buf, [words[:, 2 * c : 2 * (c + width)] for c in row.fields]
 
 
 def _text(words: bytearray) -> bytes:
@@ -326,7 +350,7 @@ _LAYOUTS = {
 
 
 def _text_pieces(
-    v: np.ndarray, f: np.ndarray, suffix: str
+    v: np.ndarray, f: np.ndarray, suffix: str, reuse: bool = False
 ) -> Iterator[tuple[bytes, bytearray | None, tuple[str, int, int] | None]]:
     """The text of a 3MF model part or an OBJ file, a chunk of records at a time.
 
@@ -334,29 +358,43 @@ def _text_pieces(
     ----------
     v : (n, 3) float32
     f : (m, 3) int
+    reuse : write every whole chunk of a section into the same buffer (no allocation,
+        and it stays in cache), so a piece's ``words`` hold only until the next piece
 
     Yields
     ------
     text : bytes
-    words : the buffer of words ``text`` was made from (:func:`_record_words`), or None
+    words : the buffer of words ``text`` was made from (:func:`_record_buffer`), or None
         for markup around the records
     rows : ("vertex" or "triangle", first, stop), or None for markup around the records
     """
     lay = _LAYOUTS[suffix]
+    spare: dict[str, tuple[bytearray, list[np.ndarray]]] = {}
+
+    def buffer(kind: str, row: _Row, width: int, rows: int) -> tuple[bytearray, list[np.ndarray]]:
+        if not reuse or rows < _CHUNK:
+            return _record_buffer(row, width, rows)
+        if kind not in spare:  # its markup stays; every field is written again
+            spare[kind] = _record_buffer(row, width, rows)
+        return spare[kind]
+
     yield lay.head, None, None
+    row = _row(lay.vertex, 3)
     for lo in range(0, len(v), _CHUNK):
         hi = min(lo + _CHUNK, len(v))
-        w = _decimal_words(v[lo:hi]).reshape(hi - lo, 3, 6)
-        b, s1, s2, a = lay.vertex
-        words = _record_words([b, w[:, 0], s1, w[:, 1], s2, w[:, 2], a], hi - lo)
+        words, fields = buffer("vertex", row, 3, hi - lo)
+        for k, out in enumerate(fields):
+            _decimal_words(v[lo:hi, k], out)
         yield _text(words), words, ("vertex", lo, hi)
     yield lay.mid, None, None
-    names = _index_words(lay.base, len(v))
+    width = _index_lanes(lay.base + len(v) - 1)
+    names = _index_words(lay.base, len(v)).view(_LANE)  # (n, width)
+    row = _row(lay.triangle, width)
     for lo in range(0, len(f), _CHUNK):
         hi = min(lo + _CHUNK, len(f))
-        c = [np.take(names, f[lo:hi, k], axis=0) for k in range(3)]
-        b, s1, s2, a = lay.triangle
-        words = _record_words([b, c[0], s1, c[1], s2, c[2], a], hi - lo)
+        words, fields = buffer("triangle", row, width, hi - lo)
+        for k, out in enumerate(fields):
+            out.view(_LANE)[...] = np.take(names, f[lo:hi, k], axis=0)
         yield _text(words), words, ("triangle", lo, hi)
     yield lay.tail, None, None
 
@@ -409,7 +447,7 @@ def _zip(members: Iterable[tuple[str, Iterable[bytes]]]) -> bytes:
         data: list[bytes] = []
         held = bytearray()  # ISA-L's output depends on how its input is cut: cut it alike
         for piece in pieces:
-            crc = zlib.crc32(piece, crc)
+            crc = isal_zlib.crc32(piece, crc)  # 25 MB: 0.9 ms, zlib.crc32 14 ms
             size += len(piece)
             held += piece
             if len(held) >= _DEFLATE_BLOCK:
@@ -722,7 +760,7 @@ def _record_problem(
 
     Parameters
     ----------
-    words : the chunk's buffer (:func:`_record_words`)
+    words : the chunk's buffer (:func:`_record_buffer`)
     rows : ("vertex" or "triangle", first, stop)
     v : (n, 3) float32
     f : (m, 3) int64
@@ -730,27 +768,20 @@ def _record_problem(
     kind, lo, hi = rows
     count = hi - lo
     if kind == "vertex":
-        markup, widths, want = lay.vertex, [3, 3, 3], v[lo:hi]
+        markup, width, want = lay.vertex, 3, v[lo:hi]
     else:
-        k = _index_lanes(lay.base + len(v) - 1)
-        markup, widths, want = lay.triangle, [k, k, k], f[lo:hi] + lay.base
+        markup, width = lay.triangle, _index_lanes(lay.base + len(v) - 1)
+        want = f[lo:hi] + lay.base
     where = f"the {kind} records {lo}..{hi - 1}"
-    marks = [_words(m, _LANE.itemsize).view(_LANE) for m in markup]
-    width = sum(len(m) for m in marks) + sum(widths)
-    if len(words) != count * width * _LANE.itemsize:
+    row = _row(markup, width)
+    if len(words) != count * row.lanes * _LANE.itemsize:
         return f"{where} do not parse back (the buffer holds {len(words)} bytes)"
-    lanes = np.frombuffer(words, dtype=_LANE).reshape(count, width)
-    col, starts = 0, []
-    for j, m in enumerate(marks):
-        for c in m:
-            if not np.all(lanes[:, col] == c):
-                return f"{where} do not parse back (their markup is not {markup[j]!r})"
-            col += 1
-        if j < 3:
-            starts.append(col)
-            col += widths[j]
-    at = np.array(starts)
-    fields = [np.take(lanes, at + i, axis=1).reshape(-1) for i in range(widths[0])]
+    lanes = np.frombuffer(words, dtype=_LANE).reshape(count, row.lanes)
+    for lane, const, piece in row.markup:
+        if not np.all(lanes[:, lane] == const):
+            return f"{where} do not parse back (their markup is not {markup[piece]!r})"
+    at = np.array(row.fields)
+    fields = [np.take(lanes, at + i, axis=1).reshape(-1) for i in range(width)]
     if kind == "vertex":
         ok, value = _float_fields(*fields)
         same = value.astype(np.float32) == want.reshape(-1)
@@ -759,8 +790,8 @@ def _record_problem(
         same = number == want.reshape(-1).astype(np.uint64)
     for i in np.flatnonzero(~(ok & same)).tolist():
         record, field = divmod(i, 3)
-        lane = starts[field] + record * width
-        raw = words[lane * 8 : (lane + widths[field]) * 8]
+        start = (record * row.lanes + row.fields[field]) * _LANE.itemsize
+        raw = words[start : start + width * _LANE.itemsize]
         if ok[i]:
             shown = raw.replace(b"\0", b"").decode("ascii", "replace")
             return f"{where} read back as other numbers (record {lo + record} holds {shown})"
@@ -959,12 +990,11 @@ def checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str = "the file") ->
 def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str | None]:
     """The bytes of a 3MF or OBJ file, and what keeps them from holding a solid (or None).
 
-    Three threads share the work (numpy and ISA-L release the interpreter lock): this
-    one writes the text a chunk at a time and then runs :func:`solid_problem` on the
-    indexed mesh; a checker reads each chunk's words as they come and compares them
-    exactly with the rows they were made from (:func:`_pieces_problem`); for 3MF a
-    packer deflates the chunks as they come (deflate is lossless and readers verify its
-    CRC).
+    This thread writes the text a chunk at a time and checks each chunk's words as soon
+    as they are made, in the same buffer while it is in cache (:func:`_pieces_problem`);
+    a thread runs :func:`solid_problem` on the indexed mesh meanwhile, and for 3MF a
+    packer deflates the text as it comes (numpy and ISA-L release the interpreter lock;
+    deflate is lossless and readers verify its CRC).
 
     Parameters
     ----------
@@ -972,38 +1002,30 @@ def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str
     f : (m, 3) int64
     """
     lay = _LAYOUTS[suffix]
-    found = threading.Event()  # the checker has a problem: writing on is no use
-
-    def check(pieces: Iterator[_Piece]) -> str | None:
-        problem = _pieces_problem(pieces, v, f, lay)
-        if problem is not None:
-            found.set()
-        return problem
-
-    checker: _Worker[_Piece, str | None] = _Worker(check, "check")
+    solid: _Worker[None, str | None] = _Worker(lambda _: solid_problem(v, f), "solid")
     packer: _Worker[bytes, bytes] | None = None
     if suffix == ".3mf":
         zip64 = _model_may_exceed_zip32(v, f)
         packer = _Worker(lambda model: _package(model, zip64), "deflate")
     text_parts: list[bytes] = []
+    give = text_parts.append if packer is None else packer.put
+
+    def written(pieces: Iterator[_Piece]) -> Iterator[_Piece]:
+        for piece in pieces:
+            give(piece[0])
+            yield piece
+
     try:
-        for piece in _text_pieces(v, f, suffix):
-            if found.is_set():
-                break
-            (text_parts.append if packer is None else packer.put)(piece[0])
-            checker.put(piece)
+        text_problem = _pieces_problem(written(_text_pieces(v, f, suffix, True)), v, f, lay)
     except BaseException:
-        checker.abandon()
+        solid.abandon()
         if packer is not None:
             packer.abandon()
         raise
-    try:  # while the others catch up
-        problem = solid_problem(v, f)
-    finally:
-        try:
-            text_problem = checker.close()
-        finally:  # the packer ends too when the checker raised
-            data = b"".join(text_parts) if packer is None else packer.close()
+    try:
+        problem = solid.close()
+    finally:  # the packer ends too when solid_problem raised
+        data = b"".join(text_parts) if packer is None else packer.close()
     return data, problem or text_problem  # a fault of the mesh says more than the text's
 
 

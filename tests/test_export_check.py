@@ -97,18 +97,31 @@ def test_it_accepts_the_vertex_numbers_the_encoder_writes(
 
 @pytest.mark.parametrize("suffix", SUFFIXES)
 @pytest.mark.parametrize(
-    "x", [1e-5, -3.0e-7, 1.0e7, -2.5e12, 3.4e38, np.float32(1e-45), 0.0, -0.0], ids=repr
+    "x", [1e-5, -3.0e-7, 9.99999975e-05, 1.0e7, -2.5e12, 3.4e38, np.float32(1e-45)], ids=repr
 )
 def test_the_rows_written_with_percent_9g_are_read_by_float(suffix: str, x: float) -> None:
-    """Zero, tiny and huge values are written as ``'%.9G'`` writes them, one text
-    then NULs; the check reads them with Python's float."""
+    """Tiny and huge values are written as ``'%.9G'`` writes them, one text then NULs;
+    the check reads them with Python's float."""
     words, v = one_vertex(x, suffix)
     at = field_at(suffix, "vertex", 0, 0, 24)
-    field = bytes(words[at : at + 24])
-    assert field == (b"%.9G" % (v[0, 0] + np.float32(0))).ljust(24, b"\0")
+    assert bytes(words[at : at + 24]) == (b"%.9G" % v[0, 0]).ljust(24, b"\0")
     assert vertex_problem(words, v, suffix) is None
     other = v.copy()
     other[0, 0] = 7.0
+    assert "read back as other numbers" in str(vertex_problem(words, v, suffix, want=other))
+
+
+@pytest.mark.parametrize("suffix", SUFFIXES)
+@pytest.mark.parametrize("x", [0.0, -0.0])
+def test_zero_is_written_at_the_units_place(suffix: str, x: float) -> None:
+    words, v = one_vertex(x, suffix)
+    at = field_at(suffix, "vertex", 0, 0, 24)
+    assert bytes(words[at : at + 24]) == b"0".rjust(8, b"\0").ljust(24, b"\0")
+    assert vertex_problem(words, v, suffix) is None
+    # written as %.9G writes it, it reads back too
+    assert vertex_problem(with_field(words, suffix, b"0".ljust(24, b"\0")), v, suffix) is None
+    other = v.copy()
+    other[0, 0] = np.float32(1e-45)
     assert "read back as other numbers" in str(vertex_problem(words, v, suffix, want=other))
 
 

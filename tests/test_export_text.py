@@ -135,10 +135,10 @@ def test_the_3mf_model_is_the_3mf_core_spec_shape() -> None:
 def test_a_wrong_coordinate_in_the_text_is_caught(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path, suffix: str
 ) -> None:
-    def wrong(x: np.ndarray) -> np.ndarray:
-        out = real(x).copy()
-        out[5] = real(np.asarray(x[5:6]) * np.float32(1.5))[0]  # one coordinate off
-        return out
+    def wrong(x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        words = real(x, out)
+        words[5] = real(np.asarray(x[5:6]) * np.float32(1.5))[0]  # one coordinate off
+        return words
 
     real = export._decimal_words
     monkeypatch.setattr(export, "_decimal_words", wrong)
@@ -164,14 +164,13 @@ def test_a_wrong_vertex_number_in_the_text_is_caught(
 
 
 def test_a_stray_byte_in_the_words_is_caught(monkeypatch: pytest.MonkeyPatch) -> None:
-    real = export._record_words
+    real = export._text
 
-    def with_a_stray_byte(parts: list[bytes | np.ndarray], rows: int) -> bytearray:
-        words = real(parts, rows)
-        words[40] = ord("#")
-        return words
+    def with_a_stray_byte(words: bytearray) -> bytes:
+        words[40] = ord("#")  # the text is made from the words, and they are checked
+        return real(words)
 
-    monkeypatch.setattr(export, "_record_words", with_a_stray_byte)
+    monkeypatch.setattr(export, "_text", with_a_stray_byte)
     with pytest.raises(tw.ExportError, match="do not parse back"):
         export.checked_bytes(float32_sphere(), ".3mf")
 
@@ -179,17 +178,17 @@ def test_a_stray_byte_in_the_words_is_caught(monkeypatch: pytest.MonkeyPatch) ->
 def test_an_interrupted_3mf_export_stops_its_threads(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:
-    real = export._record_words
+    real = export._text
     calls: list[int] = []
 
-    def interrupted(parts: list[bytes | np.ndarray], rows: int) -> bytearray:
+    def interrupted(words: bytearray) -> bytes:
         calls.append(1)
         if len(calls) == 3:
             raise KeyboardInterrupt
-        return real(parts, rows)
+        return real(words)
 
     monkeypatch.setattr(export, "_CHUNK", 100)
-    monkeypatch.setattr(export, "_record_words", interrupted)
+    monkeypatch.setattr(export, "_text", interrupted)
     before = threading.active_count()
     target = tmp_path / "part.3mf"
     target.write_bytes(b"old")
