@@ -746,17 +746,42 @@ def _index_fields(lanes: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return ok, value
 
 
+def _checked_names(base: int, count: int) -> tuple[np.ndarray, str | None]:
+    """The words of the vertex numbers ``base .. base + count - 1`` (what
+    :func:`_index_words` writes), each read back by :func:`_index_fields`.
+
+    Returns
+    -------
+    names : (count, K) lanes
+    problem : which number does not read back as itself, or None
+    """
+    names = _index_words(base, count).view(_LANE)
+    ok, value = _index_fields([np.ascontiguousarray(names[:, i]) for i in range(names.shape[1])])
+    bad = np.flatnonzero(~ok | (value != np.arange(base, base + count, dtype=np.uint64)))
+    if len(bad) == 0:
+        return names, None
+    shown = names[bad[0]].tobytes().replace(b"\0", b"").decode("ascii", "replace")
+    return names, f"the vertex number {base + bad[0]} would be written {shown!r}"
+
+
 def _record_problem(
-    words: bytearray, rows: tuple[str, int, int], v: np.ndarray, f: np.ndarray, lay: _Layout
+    words: bytearray,
+    rows: tuple[str, int, int],
+    v: np.ndarray,
+    f: np.ndarray,
+    lay: _Layout,
+    names: np.ndarray | None = None,
 ) -> str | None:
     """Why a chunk of records (its buffer of words) does not hold the rows it was made
     from, or None.
 
-    Exact: every markup lane is the layout's constant; every number field follows the
-    positional grammar (:func:`_float_fields`, :func:`_index_fields`) and decodes to
-    the very float32 value or vertex number, or, failing the grammar, is NUL-free text
-    then NULs that ``'%.9G'`` could write and Python's ``float`` reads as the value.
-    Markup separates every two fields by a quote or space, which no field holds.
+    Exact: every markup lane is the layout's constant; every coordinate field follows
+    the positional grammar (:func:`_float_fields`) and decodes to the very float32
+    value, or, failing the grammar, is NUL-free text then NULs that ``'%.9G'`` could
+    write and Python's ``float`` reads as the value; every vertex-number field is,
+    lane for lane, the words of its number in ``names`` (:func:`_checked_names`, which
+    reads each number's words back once). Markup separates every two fields by a quote
+    or space, which no field holds.
 
     Parameters
     ----------
@@ -764,15 +789,13 @@ def _record_problem(
     rows : ("vertex" or "triangle", first, stop)
     v : (n, 3) float32
     f : (m, 3) int64
+    names : (n, K) lanes from :func:`_checked_names` (made here when None)
     """
     kind, lo, hi = rows
     count = hi - lo
-    if kind == "vertex":
-        markup, width, want = lay.vertex, 3, v[lo:hi]
-    else:
-        markup, width = lay.triangle, _index_lanes(lay.base + len(v) - 1)
-        want = f[lo:hi] + lay.base
     where = f"the {kind} records {lo}..{hi - 1}"
+    width = 3 if kind == "vertex" else _index_lanes(lay.base + len(v) - 1)
+    markup = lay.vertex if kind == "vertex" else lay.triangle
     row = _row(markup, width)
     if len(words) != count * row.lanes * _LANE.itemsize:
         return f"{where} do not parse back (the buffer holds {len(words)} bytes)"
@@ -780,27 +803,68 @@ def _record_problem(
     for lane, const, piece in row.markup:
         if not np.all(lanes[:, lane] == const):
             return f"{where} do not parse back (their markup is not {markup[piece]!r})"
-    at = np.array(row.fields)
-    fields = [np.take(lanes, at + i, axis=1).reshape(-1) for i in range(width)]
-    if kind == "vertex":
-        ok, value = _float_fields(*fields)
-        same = value.astype(np.float32) == want.reshape(-1)
-    else:
-        ok, number = _index_fields(fields)
-        same = number == want.reshape(-1).astype(np.uint64)
-    for i in np.flatnonzero(~(ok & same)).tolist():
-        record, field = divmod(i, 3)
+    if kind == "triangle":
+        return _triangle_problem(lanes, row, f[lo:hi], lay.base, len(v), names, where)
+    # the fields' lanes side by side, lane by lane (each 3 fields x count records)
+    gathered = np.empty((width, 3, count), dtype=_LANE)
+    for field, first in enumerate(row.fields):
+        for i in range(width):
+            gathered[i, field] = lanes[:, first + i]
+    ok, value = _float_fields(*(g.reshape(-1) for g in gathered))
+    want = v[lo:hi]
+    same = value.reshape(3, count).astype(np.float32) == want.T
+    for i in np.flatnonzero(~(ok & same.reshape(-1))).tolist():
+        field, record = divmod(i, count)
         start = (record * row.lanes + row.fields[field]) * _LANE.itemsize
         raw = words[start : start + width * _LANE.itemsize]
         if ok[i]:
             shown = raw.replace(b"\0", b"").decode("ascii", "replace")
             return f"{where} read back as other numbers (record {lo + record} holds {shown})"
         text = bytes(raw.rstrip(b"\0"))  # a text '%.9G' wrote, then NULs
-        if kind == "triangle" or b"\0" in text or not _FALLBACK.fullmatch(text):
+        if b"\0" in text or not _FALLBACK.fullmatch(text):
             return f"{where} do not parse back (record {lo + record} holds {bytes(raw)!r})"
         if np.float32(float(text)) != want[record, field]:
             shown = text.decode("ascii")
             return f"{where} read back as other numbers (record {lo + record} holds {shown})"
+    return None
+
+
+def _triangle_problem(
+    lanes: np.ndarray,
+    row: _Row,
+    f: np.ndarray,
+    base: int,
+    n: int,
+    names: np.ndarray | None,
+    where: str,
+) -> str | None:
+    """Why the vertex-number fields of triangle records (``lanes``, markup already
+    checked) are not the words of ``f + base``, or None.
+
+    Parameters
+    ----------
+    lanes : (k, row.lanes) uint64
+    f : (k, 3) int64
+    names : (n, K) lanes from :func:`_checked_names`, or None to make them here
+    """
+    if names is None:
+        names, problem = _checked_names(base, n)
+        if problem is not None:
+            return f"{where} do not parse back ({problem})"
+    width = names.shape[1]
+    want = np.take(names, f, axis=0)  # (k, 3, K)
+    same = np.ones((3, len(f)), dtype=bool)
+    for field, first in enumerate(row.fields):
+        for i in range(width):
+            same[field] &= lanes[:, first + i] == want[:, field, i]
+    for i in np.flatnonzero(~same.reshape(-1)).tolist():
+        field, record = divmod(i, len(f))
+        first = row.fields[field]
+        ok, value = _index_fields([lanes[record : record + 1, first + j] for j in range(width)])
+        raw = lanes[record, first : first + width].tobytes()
+        if not ok[0]:
+            return f"{where} do not parse back (a vertex number is written {raw!r})"
+        return f"{where} read back as other numbers (one holds {value[0]}, not {f[record, field] + base})"
     return None
 
 
@@ -821,6 +885,7 @@ def _pieces_problem(
     markup = (lay.head, lay.mid, lay.tail)
     stops = {"vertex": len(v), "triangle": len(f)}
     section = at = 0  # markup pieces seen; the next record of the section
+    names: np.ndarray | None = None
     for text, words, rows in pieces:
         if words is None or rows is None:
             if section == 3 or text != markup[section]:
@@ -830,6 +895,10 @@ def _pieces_problem(
                     f"the {_KINDS[section - 1]} records end at {at} of {stops[_KINDS[section - 1]]}"
                 )
             section, at = section + 1, 0
+            if section == 2:  # the triangles next: their vertex numbers' words, read once
+                names, problem = _checked_names(lay.base, len(v))
+                if problem is not None:
+                    return f"the triangle records do not parse back ({problem})"
             continue
         kind, lo, hi = rows
         if (
@@ -839,7 +908,7 @@ def _pieces_problem(
             or not lo < hi <= stops[kind]
         ):
             return f"the {kind} records {lo}..{hi - 1} are out of place"
-        problem = _record_problem(words, rows, v, f, lay)
+        problem = _record_problem(words, rows, v, f, lay, names)
         if problem is not None:
             return problem
         at = hi
