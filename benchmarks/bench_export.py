@@ -92,15 +92,15 @@ def stages(solid: trimesh.Trimesh) -> None:
     lay = export._LAYOUTS[".3mf"]
     pieces = list(export._text_pieces(v, f, ".3mf"))
     rows = [
-        ("text (numpy, chunks)", lambda: list(export._text_pieces(v, f, ".3mf"))),
+        ("text (numpy, chunks)", lambda: list(export._text_pieces(v, f, ".3mf", True))),
         ("word check", lambda: export._pieces_problem(pieces, v, f, lay)),
         ("solid_problem", lambda: export.solid_problem(v, f)),
         ("deflate (zip)", lambda: export._package(t for t, _, _ in pieces)),
-        ("all (3 threads)", lambda: export.checked_bytes(solid, ".3mf")),
+        ("all (text + check, solid, deflate threads)", lambda: export.checked_bytes(solid, ".3mf")),
     ]
     print(f"\n3MF stages, alone ({sum(len(t) for t, _, _ in pieces) / 1e6:.1f} MB of XML)")
     for name, fn in rows:
-        print(f"{name:>22} {cpu(fn):>7.3f} s cpu")
+        print(f"{name:>42} {cpu(fn):>7.3f} s cpu")
 
 
 if __name__ == "__main__":

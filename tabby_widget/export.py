@@ -201,8 +201,9 @@ def _decimal_words(x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     # the 9 significant digits: a float32 times 10**p (p <= 12) is exact in float64, so
     # rint rounds the true value (half to even)
     m = np.rint(a * _POW10[8 - e])
-    e += m >= 1e9
-    m = np.rint(a * _POW10[8 - e])
+    over = np.flatnonzero(m >= 1e9)  # the estimate was one short
+    e[over] += 1
+    m[over] = np.rint(a[over] * _POW10[8 - e[over]])
     ok = (m >= 1e8) & (m < 1e9) & (e <= _HIGH)
     ok |= a == 0  # m = 0: "0" at the units place
     e[~ok], m[~ok] = 0, 1e8
@@ -966,7 +967,8 @@ def _edge_keys(f: np.ndarray, n: int) -> np.ndarray | None:
     keys = np.empty(3 * len(f), dtype=np.int64)
     for lo in range(0, len(f), _CHUNK):
         a = f[lo : lo + _CHUNK]
-        b = np.roll(a, -1, axis=1)
+        b = np.empty_like(a)  # corner j + 1 (np.roll, without its concatenation)
+        b[:, :2], b[:, 2] = a[:, 1:], a[:, 0]
         if np.any(a == b):
             return None
         k = np.minimum(a, b)

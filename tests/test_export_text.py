@@ -158,7 +158,7 @@ def test_a_wrong_vertex_number_in_the_text_is_caught(
 
     real = export._index_words
     monkeypatch.setattr(export, "_index_words", wrong)
-    with pytest.raises(tw.ExportError, match="the vertex number [34] would be written .[45]."):
+    with pytest.raises(tw.ExportError, match=r"the vertex number [34] would be written .[45]."):
         write_solid(float32_sphere(), tmp_path / f"part{suffix}")
     assert list(tmp_path.iterdir()) == []
 
