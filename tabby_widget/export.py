@@ -184,7 +184,7 @@ def _decimal_words(x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     Parameters
     ----------
     x : (k,) float32
-    out : (k, 6) words to write into (a view into a chunk's buffer), or None
+    out : (k, 6) words to write into, or None
 
     Returns
     -------
@@ -381,11 +381,12 @@ def _text_pieces(
 
     yield lay.head, None, None
     row = _row(lay.vertex, 3)
+    column = np.empty((min(_CHUNK, len(v)), 6), dtype=_WORD)  # written whole into the buffer
     for lo in range(0, len(v), _CHUNK):
         hi = min(lo + _CHUNK, len(v))
         words, fields = buffer("vertex", row, 3, hi - lo)
         for k, out in enumerate(fields):
-            _decimal_words(v[lo:hi, k], out)
+            out[...] = _decimal_words(v[lo:hi, k], column[: hi - lo])
         yield _text(words), words, ("vertex", lo, hi)
     yield lay.mid, None, None
     width = _index_lanes(lay.base + len(v) - 1)
@@ -603,7 +604,6 @@ def _model_arrays(model: bytes) -> tuple[np.ndarray, np.ndarray]:
 _HIGH_BITS = np.uint64(0x8080808080808080)  # the top bit of every byte
 _TENS = np.uint64(0x0A0A0A0A0A0A0A0A)
 _ZEROS = np.uint64(0x3030303030303030)  # "0" in every byte
-_ALL = np.uint64(0xFFFFFFFFFFFFFFFF)
 _LAST = np.uint64(1 << 63)  # the flag of a lane's last byte
 _FIRST_BYTE = np.uint64(0xFF)
 _FRACTION_PAIRS = np.uint64(0x0080808000000000)  # flags of a point lane's bytes 4..6
@@ -678,7 +678,10 @@ def _float_fields(a: np.ndarray, p: np.ndarray, q: np.ndarray) -> tuple[np.ndarr
     The value is one correctly rounded division of exact float64 operands, which is
     what ``strtod`` returns for the text: N / 10**12 when N < 2**53, else (M = N / 10**7:
     9 significant digits with 4 or more integer digits leave the last 7 fraction places
-    empty, which is checked) M / 10**5.
+    empty, which is checked) M / 10**5. The caller rounds it to float32, as the text
+    parse did (text -> float64 -> float32); for 9 significant digits of a float32 value
+    the decimal is within 5e-9 of it (relative), far from where one rounding to float32
+    and two could differ (half a float32 step is 3e-8 or more).
 
     Parameters
     ----------
