@@ -80,17 +80,23 @@ _MODEL_PART = "3D/3dmodel.model"
 
 
 # ---------------------------------------------------------------------- encoding
-def _export_arrays(mesh: trimesh.Trimesh, suffix: str) -> tuple[str, np.ndarray, np.ndarray]:
+def _export_arrays(
+    mesh: trimesh.Trimesh, suffix: str, name: str = "the file"
+) -> tuple[str, np.ndarray, np.ndarray]:
     """The lower-case suffix (checked), ``vertices (n, 3) float32`` and ``faces (m, 3)
-    int64`` that every format writes."""
+    int64`` that every format writes (every face's vertices checked to exist)."""
     suffix = suffix.lower()
     if suffix not in EXPORT_SUFFIXES:
         raise ExportError(f"cannot export {suffix!r}; use one of {', '.join(EXPORT_SUFFIXES)}")
-    return (
-        suffix,
-        np.asarray(mesh.vertices, dtype=np.float32),
-        np.asarray(mesh.faces, dtype=np.int64),
-    )
+    v = np.asarray(mesh.vertices, dtype=np.float32)
+    f = np.asarray(mesh.faces, dtype=np.int64)
+    if f.size and (f.min() < 0 or f.max() >= len(v)):
+        bad = int(f.min()) if f.min() < 0 else int(f.max())
+        raise ExportError(
+            f"{name} was not written: a triangle refers to vertex {bad}, "
+            f"and the mesh has {len(v)} vertices (0..{len(v) - 1})"
+        )
+    return suffix, v, f
 
 
 def encode(mesh: trimesh.Trimesh, suffix: str) -> bytes:
@@ -1039,7 +1045,7 @@ def checked_bytes(mesh: trimesh.Trimesh, suffix: str, name: str = "the file") ->
     ExportError
         If the file would not read back as a closed, outward-wound solid.
     """
-    suffix, v, f = _export_arrays(mesh, suffix)
+    suffix, v, f = _export_arrays(mesh, suffix, name)
     if suffix == ".stl":
         progress.step("encode", 0, 1)
         data = _encode_stl(v, f)

@@ -140,3 +140,21 @@ def test_exponents_round_trip(suffix: str, scale: float) -> None:
     loaded = trimesh.load(io.BytesIO(data), file_type=suffix[1:], force="mesh")
     assert isinstance(loaded, trimesh.Trimesh)
     assert loaded.volume == pytest.approx(mesh.volume, rel=1e-6)
+
+
+@pytest.mark.parametrize("suffix", SUFFIXES)
+@pytest.mark.parametrize("corner", [642, -1])
+def test_a_triangle_on_a_missing_vertex_is_refused_in_every_format(
+    tmp_path: Path, suffix: str, corner: int
+) -> None:
+    """Was an IndexError from numpy (not a TabbyError) in every format."""
+    mesh = float32_sphere()
+    faces = mesh.faces.copy()
+    faces[7, 1] = corner
+    broken = trimesh.Trimesh(mesh.vertices, faces, process=False)
+    assert len(broken.vertices) == 642
+    with pytest.raises(tw.ExportError, match=rf"refers to vertex {corner}, .* 642 vertices"):
+        write_solid(broken, tmp_path / f"part{suffix}")
+    with pytest.raises(tw.ExportError, match="refers to vertex"):
+        encode(broken, suffix)
+    assert list(tmp_path.iterdir()) == []
