@@ -13,9 +13,10 @@ OBJ: every chunk's buffer of words, whose NUL-free bytes are the text, read at f
 places by a decoder of its own, see :func:`_record_problem`), and checks the mesh with
 :func:`solid_problem` (distinct vertices, every directed edge once and its reverse once,
 positive volume), which is what a slicer needs and is exact, instead of a second full
-mesh-processing pass. For 3MF the text is deflated and checked in two other threads
-while it is written. :func:`decode` still parses whole files (tests and callers). Files
-are written atomically, with the permissions the user's umask gives new files.
+mesh-processing pass. Each chunk of 3MF or OBJ text is checked as soon as it is made;
+:func:`solid_problem` runs in another thread meanwhile and, for 3MF, the text is deflated
+in a third. :func:`decode` still parses whole files (tests and callers). Files are
+written atomically, with the permissions the user's umask gives new files.
 """
 
 from __future__ import annotations
@@ -675,9 +676,10 @@ def _float_fields(a: np.ndarray, p: np.ndarray, q: np.ndarray) -> tuple[np.ndarr
     A field is three lanes (24 bytes): ``a`` the sign byte (NUL or "-") and 7 integer
     digit places; ``p`` the point byte (NUL or "."), 3 NULs and fraction places 1-4;
     ``q`` fraction places 5-12. The grammar: the integer places are NULs then one or
-    more digits (no NUL after a digit: deleting it would not shift a digit), the
-    fraction places digits then NULs, a point iff a fraction digit follows it (so no
-    NUL deletion glues integer and fraction digits). Then the text is
+    more digits, the fraction places digits then NULs (a NUL between digits would be
+    deleted and move the later digits a place: refused), a point iff a fraction digit
+    follows it (so no NUL deletion glues integer and fraction digits), every other byte
+    NUL. Then the text is
     ``[-]<integer digits>[.<fraction digits>]`` and its value is the positional one,
     N / 10**12 with N = I * 10**12 + F < 10**19 (I and F the places' digits).
 
