@@ -358,7 +358,11 @@ _LAYOUTS = {
 
 
 def _text_pieces(
-    v: np.ndarray, f: np.ndarray, suffix: str, reuse: bool = False
+    v: np.ndarray,
+    f: np.ndarray,
+    suffix: str,
+    reuse: bool = False,
+    names: np.ndarray | None = None,
 ) -> Iterator[tuple[bytes, bytearray | None, tuple[str, int, int] | None]]:
     """The text of a 3MF model part or an OBJ file, a chunk of records at a time.
 
@@ -368,6 +372,7 @@ def _text_pieces(
     f : (m, 3) int
     reuse : write every whole chunk of a section into the same buffer (no allocation,
         and it stays in cache), so a piece's ``words`` hold only until the next piece
+    names : the vertex numbers' words (:func:`_vertex_names`), or None to make them
 
     Yields
     ------
@@ -396,8 +401,9 @@ def _text_pieces(
             out[...] = _decimal_words(v[lo:hi, k], column[: hi - lo])
         yield _text(words), words, ("vertex", lo, hi)
     yield lay.mid, None, None
-    width = _index_lanes(lay.base + len(v) - 1)
-    names = _index_words(lay.base, len(v)).view(_LANE)  # (n, width)
+    if names is None:
+        names = _vertex_names(lay.base, len(v))
+    width = names.shape[1]
     row = _row(lay.triangle, width)
     for lo in range(0, len(f), _CHUNK):
         hi = min(lo + _CHUNK, len(f))
@@ -758,22 +764,21 @@ def _index_fields(lanes: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return ok, value
 
 
-def _checked_names(base: int, count: int) -> tuple[np.ndarray, str | None]:
-    """The words of the vertex numbers ``base .. base + count - 1`` (what
-    :func:`_index_words` writes), each read back by :func:`_index_fields`.
+def _vertex_names(base: int, count: int) -> np.ndarray:
+    """(count, K) lanes: the words of the vertex numbers ``base .. base + count - 1``
+    (:func:`_index_words`), what triangle records are made of."""
+    return _index_words(base, count).view(_LANE)
 
-    Returns
-    -------
-    names : (count, K) lanes
-    problem : which number does not read back as itself, or None
-    """
-    names = _index_words(base, count).view(_LANE)
+
+def _names_problem(names: np.ndarray, base: int) -> str | None:
+    """Which vertex number's words (``names``, (n, K) lanes) do not read back as the
+    number itself (:func:`_index_fields`), or None."""
     ok, value = _index_fields([np.ascontiguousarray(names[:, i]) for i in range(names.shape[1])])
-    bad = np.flatnonzero(~ok | (value != np.arange(base, base + count, dtype=np.uint64)))
+    bad = np.flatnonzero(~ok | (value != np.arange(base, base + len(names), dtype=np.uint64)))
     if len(bad) == 0:
-        return names, None
+        return None
     shown = names[bad[0]].tobytes().replace(b"\0", b"").decode("ascii", "replace")
-    return names, f"the vertex number {base + bad[0]} would be written {shown!r}"
+    return f"the vertex number {base + bad[0]} would be written {shown!r}"
 
 
 def _record_problem(
@@ -791,9 +796,9 @@ def _record_problem(
     the positional grammar (:func:`_float_fields`) and decodes to the very float32
     value, or, failing the grammar, is NUL-free text then NULs that ``'%.9G'`` could
     write and Python's ``float`` reads as the value; every vertex-number field is,
-    lane for lane, the words of its number in ``names`` (:func:`_checked_names`, which
-    reads each number's words back once). Markup separates every two fields by a quote
-    or space, which no field holds.
+    lane for lane, the words of its number in ``names``, which :func:`_names_problem`
+    reads back (once per export). Markup separates every two fields by a quote or
+    space, which no field holds.
 
     Parameters
     ----------
@@ -801,7 +806,8 @@ def _record_problem(
     rows : ("vertex" or "triangle", first, stop)
     v : (n, 3) float32
     f : (m, 3) int64
-    names : (n, K) lanes from :func:`_checked_names` (made here when None)
+    names : (n, K) lanes (:func:`_vertex_names`) already read back, or None to make
+        and read them here
     """
     kind, lo, hi = rows
     count = hi - lo
@@ -857,10 +863,11 @@ def _triangle_problem(
     ----------
     lanes : (k, row.lanes) uint64
     f : (k, 3) int64
-    names : (n, K) lanes from :func:`_checked_names`, or None to make them here
+    names : (n, K) lanes (:func:`_vertex_names`) already read back, or None
     """
     if names is None:
-        names, problem = _checked_names(base, n)
+        names = _vertex_names(base, n)
+        problem = _names_problem(names, base)
         if problem is not None:
             return f"{where} do not parse back ({problem})"
     width = names.shape[1]
@@ -885,19 +892,24 @@ _KINDS = ("vertex", "triangle")
 
 
 def _pieces_problem(
-    pieces: Iterable[_Piece], v: np.ndarray, f: np.ndarray, lay: _Layout
+    pieces: Iterable[_Piece],
+    v: np.ndarray,
+    f: np.ndarray,
+    lay: _Layout,
+    names: np.ndarray | None = None,
 ) -> str | None:
     """Why the pieces of a text (as :func:`_text_pieces` yields them) do not hold the
     mesh, or None.
 
     The markup around the records is the layout's head, middle and tail, in order; the
     vertex records and then the triangle records come in order, each once, all of them;
-    each chunk holds its rows (:func:`_record_problem`).
+    each chunk holds its rows (:func:`_record_problem`). ``names``: the vertex numbers'
+    words the triangles were made of (:func:`_vertex_names`; made here when None), read
+    back before the first triangle.
     """
     markup = (lay.head, lay.mid, lay.tail)
     stops = {"vertex": len(v), "triangle": len(f)}
     section = at = 0  # markup pieces seen; the next record of the section
-    names: np.ndarray | None = None
     for text, words, rows in pieces:
         if words is None or rows is None:
             if section == 3 or text != markup[section]:
@@ -908,7 +920,9 @@ def _pieces_problem(
                 )
             section, at = section + 1, 0
             if section == 2:  # the triangles next: their vertex numbers' words, read once
-                names, problem = _checked_names(lay.base, len(v))
+                if names is None:
+                    names = _vertex_names(lay.base, len(v))
+                problem = _names_problem(names, lay.base)
                 if problem is not None:
                     return f"the triangle records do not parse back ({problem})"
             continue
@@ -1097,8 +1111,10 @@ def _checked_text(v: np.ndarray, f: np.ndarray, suffix: str) -> tuple[bytes, str
             give(piece[0])
             yield piece
 
+    names = _vertex_names(lay.base, len(v))  # made once: written, and read back
     try:
-        text_problem = _pieces_problem(written(_text_pieces(v, f, suffix, True)), v, f, lay)
+        pieces = written(_text_pieces(v, f, suffix, True, names))
+        text_problem = _pieces_problem(pieces, v, f, lay, names)
     except BaseException:
         solid.abandon()
         if packer is not None:
