@@ -333,3 +333,23 @@ def test_pieces_out_of_place_are_caught(monkeypatch: pytest.MonkeyPatch, suffix:
     assert pieces[head][2] is None and pieces[mid][2] is None and pieces[tail][2] is None
     for why, case in cases.items():
         assert export._pieces_problem(case, v, f, lay) is not None, why
+
+
+@pytest.mark.parametrize("suffix", SUFFIXES)
+def test_the_check_does_not_read_with_the_encoders_digit_tables(
+    monkeypatch: pytest.MonkeyPatch, suffix: str
+) -> None:
+    """With the encoder's table of whole 4-digit words wrong (every "1" written "7"),
+    the words it writes are wrong and the check, which decodes bytes by place, says so."""
+    wrong = export._QUADS.copy()
+    as_bytes = wrong.view(np.uint8)
+    as_bytes[as_bytes == ord("1")] = ord("7")
+    monkeypatch.setattr(export, "_QUADS", wrong)
+    v = np.array([[11.1111, 2.5, 3.25], [12.0, 4.5, 5.125]], dtype=np.float32)
+    words, rows = chunks(v, NO_FACES, suffix)[0]
+    assert b"11.7777002" in bytes(words).replace(b"\0", b"")  # 11.1111002: its fraction
+    problem = export._record_problem(words, rows, v, NO_FACES, export._LAYOUTS[suffix])
+    assert "read back as other numbers (record 0 holds 11.7777002)" in str(problem)
+    # and the vertex numbers made with that table do not read back either
+    names = export._vertex_names(0, 20_000)
+    assert export._names_problem(names, 0) == "the vertex number 10001 would be written '10007'"
