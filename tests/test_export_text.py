@@ -135,10 +135,10 @@ def test_the_3mf_model_is_the_3mf_core_spec_shape() -> None:
 def test_a_wrong_coordinate_in_the_text_is_caught(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path, suffix: str
 ) -> None:
-    def wrong(x: np.ndarray) -> np.ndarray:
-        out = real(x).copy()
-        out[5] = real(np.asarray(x[5:6]) * np.float32(1.5))[0]  # one coordinate off
-        return out
+    def wrong(x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        words = real(x, out)
+        words[5] = real(np.asarray(x[5:6]) * np.float32(1.5))[0]  # one coordinate off
+        return words
 
     real = export._decimal_words
     monkeypatch.setattr(export, "_decimal_words", wrong)
@@ -158,17 +158,17 @@ def test_a_wrong_vertex_number_in_the_text_is_caught(
 
     real = export._index_words
     monkeypatch.setattr(export, "_index_words", wrong)
-    with pytest.raises(tw.ExportError, match=r"triangle records 0\.\.[0-9]+ read back as other"):
+    with pytest.raises(tw.ExportError, match=r"the vertex number [34] would be written .[45]."):
         write_solid(float32_sphere(), tmp_path / f"part{suffix}")
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_text_that_stops_parsing_is_caught(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_stray_byte_in_the_words_is_caught(monkeypatch: pytest.MonkeyPatch) -> None:
     real = export._text
 
-    def with_a_stray_byte(parts: list[bytes | np.ndarray], rows: int) -> bytes:
-        text = real(parts, rows)
-        return text[:40] + b"#" + text[40:]
+    def with_a_stray_byte(words: bytearray) -> bytes:
+        words[40] = ord("#")  # the text is made from the words, and they are checked
+        return real(words)
 
     monkeypatch.setattr(export, "_text", with_a_stray_byte)
     with pytest.raises(tw.ExportError, match="do not parse back"):
@@ -181,11 +181,11 @@ def test_an_interrupted_3mf_export_stops_its_threads(
     real = export._text
     calls: list[int] = []
 
-    def interrupted(parts: list[bytes | np.ndarray], rows: int) -> bytes:
+    def interrupted(words: bytearray) -> bytes:
         calls.append(1)
         if len(calls) == 3:
             raise KeyboardInterrupt
-        return real(parts, rows)
+        return real(words)
 
     monkeypatch.setattr(export, "_CHUNK", 100)
     monkeypatch.setattr(export, "_text", interrupted)
@@ -216,7 +216,7 @@ def test_a_failing_checker_thread_still_ends_the_packer(monkeypatch: pytest.Monk
     def no_memory(*args: object) -> str | None:
         raise MemoryError("no room to decode")
 
-    monkeypatch.setattr(export, "_piece_problem", no_memory)
+    monkeypatch.setattr(export, "_record_problem", no_memory)
     before = threading.active_count()
     with pytest.raises(MemoryError, match="no room to decode"):
         export.checked_bytes(float32_sphere(), ".3mf")
