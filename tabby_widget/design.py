@@ -1322,7 +1322,7 @@ class Design:
         region = given.pop("region", ap.region)
         m = len(self.surface.faces)
         for sp in (given.get("at"), *given.get("points", ())):
-            if sp is not None and not sp.face < m:
+            if sp is not None and not 0 <= sp.face < m:
                 raise TabbyError(f"face {sp.face} is not on this surface (it has {m} faces)")
         if region.face_count != len(self.surface.faces):
             raise TabbyError(

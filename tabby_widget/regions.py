@@ -77,6 +77,7 @@ from typing import Any
 import igl
 import numpy as np
 import scipy.sparse as sp
+import trimesh
 from scipy.sparse import csgraph
 
 from .errors import PlacementError, TabbyError
@@ -675,16 +676,20 @@ def _pair_distances(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def _folded(normals: np.ndarray, a: np.ndarray, b: np.ndarray, angle: float) -> np.ndarray:
     """``(len(a),)`` bool: the angle between unit normals ``a[k]`` and ``b[k]`` (rows of
-    ``normals`` ``(m, 3)``) is over ``angle`` radians.
+    ``normals`` ``(m, 3)``) is over ``angle`` radians, as ``Trimesh.face_adjacency_angles``
+    decides it.
 
-    ``arccos(clip(n_a . n_b))`` > ``angle``, decided on the dot product (arccos is
-    decreasing) and, within 1e-12 of ``cos(angle)``, by that arccos itself: the very
-    decision at a tenth of the time of every pair's arccos.
+    Decided on the dot product (arccos is decreasing) and, within 1e-12 of
+    ``cos(angle)``, where the order of the dot product's sum can tip it, by trimesh's own
+    arithmetic (``arccos(clip(diagonal_dot))``): the very decision at a tenth of the
+    time of every pair's arccos.
     """
     cos = _pair_dots(normals, a, b)
     out = cos < math.cos(angle)
     near = np.flatnonzero(np.abs(cos - math.cos(angle)) <= 1e-12)
-    out[near] = np.arccos(np.clip(cos[near], -1.0, 1.0)) > angle
+    if len(near):
+        dots = trimesh.util.diagonal_dot(normals[a[near]], normals[b[near]])
+        out[near] = np.arccos(np.clip(dots, -1.0, 1.0)) > angle
     return out
 
 

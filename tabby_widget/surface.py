@@ -11,6 +11,7 @@ already closed volumes, so everything downstream can rely on that.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -37,6 +38,12 @@ _MAX_CROSSINGS = 5_000
 #: Faces per block of the per-face arrays computed from gathered triangles (a block's
 #: ``(b, 3, 3)`` corners and temporaries stay in cache).
 _FACE_BLOCK = 8192
+
+#: Held while a Surface makes its walk tables (only the making: the filling has its own).
+_TABLES_LOCK = threading.Lock()
+
+#: potpourri3d's iteration limit for a trace: none (a geodesic ends where its length does).
+_NO_LIMIT = 2**62
 
 #: Parts of this many faces or more trace their patterns' geodesics with the batched walk,
 #: not potpourri3d (see :meth:`Surface.geodesic_polylines`).
@@ -334,11 +341,20 @@ class Surface:
             out[pairs[:, side], corner] = pairs[:, 1 - side]
         return out
 
-    @cached_property
+    @property
     def _walk_tables(self) -> WalkTables:
         """The walk's per-face tables, built a block of faces at a time as walks reach
-        them (:class:`~tabby_widget.walk_tables.WalkTables`)."""
-        return WalkTables(self)
+        them (:class:`~tabby_widget.walk_tables.WalkTables`).
+
+        Made once under a lock (from Python 3.12 ``cached_property`` does not lock, and
+        the warm-up and a first drop may ask at once)."""
+        tables = self.__dict__.get("_walk_tables_made")
+        if tables is None:
+            with _TABLES_LOCK:
+                tables = self.__dict__.get("_walk_tables_made")
+                if tables is None:
+                    tables = self.__dict__["_walk_tables_made"] = WalkTables(self)
+        return tables
 
     @cached_property
     def _walk(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -870,7 +886,7 @@ class Surface:
         if not vec.any():
             return self.point(origin)
         trace = self.tracer.bound_tracer.trace_geodesic_from_face
-        return np.asarray(trace(origin.face, np.asarray(origin.bary), vec, 2**62)[-1])
+        return np.asarray(trace(origin.face, np.asarray(origin.bary), vec, _NO_LIMIT)[-1])
 
     def geodesic_polylines(
         self, faces: np.ndarray, bary: np.ndarray, vecs: np.ndarray
@@ -887,13 +903,13 @@ class Surface:
         it goes, at ~0.15 ms per face crossed per batch. Which one is used depends on the
         part alone, so a design replays the same.
         """
-        faces = np.asarray(faces, dtype=np.int64).reshape(-1)
-        bary = np.asarray(bary, dtype=np.float64).reshape(-1, 3)
-        vecs = np.asarray(vecs, dtype=np.float64).reshape(-1, 3)
+        faces, bary, vecs = self._rays(faces, bary, vecs)
+        if len(faces) == 0:
+            return []
         if len(self.faces) < WALKED_PATTERN_FACES:
             trace = self.tracer.bound_tracer.trace_geodesic_from_face
             return [
-                np.asarray(trace(f, bary[k], vecs[k], 2**63 - 1))
+                np.asarray(trace(f, bary[k], vecs[k], _NO_LIMIT))
                 for k, f in enumerate(faces.tolist())
             ]
         g = self.trace_geodesics(faces, bary, vecs, paths=True)
@@ -927,9 +943,7 @@ class Surface:
         -------
         Geodesics
         """
-        faces = np.asarray(faces, dtype=np.int64).reshape(-1)
-        bary = np.asarray(bary, dtype=np.float64).reshape(-1, 3)
-        vecs = np.asarray(vecs, dtype=np.float64).reshape(-1, 3)
+        faces, bary, vecs = self._rays(faces, bary, vecs)
         n = len(faces)
         record = Recorder(n, paths)
         ends, end_faces, end_bary, ok = self._trace_many(faces, bary, vecs, record)
@@ -941,7 +955,7 @@ class Surface:
         if len(missed):
             trace = self.tracer.bound_tracer.trace_geodesic_from_face
             for i in missed.tolist():
-                polys[i] = np.asarray(trace(int(faces[i]), bary[i], vecs[i], 2**62))
+                polys[i] = np.asarray(trace(int(faces[i]), bary[i], vecs[i], _NO_LIMIT))
             tip, tip_f, tip_b = self.closest(np.array([polys[i][-1] for i in polys]))
             ends[missed], end_faces[missed], end_bary[missed] = tip, tip_f, tip_b
             for k, i in enumerate(polys):
@@ -971,6 +985,23 @@ class Surface:
                 pfs[a : b - 1] = self.closest(mid)[1]
             pfs[b - 1] = end_faces[i]
         return Geodesics(ends, end_faces, end_bary, dirs, pts, pfs, offsets)
+
+    def _rays(self, faces: Any, bary: Any, vecs: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Rays as ``faces (n,) int64``, ``bary (n, 3)``, ``vecs (n, 3)`` float, or a
+        :class:`PlacementError` for a face not on this surface or arrays that disagree."""
+        f = np.asarray(faces, dtype=np.int64).reshape(-1)
+        b = np.asarray(bary, dtype=np.float64).reshape(-1, 3)
+        v = np.asarray(vecs, dtype=np.float64).reshape(-1, 3)
+        if not len(f) == len(b) == len(v):
+            raise PlacementError(
+                f"{len(f)} start faces, {len(b)} start points and {len(v)} directions: "
+                "give one of each per ray"
+            )
+        m = len(self.faces)
+        if len(f) and (f.min() < 0 or f.max() >= m):
+            bad = int(f.min()) if f.min() < 0 else int(f.max())
+            raise PlacementError(f"face {bad} is not on this surface (it has {m} faces)")
+        return f, b, v
 
     def _arrival(self, poly: np.ndarray, face: int, vec: np.ndarray) -> np.ndarray:
         """(3,) unit direction of travel at the end of a traced polyline ``poly (q, 3)``,

@@ -108,6 +108,10 @@ def _edge_groups(f: np.ndarray) -> tuple[EdgeCensus, int, np.ndarray, np.ndarray
     if m == 0:
         empty = np.zeros(0, dtype=np.int64)
         return EdgeCensus(0, 0, True), 1, empty, empty, empty
+    if f.min() < 0 or f.max() >= 2**31 - 1:  # an edge key must fit in an int64
+        raise ValueError(
+            f"vertex numbers must be from 0 to {2**31 - 2:,}, got {int(f.min()):,} to {int(f.max()):,}"
+        )
     bits = max(int(f.max()).bit_length(), 1)  # per vertex number in an edge key
     shift = max(m - 1, 1).bit_length() + 1  # the face and the direction below the key
     if 2 * bits + shift <= 64:

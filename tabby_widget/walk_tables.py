@@ -47,9 +47,9 @@ class WalkTables:
     under a lock and marked built after their values are written.
     """
 
-    def __init__(self, surface: Surface, block: int | None = None) -> None:
+    def __init__(self, surface: Surface) -> None:
         self._surface = surface
-        self._block = int(BLOCK if block is None else block)
+        self._block = BLOCK
         m = len(surface.faces)
         self.bary_t = np.zeros((3, 3, m))
         self._hinge = np.zeros((9, m, 3))
@@ -67,13 +67,13 @@ class WalkTables:
         return self.bary_t.transpose(2, 0, 1)
 
     @property
-    def complete_(self) -> bool:
+    def built(self) -> bool:
         """Whether every block is built."""
         return bool(self._has_hinge.all())
 
     def need_bary(self, faces: np.ndarray) -> None:
         """Make sure :attr:`bary_t` holds ``faces`` ``(k,) int``."""
-        blocks = np.asarray(faces) // self._block
+        blocks = self._blocks(faces)
         if not self._has_bary[blocks].all():
             with self._lock:
                 self._bary_blocks(np.unique(blocks))
@@ -81,22 +81,25 @@ class WalkTables:
     def need_hinge(self, faces: np.ndarray) -> None:
         """Make sure :attr:`hinge` and :attr:`slots` hold the edges of ``faces`` ``(k,) int``
         (and :attr:`bary_t` the faces themselves)."""
-        blocks = np.asarray(faces) // self._block
+        blocks = self._blocks(faces)
         if not self._has_hinge[blocks].all():
             with self._lock:
                 for b in np.unique(blocks).tolist():
                     self._hinge_block(b)
 
-    def complete(self, stop: threading.Event | None = None) -> None:
-        """Build every block not built yet, one at a time (so a walk waits at most one).
-
-        ``stop``, once set, ends the fill early (the blocks left are built on demand).
-        """
+    def complete(self) -> None:
+        """Build every block not built yet, one at a time (so a walk waits at most one)."""
         for b in np.flatnonzero(~self._has_hinge).tolist():
-            if stop is not None and stop.is_set():
-                return
             with self._lock:
                 self._hinge_block(b)
+
+    def _blocks(self, faces: np.ndarray) -> np.ndarray:
+        """The blocks of ``faces (k,) int`` (a face number off the mesh is a ValueError:
+        a negative one would name a block from the end)."""
+        f = np.asarray(faces, dtype=np.int64)
+        if len(f) and (f.min() < 0 or f.max() >= len(self._surface.faces)):
+            raise ValueError(f"faces must be from 0 to {len(self._surface.faces) - 1}")
+        return f // self._block
 
     # ------------------------------------------------------------------ building
     def _rows(self, b: int) -> slice:

@@ -429,7 +429,13 @@ def test_merge_vertices_is_trimesh_s(
 ) -> None:
     mesh = make()
     if collide:  # every point gets key 0: the comparison finds the collision, trimesh merges
-        monkeypatch.setattr(clean, "_MIX", (np.uint64(0), np.uint64(0)))
+        real = clean._grid_keys
+
+        def colliding(v: np.ndarray, points: np.ndarray | None = None) -> np.ndarray:
+            real(v, points)  # the grid points are still written
+            return np.zeros(len(v), dtype=np.uint64)
+
+        monkeypatch.setattr(clean, "_grid_keys", colliding)
     ours = _with(mesh)
     clean.merge_vertices(ours)
     theirs = _with(mesh)

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import pytest
 import scipy.sparse as sp
+import trimesh
 
 import tabby_widget as tw
 from tabby_widget import regions
@@ -153,8 +154,9 @@ def test_lone_face_facet_pairs_are_their_face_pairs() -> None:
 
 
 def test_folded_is_the_arccos_test_of_every_pair() -> None:
-    """``_folded`` decides by the dot product what ``arccos(dot) > angle`` decides, also
-    for pairs right at the angle (normals turned by it, and by it plus or minus an ulp)."""
+    """``_folded`` decides what trimesh's ``arccos(dot) > angle`` decides, also for pairs
+    right at the angle (normals turned by it, and by it plus or minus an ulp), where the
+    order of a dot product's sum can tip the decision."""
     rng = np.random.default_rng(4)
     n = rng.normal(size=(4000, 3))
     n /= np.linalg.norm(n, axis=1, keepdims=True)
@@ -169,7 +171,15 @@ def test_folded_is_the_arccos_test_of_every_pair() -> None:
     x = np.concatenate([n, *turned])
     a = np.r_[rng.integers(0, 4000, 6000), np.tile(np.arange(1000), 3)]
     b = np.r_[rng.integers(0, 4000, 6000), 4000 + np.arange(3000)]
-    want = np.arccos(np.clip(regions._pair_dots(x, a, b), -1.0, 1.0)) > angle
+    # what the crease test used to read: trimesh's dihedral angles over 75 degrees
+    want = np.arccos(np.clip(trimesh.util.diagonal_dot(x[a], x[b]), -1.0, 1.0)) > angle
     got = regions._folded(x, a, b, angle)
     assert np.array_equal(got, want)
     assert 0 < got[6000:].sum() < 3000  # the threshold pairs fall either way
+    # and on a part: the creases of trimesh's face adjacency angles
+    s = tw.Surface(tw.samples.get("phone_case"))
+    pairs = s.face_adjacency
+    assert np.array_equal(
+        regions._folded(s.face_normals, pairs[:, 0], pairs[:, 1], angle),
+        s.dihedral_angles > angle,
+    )

@@ -170,3 +170,25 @@ def test_patterns_on_a_large_part_are_walked_like_potpourri3ds(
     assert "tracer" not in walked.__dict__
     assert len(got) == len(want) > 10
     assert np.abs(got - want).max() <= 1e-6 * walked.scale
+
+
+@pytest.mark.parametrize("walked", [False, True])
+def test_no_rays_and_faces_off_the_part(monkeypatch: pytest.MonkeyPatch, walked: bool) -> None:
+    """No rays give no polylines on either path (the compass asks for none at times);
+    a face off the part, negative too, is a PlacementError and leaves the walk's tables
+    as they were (a negative face must not name a block from the end)."""
+    from tabby_widget import surface as surface_module
+
+    monkeypatch.setattr(surface_module, "WALKED_PATTERN_FACES", 0 if walked else 10**12)
+    s = tw.Surface(tw.samples.sphere())
+    none = np.zeros((0, 3))
+    assert s.geodesic_polylines(np.zeros(0, dtype=np.int64), none, none) == []
+    assert len(s.trace_geodesics(np.zeros(0, dtype=np.int64), none, none).points) == 0
+    m = len(s.faces)
+    for face in (-1, m):
+        for trace in (s.geodesic_polylines, s.trace_geodesics):
+            with pytest.raises(tw.PlacementError, match=f"face {face} is not on this surface"):
+                trace([face], [[1 / 3, 1 / 3, 1 / 3]], [[1.0, 0.0, 0.0]])
+    with pytest.raises(ValueError, match="faces must be from 0"):
+        s._walk_tables.need_bary(np.array([-1]))
+    assert not s._walk_tables._has_bary.any()  # nothing was marked built

@@ -303,6 +303,10 @@ def test_update_pattern_with_a_bad_index_is_a_tabby_error(plate: tw.Surface) -> 
         d.update_pattern(0, count=10**30)
     with pytest.raises(tw.TabbyError, match=r"region must be a tw.Region"):
         d.update_pattern(0, region=[1, 2])
+    m = len(plate.faces)
+    for face in (-1, m):  # a negative face crashed potpourri3d (a segfault) before
+        with pytest.raises(tw.TabbyError, match=f"face {face} is not on this surface"):
+            d.update_pattern(0, at=tw.SurfacePoint(face, (1 / 3, 1 / 3, 1 / 3)))
     assert (d.state, d.log) == before
 
 

@@ -202,6 +202,6 @@ def test_walk_tables_are_built_on_demand_and_equal_a_full_build(
     for a, b in zip(got, want, strict=True):
         assert np.array_equal(a, b)
     tables.complete()
-    assert tables.complete_
+    assert tables.built
     for a, b in zip(lazy._walk, tables_full, strict=True):
         assert np.array_equal(a, b, equal_nan=True)
