@@ -1946,9 +1946,9 @@ def built_labels(surface: Surface) -> np.ndarray | None:
 
 
 #: Threads :func:`warm` uses by default: the region precompute in one, the Surface's own
-#: caches a first drop reads (corner normals, the walk's face-to-face table) in another.
-#: numpy releases the GIL in its large operations, so on two free cores the two overlap
-#: (see ``benchmarks/bench_large.py --warm-threads``).
+#: caches a first drop reads (the face-to-face table its walk and corner normals read) in
+#: another. numpy releases the GIL in its large operations, so on two free cores the two
+#: overlap (see ``benchmarks/bench_large.py --warm-threads``).
 WARM_THREADS = 2
 
 
@@ -1962,8 +1962,9 @@ def warm(
 
     First what a drop from the view waits for: ``surface``'s selector (:func:`selector`:
     the region precompute) in one thread and the Surface's caches a placement reads
-    (corner normals, the geodesic walk's face-to-face table) in a second one (or after
-    the selector, with ``threads=1``). Then, once both are built, what comes after a
+    (the face-to-face table the geodesic walk and the corner normals of its faces read)
+    in a second one (or after the selector, with ``threads=1``). Then, once both are
+    built, what comes after a
     first drop: the selector's :attr:`~RegionSelector.labels` (the view's hover
     segmentation), the closest-point tree (snapping 3D points: pattern suggestions, the
     build) and the rest of the walk's per-face tables (a placement builds the blocks of
@@ -1994,9 +1995,9 @@ def warm(
 
     def geometry() -> None:
         with contextlib.suppress(Exception):
-            surface.corner_normals  # noqa: B018 -- a cached property, built here
-            surface._across  # noqa: B018 -- what the geodesic walk and its tables read
+            surface._across  # noqa: B018 -- what the geodesic walk, its tables and the fans read
             surface._normals_t  # noqa: B018
+            surface._valence  # noqa: B018 -- corner normals are computed per face from the fans
 
     def after_drop() -> None:
         # an error is raised again by the foreground call that needs the piece

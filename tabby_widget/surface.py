@@ -23,6 +23,7 @@ import numpy as np
 import potpourri3d as pp3d
 import trimesh
 
+from .corner_normals import CornerNormals
 from .errors import MeshError, PlacementError
 from .traces import Geodesics, Recorder
 from .walk_tables import WalkTables
@@ -39,7 +40,8 @@ _MAX_CROSSINGS = 5_000
 #: ``(b, 3, 3)`` corners and temporaries stay in cache).
 _FACE_BLOCK = 8192
 
-#: Held while a Surface makes its walk tables (only the making: the filling has its own).
+#: Held while a Surface makes its walk tables or corner-normal cache (only the making:
+#: the filling has its own lock).
 _TABLES_LOCK = threading.Lock()
 
 #: potpourri3d's iteration limit for a trace: none (a geodesic ends where its length does).
@@ -303,6 +305,23 @@ class Surface:
                 vert[corners], corners // 3, corners % 3, fn, angles
             )
         return out
+
+    @property
+    def _corner_normals(self) -> CornerNormals:
+        """:attr:`corner_normals` of the faces asked for (:class:`~tabby_widget.
+        corner_normals.CornerNormals`), made once under a lock."""
+        made = self.__dict__.get("_corner_normals_made")
+        if made is None:
+            with _TABLES_LOCK:
+                made = self.__dict__.get("_corner_normals_made")
+                if made is None:
+                    made = self.__dict__["_corner_normals_made"] = CornerNormals(self)
+        return made
+
+    @cached_property
+    def _valence(self) -> np.ndarray:
+        """(n,) int: how many faces meet at each vertex."""
+        return np.bincount(self.faces.ravel(), minlength=len(self.vertices))
 
     @cached_property
     def face_adjacency(self) -> np.ndarray:
@@ -656,8 +675,9 @@ class Surface:
         return np.einsum("ij,ijk->ik", bary, self.vertices[self.faces[faces]])
 
     def normals(self, faces: np.ndarray, bary: np.ndarray) -> np.ndarray:
-        """(n, 3) unit normals interpolated from :attr:`corner_normals`."""
-        n = np.einsum("ij,ijk->ik", bary, self.corner_normals[faces])
+        """(n, 3) unit normals interpolated from :attr:`corner_normals` (computed for the
+        faces asked for only, until the whole mesh's are built: the same values)."""
+        n = np.einsum("ij,ijk->ik", bary, self._corner_normals.at(faces))
         return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
 
     def normal(self, sp: SurfacePoint) -> np.ndarray:
