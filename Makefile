@@ -35,11 +35,16 @@ system:
 
 # Reinstalls whenever pyproject.toml changes, so a new dependency (or a changed version
 # or licence field, which the installed metadata carries) reaches the venv.
-$(STAMP): pyproject.toml
+# The kernel runs with numpy's huge-page advice off: with transparent huge pages in
+# "madvise" mode (the Debian and Ubuntu default) every array of 4 MB or more is faulted
+# in as huge pages, which cost ~1 s of kernel time in the 2.4 s region precompute of a
+# 1M-face part on the test machine (numpy issue 31590; benchmarks/bench_large.py).
+$(STAMP): pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[dev]"
-	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
+	$(BIN)/python -m ipykernel install --sys-prefix --name python3 \
+		--env NUMPY_MADVISE_HUGEPAGE 0 >/dev/null
 	touch $@
 
 js/node_modules/.package-lock.json: js/package.json js/package-lock.json

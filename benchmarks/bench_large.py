@@ -36,13 +36,17 @@ span), ``RSS GB`` (peak resident memory of the child, mesh generation included),
 ``--warm-threads 1|2`` sets ``regions.WARM_THREADS`` in the children (trees that have it):
 the warm-up in one thread, or the region precompute and the Surface's caches in two.
 
+``--kernel-env`` runs the children with the environment of the notebook kernel that
+``make setup`` installs: numpy's huge-page advice off (``NUMPY_MADVISE_HUGEPAGE=0``; see
+the Makefile). Without it they inherit this process's environment.
+
 ``--ab TREE`` runs every row twice, alternating this tree's ``tabby_widget`` with TREE's
 (e.g. ``/work/main``), ``--repeat`` times each, and keeps the fastest of each timing and
 the smallest peak; a ratio line (this tree / TREE) follows each size. The machine is
 shared: the fastest of a few runs, alternated in one go, is what the ratios compare.
 
     python benchmarks/bench_large.py [--smoke] [--sizes 100k,1M] [--paths headless,view,eager]
-        [--ab /work/main] [--repeat 2] [--warm-threads 2]
+        [--ab /work/main] [--repeat 2] [--warm-threads 2] [--kernel-env]
 
 ``--smoke`` (what CI runs, never as a pass/fail timing) takes a few seconds.
 """
@@ -119,10 +123,15 @@ def child(size: str, path: str, threads: int = 0) -> dict[str, float]:
     return out
 
 
-def run(size: str, path: str, tree: Path, threads: int = 0) -> dict[str, float]:
+def run(
+    size: str, path: str, tree: Path, threads: int = 0, kernel: bool = False
+) -> dict[str, float]:
     """``child(size, path, threads)`` in a fresh process importing ``tabby_widget`` from
-    ``tree``."""
+    ``tree``; ``kernel``: with the environment of the notebook kernel ``make setup``
+    installs (numpy's huge-page advice off, ``NUMPY_MADVISE_HUGEPAGE=0``)."""
     env = dict(os.environ, PYTHONPATH=str(tree))
+    if kernel:
+        env["NUMPY_MADVISE_HUGEPAGE"] = "0"
     proc = subprocess.run(
         [sys.executable, str(Path(__file__).resolve()), "--child", size, path, str(threads)],
         env=env,
@@ -166,6 +175,11 @@ def main() -> None:
     ap.add_argument(
         "--warm-threads", type=int, default=0, choices=(0, 1, 2), help="1 or 2 (0: default)"
     )
+    ap.add_argument(
+        "--kernel-env",
+        action="store_true",
+        help="run the children as the notebook kernel runs (NUMPY_MADVISE_HUGEPAGE=0)",
+    )
     ap.add_argument("--child", nargs=3, metavar=("SIZE", "PATH", "N"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
@@ -187,7 +201,7 @@ def main() -> None:
             results: dict[str, list[dict[str, float]]] = {name: [] for name, _ in trees}
             for _ in range(max(1, args.repeat)):
                 for name, tree in trees:
-                    results[name].append(run(size, path, tree, args.warm_threads))
+                    results[name].append(run(size, path, tree, args.warm_threads, args.kernel_env))
             kept = {name: best(rs) for name, rs in results.items()}
             for name, _ in trees:
                 print(row(size, path, name, kept[name]), flush=True)

@@ -337,3 +337,16 @@ def test_api_reference_builds_strictly(tmp_path: Path) -> None:
     index = (tmp_path / "index.html").read_text()
     assert "readme-quickstart" not in index and "surface.exp_map" in index  # README's block
     assert seconds < 30, f"the docs build took {seconds:.1f} s"
+
+
+def test_the_notebook_kernel_runs_without_numpys_huge_page_advice() -> None:
+    """``make setup`` installs the venv's kernel with ``NUMPY_MADVISE_HUGEPAGE=0`` (see
+    the Makefile: huge-page faults cost a second of a 1M-face part's precompute)."""
+    import json
+
+    spec = Path(sys.prefix) / "share" / "jupyter" / "kernels" / "python3" / "kernel.json"
+    makefile = ROOT / "Makefile"
+    assert "--env NUMPY_MADVISE_HUGEPAGE 0" in makefile.read_text()
+    if not spec.is_file():
+        pytest.skip("no kernel installed in this environment (not set up by make)")
+    assert json.loads(spec.read_text()).get("env", {}).get("NUMPY_MADVISE_HUGEPAGE") == "0"
