@@ -84,7 +84,7 @@ def _local(s: Surface, need: np.ndarray) -> np.ndarray | None:
     # the whole-mesh arithmetic (Surface.corner_normals), restricted to these vertices
     fn3 = fn[local_face]
     weights = angles[local_face, ii].reshape(-1, 1) * fn3
-    total = np.column_stack(
+    total: np.ndarray = np.column_stack(
         [np.bincount(vid, weights=weights[:, k], minlength=len(verts)) for k in range(3)]
     )
     length = np.sqrt((total * total).sum(axis=1))
