@@ -12,11 +12,11 @@ already closed volumes, so everything downstream can rely on that.
 from __future__ import annotations
 
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import igl
 import numpy as np
@@ -39,6 +39,8 @@ _MAX_CROSSINGS = 5_000
 #: Faces per block of the per-face arrays computed from gathered triangles (a block's
 #: ``(b, 3, 3)`` corners and temporaries stay in cache).
 _FACE_BLOCK = 8192
+
+_T = TypeVar("_T")
 
 #: Held while a Surface makes its walk tables or corner-normal cache (only the making:
 #: the filling has its own lock).
@@ -309,13 +311,19 @@ class Surface:
     @property
     def _corner_normals(self) -> CornerNormals:
         """:attr:`corner_normals` of the faces asked for (:class:`~tabby_widget.
-        corner_normals.CornerNormals`), made once under a lock."""
-        made = self.__dict__.get("_corner_normals_made")
+        corner_normals.CornerNormals`), made once."""
+        return self._once("_corner_normals_made", CornerNormals)
+
+    def _once(self, key: str, make: Callable[[Surface], _T]) -> _T:
+        """``make(self)``, made the first time and kept as ``key``, under a lock: from
+        Python 3.12 ``cached_property`` does not lock, and the warm-up and a first drop
+        may ask at once."""
+        made = self.__dict__.get(key)
         if made is None:
             with _TABLES_LOCK:
-                made = self.__dict__.get("_corner_normals_made")
+                made = self.__dict__.get(key)
                 if made is None:
-                    made = self.__dict__["_corner_normals_made"] = CornerNormals(self)
+                    made = self.__dict__[key] = make(self)
         return made
 
     @cached_property
@@ -363,17 +371,8 @@ class Surface:
     @property
     def _walk_tables(self) -> WalkTables:
         """The walk's per-face tables, built a block of faces at a time as walks reach
-        them (:class:`~tabby_widget.walk_tables.WalkTables`).
-
-        Made once under a lock (from Python 3.12 ``cached_property`` does not lock, and
-        the warm-up and a first drop may ask at once)."""
-        tables = self.__dict__.get("_walk_tables_made")
-        if tables is None:
-            with _TABLES_LOCK:
-                tables = self.__dict__.get("_walk_tables_made")
-                if tables is None:
-                    tables = self.__dict__["_walk_tables_made"] = WalkTables(self)
-        return tables
+        them (:class:`~tabby_widget.walk_tables.WalkTables`), made once."""
+        return self._once("_walk_tables_made", WalkTables)
 
     @cached_property
     def _walk(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
