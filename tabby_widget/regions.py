@@ -1964,14 +1964,13 @@ def warm(
     the region precompute) in one thread and the Surface's caches a placement reads
     (the face-to-face table the geodesic walk and the corner normals of its faces read)
     in a second one (or after the selector, with ``threads=1``). Then, once both are
-    built, what comes after a
-    first drop: the selector's :attr:`~RegionSelector.labels` (the view's hover
-    segmentation), the closest-point tree (snapping 3D points: pattern suggestions, the
-    build) and the rest of the walk's per-face tables (a placement builds the blocks of
-    faces it crosses itself). Call it when the part is shown, so that the first
-    placement finds them built (or waits only for the rest: :func:`selector` and the
-    cached properties wait for a build under way). An error is not raised here: the call
-    that needs the piece raises it.
+    built, what comes after a first drop: the selector's :attr:`~RegionSelector.labels`
+    (the view's hover segmentation), the closest-point tree (snapping 3D points: pattern
+    suggestions, the build) and the rest of the walk's per-face tables (a placement
+    builds the blocks of faces it crosses itself). Call it when the part is shown, so
+    that the first placement finds them built (or waits only for the rest:
+    :func:`selector` and the cached properties wait for a build under way). An error is
+    not raised here: the call that needs the piece raises it.
 
     Parameters
     ----------
