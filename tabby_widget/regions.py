@@ -1969,8 +1969,10 @@ def warm(
     suggestions, the build) and the rest of the walk's per-face tables (a placement
     builds the blocks of faces it crosses itself). Call it when the part is shown, so
     that the first placement finds them built (or waits only for the rest:
-    :func:`selector` and the cached properties wait for a build under way). An error is
-    not raised here: the call that needs the piece raises it.
+    :func:`selector` waits for a build under way, and so do the Surface's cached
+    properties up to Python 3.11; from 3.12 a property asked for meanwhile is computed
+    twice, which costs time, not correctness). An error is not raised here: the call
+    that needs the piece raises it.
 
     Parameters
     ----------
