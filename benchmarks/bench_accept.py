@@ -6,10 +6,15 @@ and ``update_pattern(spacing=2.6)`` (a spacing slider), each on a fresh design, 
 median of ``--reps`` runs, wall and CPU seconds (the machine may be shared: CPU time is the
 steadier number).
 
+Before the steps, the part is warmed up as the view does when it shows it
+(``regions.warm``: done long before a designer has demonstrated three times);
+``--cold`` skips that, as a headless script does (its first pattern step then builds what
+it reads: walk tables, corner normals).
+
 ``--ab TREE`` measures another checkout (e.g. main's) the same way in a subprocess with
 ``PYTHONPATH=TREE``, alternating with this one, and prints both with their ratio.
 
-    python benchmarks/bench_accept.py [--smoke] [--reps N] [--ab /path/to/other/tree]
+    python benchmarks/bench_accept.py [--smoke] [--reps N] [--ab /path/to/other/tree] [--cold]
 """
 
 from __future__ import annotations
@@ -29,8 +34,11 @@ from typing import Any
 import numpy as np
 
 import tabby_widget as tw
+from tabby_widget import regions
 
 STEPS = ("shadow", "accept", "update")
+#: ``--cold``: skip the view's warm-up (a script's first pattern then builds what it reads)
+COLD = False
 CASES = {"grip 25k": 1.0, "grip 100k": 0.5}
 SMOKE = {"grip 6k": 2.0}
 
@@ -60,6 +68,11 @@ def measure(cases: dict[str, float], reps: int) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for name, resolution in cases.items():
         surface = tw.Surface(tw.samples.cylinder_grip(resolution=resolution))
+        if not COLD:
+            # what the view starts when it shows the part, done long before a designer
+            # has demonstrated three times (0.6 s at 100k faces): the region precompute,
+            # the closest-point tree, the corner normals, the walk's tables
+            regions.warm(surface).join()
         runs: dict[str, Any] = {step: [] for step in STEPS}
         for _ in range(reps):
             shown = demonstrated(surface)
@@ -74,7 +87,7 @@ def measure(cases: dict[str, float], reps: int) -> dict[str, Any]:
 def other_tree(tree: str, cases: dict[str, float], reps: int) -> dict[str, Any]:
     """:func:`measure` run with ``PYTHONPATH=tree`` (another checkout's tabby_widget)."""
     env = {**os.environ, "PYTHONPATH": tree}
-    args = [sys.executable, __file__, "--json", "--reps", str(reps)]
+    args = [sys.executable, __file__, "--json", "--reps", str(reps), *(["--cold"] if COLD else [])]
     if cases is SMOKE:
         args.append("--smoke")
     res = subprocess.run(args, env=env, capture_output=True, text=True, check=True)
@@ -86,8 +99,13 @@ def main() -> None:
     ap.add_argument("--smoke", action="store_true", help="one coarse case, one run")
     ap.add_argument("--reps", type=int, default=3, help="runs of each step (default 3)")
     ap.add_argument("--ab", metavar="TREE", help="also measure the checkout at TREE")
+    ap.add_argument(
+        "--cold", action="store_true", help="without the view's warm-up (a headless script)"
+    )
     ap.add_argument("--json", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    global COLD
+    COLD = args.cold
     tw.progress.disable()
     cases = SMOKE if args.smoke else CASES
     reps = 1 if args.smoke else args.reps

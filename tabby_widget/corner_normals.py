@@ -25,6 +25,11 @@ if TYPE_CHECKING:
 #: Faces a fan walk passes, at most (a vertex's valence bounds it).
 _MAX_FAN = 256
 
+#: Faces computed from their fans at once, at most (beyond this and an eighth of the
+#: mesh, the whole mesh's corner normals are built instead: per face several times
+#: cheaper, and the same values).
+_MOST_LOCAL = 20_000
+
 
 class CornerNormals:
     """Rows of :attr:`Surface.corner_normals` for the faces asked for, cached.
@@ -49,6 +54,9 @@ class CornerNormals:
         if not self._done[faces].all():
             with self._lock:
                 need = np.unique(faces[~self._done[faces]])
+                if len(need) > max(_MOST_LOCAL, len(s.faces) // 8):
+                    # a whole pattern's faces: the whole mesh's bincounts are quicker
+                    return s.corner_normals[faces]
                 if len(need):
                     local = _local(s, need)
                     if local is None:  # a fan the walk cannot close: all of them

@@ -1966,8 +1966,9 @@ def warm(
     in a second one (or after the selector, with ``threads=1``). Then, once both are
     built, what comes after a first drop: the selector's :attr:`~RegionSelector.labels`
     (the view's hover segmentation), the closest-point tree (snapping 3D points: pattern
-    suggestions, the build) and the rest of the walk's per-face tables (a placement
-    builds the blocks of faces it crosses itself). Call it when the part is shown, so
+    suggestions, the build), every face's corner normals and the rest of the walk's
+    per-face tables (a placement computes the corner normals and builds the table
+    blocks of the faces it reads itself). Call it when the part is shown, so
     that the first placement finds them built (or waits only for the rest:
     :func:`selector` waits for a build under way, and so do the Surface's cached
     properties up to Python 3.11; from 3.12 a property asked for meanwhile is computed
@@ -2004,6 +2005,8 @@ def warm(
         # an error is raised again by the foreground call that needs the piece
         with contextlib.suppress(Exception):
             surface.closest(surface.vertices[:1])  # builds the closest-point tree
+        with contextlib.suppress(Exception):
+            surface.corner_normals  # noqa: B018 -- every face's, for accepting a whole pattern
         with contextlib.suppress(Exception):
             surface._walk_tables.complete()
 

@@ -30,7 +30,10 @@ def _noisy_grip() -> tw.Surface:
     ],
     ids=["grip", "phone_case", "lampshade", "chess_head", "noisy grip"],
 )
-def test_the_faces_asked_for_get_the_whole_meshs_normals(make: Callable[[], tw.Surface]) -> None:
+def test_the_faces_asked_for_get_the_whole_meshs_normals(
+    make: Callable[[], tw.Surface], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(corner_normals, "_MOST_LOCAL", 10**9)  # every face from its fans
     whole = make().corner_normals
     s = make()
     rng = np.random.default_rng(0)
@@ -62,3 +65,16 @@ def test_a_vertex_with_more_faces_than_its_fan_falls_back(monkeypatch: pytest.Mo
     got = s._corner_normals.at(np.array([0, 1]))
     assert "corner_normals" in s.__dict__
     assert np.array_equal(got, s.corner_normals[[0, 1]])
+
+
+def test_a_whole_patterns_faces_take_the_whole_meshs_computation() -> None:
+    """Past ``_MOST_LOCAL`` faces and an eighth of the mesh at once (accepting a pattern),
+    the whole mesh's corner normals are built: per face cheaper, the same values."""
+    s = tw.Surface(tw.samples.cylinder_grip())
+    few = np.arange(100)
+    s._corner_normals.at(few)
+    assert "corner_normals" not in s.__dict__
+    many = np.arange(len(s.faces))
+    got = s._corner_normals.at(many)
+    assert "corner_normals" in s.__dict__
+    assert np.array_equal(got, tw.Surface(tw.samples.cylinder_grip()).corner_normals)

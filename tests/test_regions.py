@@ -453,7 +453,7 @@ def test_warm_builds_the_selector_once_in_the_background(monkeypatch: pytest.Mon
     assert built == [1] and selector(surface) is sel
     assert sel.labels.max() == 2  # side and two caps, as the cached selector above
     # the Surface caches a first placement reads are built too
-    assert {"_aabb", "_across", "_valence"} <= surface.__dict__.keys()
+    assert {"_aabb", "_across", "_valence", "corner_normals"} <= surface.__dict__.keys()
     assert surface._walk_tables.built  # every block of the walk's tables
 
 
@@ -479,7 +479,7 @@ def test_warm_hands_the_labels_over_when_built(threads: int) -> None:
     name, labels = got[0]
     assert name == "tabby-regions-warm" and labels is selector(surface).labels
     assert built_labels(surface) is labels and labels.max() == 2  # side and two caps
-    assert {"_aabb", "_across", "_valence"} <= surface.__dict__.keys()
+    assert {"_aabb", "_across", "_valence", "corner_normals"} <= surface.__dict__.keys()
     assert surface._walk_tables.built  # every block of the walk's tables
     with pytest.raises(ValueError, match="threads must be 1 or 2"):
         warm(surface, threads=3)
