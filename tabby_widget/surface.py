@@ -445,9 +445,17 @@ class Surface:
           Where each walk ended (``ends == points(end_faces, end_bary)``).
         ok : (n,) bool
           False where the ray was not walked (its rows are meaningless).
+
+        Raises
+        ------
+        ValueError
+          If a start face is not a face of the mesh (a negative one would name a block
+          of the walk's tables from the end).
         """
         n = len(faces)
         end_faces = np.array(faces, dtype=np.int64, copy=True)
+        if n and (end_faces.min() < 0 or end_faces.max() >= len(self.faces)):
+            raise ValueError(f"start faces must be from 0 to {len(self.faces) - 1}")
         # component-major (3, n) like the walk's state, so that writes are contiguous rows
         end_bary = np.array(np.asarray(bary, dtype=np.float64).reshape(-1, 3).T, order="C")
         ok = np.ones(n, dtype=bool)

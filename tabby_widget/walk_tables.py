@@ -94,12 +94,9 @@ class WalkTables:
                 self._hinge_block(b)
 
     def _blocks(self, faces: np.ndarray) -> np.ndarray:
-        """The blocks of ``faces (k,) int`` (a face number off the mesh is a ValueError:
-        a negative one would name a block from the end)."""
-        f = np.asarray(faces, dtype=np.int64)
-        if len(f) and (f.min() < 0 or f.max() >= len(self._surface.faces)):
-            raise ValueError(f"faces must be from 0 to {len(self._surface.faces) - 1}")
-        return f // self._block
+        """The blocks of ``faces (k,) int`` (faces of the mesh: the walk checks the faces
+        it is given once, at its start, not at every step)."""
+        return np.asarray(faces, dtype=np.int64) // self._block
 
     # ------------------------------------------------------------------ building
     def _rows(self, b: int) -> slice:

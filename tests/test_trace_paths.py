@@ -189,6 +189,6 @@ def test_no_rays_and_faces_off_the_part(monkeypatch: pytest.MonkeyPatch, walked:
         for trace in (s.geodesic_polylines, s.trace_geodesics):
             with pytest.raises(tw.PlacementError, match=f"face {face} is not on this surface"):
                 trace([face], [[1 / 3, 1 / 3, 1 / 3]], [[1.0, 0.0, 0.0]])
-    with pytest.raises(ValueError, match="faces must be from 0"):
-        s._walk_tables.need_bary(np.array([-1]))
+    with pytest.raises(ValueError, match="start faces must be from 0"):
+        s._trace_many(np.array([-1]), np.full((1, 3), 1 / 3), np.array([[1.0, 0.0, 0.0]]))
     assert not s._walk_tables._has_bary.any()  # nothing was marked built
